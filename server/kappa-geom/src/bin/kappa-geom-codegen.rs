@@ -1,0 +1,31 @@
+//! Writes the files generated from the kernel's surface data (one home per constant).
+//!
+//! Run with (from the repository root)
+//! ```text
+//! cargo run -q -p kappa-geom --bin kappa-geom-codegen            # write
+//! cargo run -q -p kappa-geom --bin kappa-geom-codegen -- --check # fail if stale (CI)
+//! ```
+
+use std::path::Path;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let check = std::env::args().any(|a| a == "--check");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let files = [(
+        root.join("client/src/geom/surfaces.generated.ts"),
+        kappa_geom::generated::surfaces_ts(),
+    )];
+    let mut ok = true;
+    for (path, content) in &files {
+        if let Err(e) = kappa_geom::generated::write_or_check(path, content, check) {
+            eprintln!("kappa-geom-codegen: {e}");
+            ok = false;
+        }
+    }
+    if ok {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    }
+}
