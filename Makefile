@@ -1,0 +1,67 @@
+# Kappa Arcade — the two commands of README.md are `make run` and `make test`.
+# Everything here is a thin wrapper over cargo and npm so that CI (.ci/run) and developers run
+# exactly the same steps.
+
+SHELL := /bin/bash
+CARGO ?= cargo
+NPM ?= npm
+BIND ?= 127.0.0.1:8080
+
+.PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
+        bench bench-geom node-deps client-build help
+
+help:
+	@echo "make run    — build the client and start the server at http://$(BIND)/"
+	@echo "make test   — every lint and test (what CI runs)"
+	@echo "make bench  — the benchmarks, printing their figures"
+
+## The product: the built client served by the authoritative server.
+run: client-build
+	@if [ -d server/kappa-server ]; then \
+	  $(CARGO) run --release -p kappa-server -- --bind $(BIND) --static client/dist; \
+	else \
+	  echo "The server is not built yet (issue 4): the geometry kernel and its tests are in place."; \
+	  echo "Try: make test, make bench"; \
+	fi
+
+node-deps:
+	@[ -d node_modules ] || $(NPM) ci --no-audit --no-fund
+
+client-build: node-deps
+	$(NPM) run -s build -w client
+
+## Every check, in the order that fails fastest.
+test: lint codegen-check vectors-check test-rust test-ts conformance
+	@echo "make test: all checks passed"
+
+lint: node-deps
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets -q -- -D warnings
+	$(NPM) run -s typecheck -w client
+
+test-rust:
+	$(CARGO) test --workspace -q
+
+test-ts: node-deps
+	$(NPM) test -s -w client
+
+## Both kernels answer the shared vector file through their real processes.
+conformance: node-deps
+	$(CARGO) build --release -q -p kappa-geom --bin kappa-geom-conformance
+	$(NPM) exec -w client -- tsx ../tests/conformance/geometry-processes.ts
+
+## Generated files (one home per constant): write, or check that they are current.
+codegen:
+	$(CARGO) run -q -p kappa-geom --bin kappa-geom-codegen
+codegen-check:
+	$(CARGO) run -q -p kappa-geom --bin kappa-geom-codegen -- --check
+vectors:
+	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- shared-proto/vectors/geometry.json
+vectors-check:
+	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- --check shared-proto/vectors/geometry.json
+
+## Benchmarks (figures, never assertions).
+bench: bench-geom
+
+bench-geom:
+	$(CARGO) bench -p kappa-geom --bench geom
