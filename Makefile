@@ -48,7 +48,7 @@ test-ts: node-deps
 ## Both kernels answer the shared vector file through their real processes.
 conformance: node-deps
 	$(CARGO) build --release -q -p kappa-geom --bin kappa-geom-conformance
-	$(NPM) exec -w client -- tsx ../tests/conformance/geometry-processes.ts
+	$(NPM) exec -w client -- tsx ../tests/conformance/geometry-processes.mts
 
 ## Generated files (one home per constant): write, or check that they are current.
 codegen:

@@ -1,0 +1,42 @@
+/**
+ * # The κ geometry kernel (TypeScript mirror of `server/kappa-geom`)
+ *
+ * Pure functions, no DOM, no I/O. The math is `shared/GEOMETRY.md` (§n below); the contract
+ * that keeps this kernel equal to the Rust one is `shared-proto/GEOMETRY-CONFORMANCE.md`.
+ *
+ * ## Layout
+ * - `complex`      — `{ re, im }` values and operations with a fixed operation order.
+ * - `trig`         — κ-trigonometry `tanK sinK cosK arctanK arcsinK`, series near κx² = 0 (§1).
+ * - `metric`       — λ, `distance` in the stable forms, `embed` (the model point X), lines (§2, §4).
+ * - `isometry`     — `(α, β, ε)`: product with the parity rule, inverse, apply, G', push-forwards (§3).
+ * - `pose`         — `{ a, θ, ε }` ↔ isometry, rotations, forward translations, mirrors (§3).
+ * - `motion`       — twists `(ω, v)`, `exp`, `log` (§5).
+ * - `constructions`— midpoint, half-turn, bisector reflection, geodesic circle, Klein coordinate (§4).
+ * - `surface`      — the torus, RP² and the genus-2 octagon from `surfaces.generated.ts`:
+ *                    reduction, ghosts, surface distance, nearest lifts (§7).
+ * - `interpolate`  — snapshot interpolation on a surface (§5 "Client interpolation").
+ * - `conformance-core`, `conformance-compare`, `conformance` — the contract's query process.
+ *
+ * ## Conventions
+ * - Chart z ∈ ℂ with `ds = 2|dz|/(1 + κ|z|²)`, Gauss curvature κ (any real; the surfaces use
+ *   κ = 0, +1, −1). κ < 0: the disk `|z| < 1/√−κ`; κ > 0: the whole plane plus ∞.
+ * - An isometry `(α, β)` is normalised, `|α|² + κ|β|² = 1`, and acts by
+ *   `z ↦ (αz + β)/(−κβ̄z + ᾱ)`; `±(α, β)` is the same map. Every product is renormalised.
+ * - Parity ε = 1 means `z ↦ G(z̄)`: orientation reversing (RP²'s antipodal map J, mirrored
+ *   bodies). Products: `(A₁,ε₁)(A₂,ε₂) = (A₁·conj^{ε₁}(A₂), ε₁ ⊕ ε₂)`.
+ * - Poses act on the left of body coordinates: `P(0)` is the position, `P·exp(tξ)` the motion;
+ *   deck elements act on the left of poses (`P ← g·P`).
+ * - Kernel functions check no preconditions (they are documented); the conformance dispatcher
+ *   validates its inputs.
+ */
+
+export * from './complex';
+export * from './trig';
+export * from './metric';
+export * from './isometry';
+export * from './pose';
+export * from './motion';
+export * from './constructions';
+export * from './errors';
+export * from './surface';
+export * from './interpolate';
