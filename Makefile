@@ -8,7 +8,7 @@ NPM ?= npm
 BIND ?= 127.0.0.1:8080
 
 .PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
-        bench bench-geom node-deps client-build help
+        bench bench-geom bench-net bench-fanout node-deps client-build help fuzz-proto
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -17,12 +17,7 @@ help:
 
 ## The product: the built client served by the authoritative server.
 run: client-build
-	@if [ -d server/kappa-server ]; then \
-	  $(CARGO) run --release -p kappa-server -- --bind $(BIND) --static client/dist; \
-	else \
-	  echo "The server is not built yet (issue 4): the geometry kernel and its tests are in place."; \
-	  echo "Try: make test, make bench"; \
-	fi
+	$(CARGO) run --release -p kappa-server -- --bind $(BIND) --static client/dist
 
 node-deps:
 	@[ -d node_modules ] || $(NPM) ci --no-audit --no-fund
@@ -38,12 +33,14 @@ lint: node-deps
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -q -- -D warnings
 	$(NPM) run -s typecheck -w client
+	$(NPM) run -s typecheck -w shared-proto/ts
 
 test-rust:
 	$(CARGO) test --workspace -q
 
 test-ts: node-deps
 	$(NPM) test -s -w client
+	$(NPM) test -s -w shared-proto/ts
 
 ## Both kernels answer the shared vector file through their real processes.
 conformance: node-deps
@@ -53,15 +50,30 @@ conformance: node-deps
 ## Generated files (one home per constant): write, or check that they are current.
 codegen:
 	$(CARGO) run -q -p kappa-geom --bin kappa-geom-codegen
+	$(CARGO) run -q -p kappa-proto --bin kappa-proto-codegen
 codegen-check:
 	$(CARGO) run -q -p kappa-geom --bin kappa-geom-codegen -- --check
+	$(CARGO) run -q -p kappa-proto --bin kappa-proto-codegen -- --check
 vectors:
 	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- shared-proto/vectors/geometry.json
+	$(CARGO) run -q -p kappa-proto --bin kappa-proto-vectors -- shared-proto/vectors/proto.json --corpus shared-proto/rust/fuzz/corpus
 vectors-check:
 	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- --check shared-proto/vectors/geometry.json
+	$(CARGO) run -q -p kappa-proto --bin kappa-proto-vectors -- --check shared-proto/vectors/proto.json
+
+## Protocol fuzzing (nightly + cargo-fuzz; not part of `make test`). FUZZ_RUNS per target.
+FUZZ_RUNS ?= 1000000
+fuzz-proto:
+	cd shared-proto/rust && for t in client_msg server_msg roundtrip session; do \
+	  mkdir -p fuzz/work/$$t && cargo +nightly fuzz run -a $$t fuzz/work/$$t fuzz/corpus/$$t -- -runs=$(FUZZ_RUNS) -max_len=1400 || exit 1; \
+	done
 
 ## Benchmarks (figures, never assertions).
-bench: bench-geom
+bench: bench-geom bench-net bench-fanout
 
 bench-geom:
 	$(CARGO) bench -p kappa-geom --bench geom
+bench-net:
+	$(CARGO) bench -p kappa-net --bench bandwidth
+bench-fanout:
+	$(CARGO) bench -p kappa-server --bench fanout

@@ -38,7 +38,7 @@ fn surfaces(cr: &mut Criterion) {
         let k = s.kappa;
         // A pose just across a side (one reduction step, the common case in a tick) and one
         // inside D (the test alone).
-        let edge = s.chart_circumradius * 0.5 + s.chart_circumradius * 0.45;
+        let edge = k.chart_radius(s.inradius); // chart distance of the nearest side (on the x-axis)
         let outside = Isometry::from_pose(k, c(edge * 1.02, 0.05), 0.3, Parity::Even);
         let inside = Isometry::from_pose(k, c(0.1, 0.05), 0.3, Parity::Even);
         let a = c(0.3, 0.1).scale(s.chart_circumradius);

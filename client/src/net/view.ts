@@ -1,0 +1,70 @@
+/**
+ * The boundary between the network layer (`src/net`) and the renderer/UI (`src/render`,
+ * `src/ui`): what a frame needs to draw a match, nothing about sockets or bytes.
+ *
+ * The network layer implements {@link MatchView}; the renderer only reads it (no game rules in
+ * the view, STYLE.md 17). Poses are isometries of the *simulated* surface's chart; mapping them
+ * into another geometry (GEOMETRY.md §8) is the renderer's job.
+ */
+
+import type { Isometry } from '../geom/isometry';
+import type { SurfaceName } from '../geom/surface';
+
+/** What an entity is. */
+export type EntityKindName = 'ship' | 'rock' | 'bullet';
+
+/** One entity as drawn at a given time (filled in place: the renderer reuses these objects). */
+export interface ViewEntity {
+  /** Stable entity id. */
+  id: number;
+  kind: EntityKindName;
+  /** The pose at the requested time: `pose(0)` the centre, heading `2 arg α`, mirrored iff parity 1. */
+  pose: Isometry;
+  /** Metric radius. */
+  radius: number;
+  /** Ships: the owner's slot; bullets: the shooter's slot; rocks: -1. */
+  slot: number;
+  /** Rocks: 0 small, 1 medium, 2 large; others 0. */
+  size: number;
+  /** Ships: invulnerable (after a spawn): drawn blinking. */
+  invulnerable: boolean;
+  /** Ships: the thrust button is held (draw the flame). */
+  thrusting: boolean;
+}
+
+/** One player as the HUD shows it. */
+export interface ViewPlayer {
+  slot: number;
+  name: string;
+  score: number;
+  lives: number;
+  alive: boolean;
+  connected: boolean;
+}
+
+/** The match as the renderer and HUD see it. */
+export interface MatchView {
+  /** The surface the match is simulated on. */
+  readonly surface: SurfaceName;
+  /** This viewer's slot, or null for a spectator. */
+  readonly mySlot: number | null;
+  /** Whether snapshots are flowing (false before the first keyframe and after a drop). */
+  readonly live: boolean;
+  /** Round-trip time, ms (NaN before the first pong). */
+  readonly rttMs: number;
+  /** The server tick shown (fractional: the render time in ticks). */
+  readonly displayTick: number;
+  /** Spectators connected. */
+  readonly spectators: number;
+  /** Outlines, in the Welcome's order: ship, rock small/medium/large, bullet; vertices (x, y) as fractions of the radius. */
+  readonly shapes: readonly (readonly (readonly [number, number])[])[];
+  /**
+   * Fill `out` with every entity at wall-clock time `nowMs` (performance.now()): remote ones
+   * interpolated at the render delay, the own ship predicted. Reuses `out`'s objects; returns the count.
+   */
+  entities(nowMs: number, out: ViewEntity[]): number;
+  /** The players, slots ascending. */
+  players(): readonly ViewPlayer[];
+  /** Whether this viewer's own ship has an odd parity now (the chirality marker after an RP² crossing). */
+  mirrored(): boolean;
+}

@@ -1,0 +1,51 @@
+//! Server settings (command line) and the limits that are the server's own. Protocol limits live
+//! in `kappa_proto::consts` and are used from there.
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// The most matches one server runs at once.
+pub const MAX_MATCHES: usize = 256;
+/// A match with nobody connected ends after this long.
+pub const DEFAULT_EMPTY_MATCH_TIMEOUT: Duration = Duration::from_secs(60);
+/// A connection must send `Join` within this long of the upgrade.
+pub const JOIN_TIMEOUT: Duration = Duration::from_secs(10);
+/// Inputs further ahead of the server's tick than this are ignored (2 s at 60 Hz).
+pub const MAX_INPUT_LEAD_TICKS: u64 = 120;
+/// Events/roster/pong messages a client may have queued before new ones are dropped for it.
+pub const CONTROL_QUEUE_MESSAGES: usize = 64;
+/// Snapshot tables kept for deltas (4 s at 30 Hz); an older baseline gets a keyframe.
+pub const SNAPSHOT_HISTORY: usize = 120;
+/// Largest JSON body of the HTTP API, bytes.
+pub const MAX_HTTP_BODY_BYTES: usize = 4 * 1024;
+
+/// Settings from the command line (`kappa-server --help`).
+#[derive(Clone, Debug)]
+pub struct ServerConfig {
+    /// Where to listen, e.g. `127.0.0.1:8080`.
+    pub bind: SocketAddr,
+    /// The built client to serve at `/` (e.g. `client/dist`); `None` serves only the API.
+    pub static_dir: Option<PathBuf>,
+    /// Where finished matches write their replay files.
+    pub data_dir: PathBuf,
+    /// Snapshots per second sent to each client (a divisor of the 60 Hz tick: 60, 30, 20, 15, …).
+    pub snapshot_rate: u16,
+    /// How long a match with nobody connected lives on.
+    pub empty_match_timeout: Duration,
+    /// The most simultaneous WebSocket connections.
+    pub max_connections: u32,
+}
+
+impl Default for ServerConfig {
+    fn default() -> Self {
+        Self {
+            bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
+            static_dir: None,
+            data_dir: PathBuf::from("data/replays"),
+            snapshot_rate: kappa_proto::consts::DEFAULT_SNAPSHOT_RATE,
+            empty_match_timeout: DEFAULT_EMPTY_MATCH_TIMEOUT,
+            max_connections: kappa_proto::consts::MAX_CONNECTIONS,
+        }
+    }
+}

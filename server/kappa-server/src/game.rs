@@ -1,0 +1,829 @@
+//! One match: a task that owns the `World`, steps it at exactly 60 Hz, applies the players'
+//! inputs, publishes references and sends every client its snapshot.
+//!
+//! Clients talk to it through [`Command`]s; it talks to them through a [`ClientLink`]: a `watch`
+//! slot that always holds the newest snapshot (a slow reader skips older ones instead of queueing
+//! them), a small bounded queue for events, rosters and pongs, and a cancellation token.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use bytes::Bytes;
+use kappa_net::Publisher;
+use kappa_proto::consts::{
+    KICK_MATCH_ENDED, KICK_REPLACED, KICK_SHUTTING_DOWN, MAX_PLAYERS_PER_MATCH,
+    MAX_SPECTATORS_PER_MATCH, PROTOCOL_VERSION, REJOIN_GRACE_SECONDS, SPECTATOR_SLOT, TOKEN_BYTES,
+};
+use kappa_proto::list::List;
+use kappa_proto::msg::{Role, RosterEntry, ServerMsg, Token, Welcome};
+use kappa_sim::config::TICKS_PER_SECOND;
+use kappa_sim::{Buttons, Event, Input, MatchConfig, PlayerId, Recorder, World};
+use tokio::sync::{mpsc, oneshot, watch};
+use tokio::time::Instant;
+use tokio_util::sync::CancellationToken;
+use tracing::{debug, info, warn};
+
+use crate::config::MAX_INPUT_LEAD_TICKS;
+use crate::metrics::Metrics;
+use crate::registry::{Occupancy, random_bytes};
+
+/// Events per `Events` message: the largest event is 13 bytes, so 80 of them stay well inside
+/// `MAX_SERVER_MESSAGE_BYTES` (1200).
+const MAX_EVENTS_PER_MESSAGE: usize = 80;
+
+/// A connection's id, unique within the server.
+pub type ConnId = u64;
+
+/// The newest snapshot for one client: its parts, and a sequence number so the writer can count
+/// the snapshots it skipped.
+#[derive(Clone, Debug, Default)]
+pub struct SnapshotSlot {
+    /// Increments with every snapshot offered.
+    pub seq: u64,
+    /// The snapshot's tick.
+    pub tick: u64,
+    /// The encoded parts (shared by every client with the same baseline).
+    pub parts: Arc<Vec<Bytes>>,
+}
+
+/// Ends a session with a last message (a `Kick` or an `Error`): the writer sends it, whatever
+/// is queued before it, then a close frame.
+#[derive(Clone, Debug, Default)]
+pub struct Closer {
+    last: Arc<Mutex<Option<Bytes>>>,
+    cancel: CancellationToken,
+}
+
+impl Closer {
+    /// Close after sending `msg` (the first last message wins).
+    pub fn close_with(&self, msg: Bytes) {
+        // Never poisoned: the lock guards one Option assignment.
+        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        if last.is_none() {
+            *last = Some(msg);
+        }
+        drop(last);
+        self.cancel.cancel();
+    }
+
+    /// Close without a last message.
+    pub fn close(&self) {
+        self.cancel.cancel();
+    }
+
+    /// Whether closing has started.
+    pub fn is_closed(&self) -> bool {
+        self.cancel.is_cancelled()
+    }
+
+    /// Resolves once closing has started.
+    pub async fn closed(&self) {
+        self.cancel.cancelled().await;
+    }
+
+    /// The last message, taken.
+    pub fn take_last(&self) -> Option<Bytes> {
+        self.last.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+}
+
+/// The match's handles on one client.
+#[derive(Clone, Debug)]
+pub struct ClientLink {
+    /// The newest snapshot.
+    pub snapshots: watch::Sender<SnapshotSlot>,
+    /// Events, rosters, pongs (bounded: when full, new ones are dropped for this client).
+    pub control: mpsc::Sender<Bytes>,
+    /// Ends the session.
+    pub closer: Closer,
+    /// The tick of the newest snapshot the writer handed to the transport (0: none yet). The
+    /// WebSocket runs over TCP, which delivers in order: a snapshot encoded after this one
+    /// arrives after it, so it is a valid delta baseline without waiting for the client's Ack.
+    pub sent: Arc<std::sync::atomic::AtomicU64>,
+}
+
+/// What a successful join returns to the session.
+#[derive(Debug)]
+pub struct Joined {
+    /// The encoded `Welcome`.
+    pub welcome: Bytes,
+    /// The player's slot (`None` for a spectator).
+    pub slot: Option<u8>,
+}
+
+/// Why a join was refused: an SPEC §5 code and a text for the client.
+#[derive(Clone, Debug)]
+pub struct Refusal {
+    /// `ERR_*` code.
+    pub code: u16,
+    /// Human-readable reason.
+    pub text: String,
+}
+
+/// A request to join.
+#[derive(Debug)]
+pub struct JoinRequest {
+    /// The connection.
+    pub conn: ConnId,
+    /// Player or spectator.
+    pub role: Role,
+    /// Display name (already validated).
+    pub name: String,
+    /// A rejoin token, or `None` for a new slot.
+    pub token: Option<Token>,
+    /// How the match reaches the client.
+    pub link: ClientLink,
+    /// The answer.
+    pub reply: oneshot::Sender<Result<Joined, Refusal>>,
+}
+
+/// Messages to a match task.
+#[derive(Debug)]
+pub enum Command {
+    /// A connection wants to join.
+    Join(JoinRequest),
+    /// A player's inputs for ticks `tick − buttons.len() + 1 ..= tick`.
+    Input {
+        /// From.
+        conn: ConnId,
+        /// The newest input's tick.
+        tick: u32,
+        /// Buttons, oldest first (validated: bits 4–7 zero).
+        buttons: Vec<u8>,
+    },
+    /// A client received the snapshot of `tick` (0: send a keyframe).
+    Ack {
+        /// From.
+        conn: ConnId,
+        /// Snapshot tick.
+        tick: u32,
+    },
+    /// A connection ended.
+    Leave {
+        /// Which.
+        conn: ConnId,
+    },
+    /// The server is stopping: finish the tick, kick everyone, write the replay, end.
+    Shutdown,
+}
+
+/// Settings of one match task.
+#[derive(Clone, Debug)]
+pub struct MatchSettings {
+    /// Registry id (for logs and the replay file name).
+    pub id: String,
+    /// The simulation options.
+    pub config: MatchConfig,
+    /// Player slots (≤ 16).
+    pub max_players: u8,
+    /// Snapshots per second.
+    pub snapshot_rate: u16,
+    /// A match with nobody connected ends after this long.
+    pub empty_timeout: Duration,
+    /// Where the replay goes.
+    pub data_dir: PathBuf,
+    /// The world's seed.
+    pub seed: u64,
+    /// House bots (kappa-sim's built-in players) that take the first slots: practice opponents,
+    /// and load for benchmarks. Their inputs are recorded like anyone's.
+    pub bots: u8,
+}
+
+struct Client {
+    role: Role,
+    slot: Option<u8>,
+    link: ClientLink,
+    /// The newest snapshot tick the client acknowledged.
+    acked: Option<u64>,
+    /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
+    wants_keyframe: bool,
+    /// Sequence number of the next snapshot offered.
+    seq: u64,
+}
+
+struct Slot {
+    /// A house bot plays this slot (no connection, never expires).
+    bot: Option<kappa_sim::bot::Bot>,
+    token: Token,
+    name: String,
+    conn: Option<ConnId>,
+    /// When the connection dropped (the grace period runs from here).
+    dropped_at: Option<Instant>,
+    /// Buffered inputs by tick.
+    inputs: BTreeMap<u64, Buttons>,
+    /// The buttons held now (repeated while no input arrives).
+    held: Buttons,
+    /// The newest input tick applied.
+    input_ack: u64,
+    /// The newest tick counted as a late input.
+    late_counted: u64,
+}
+
+/// The match task's state.
+struct Game {
+    settings: MatchSettings,
+    world: World,
+    recorder: Recorder,
+    publisher: Publisher,
+    interval: u64,
+    clients: HashMap<ConnId, Client>,
+    slots: [Option<Slot>; MAX_PLAYERS_PER_MATCH],
+    occupancy: Arc<Mutex<Occupancy>>,
+    metrics: Metrics,
+    roster_dirty: bool,
+    /// Events since the last snapshot, sent with the next one.
+    pending_events: Vec<kappa_proto::msg::Event>,
+    empty_since: Option<Instant>,
+    wire_constants: Vec<f64>,
+}
+
+/// The match task: runs until the match ends (empty timeout or shutdown), then writes the replay.
+/// Returns the replay's path, the final tick and the state hash there (what `kappa-sim replay`
+/// of that file prints).
+pub async fn run(
+    settings: MatchSettings,
+    mut rx: mpsc::Receiver<Command>,
+    occupancy: Arc<Mutex<Occupancy>>,
+    metrics: Metrics,
+) -> Option<(PathBuf, u64, u64)> {
+    let world = World::new(settings.config, settings.seed);
+    // A fresh world has no players, entities or ticks yet.
+    let recorder = Recorder::start(&world).expect("a fresh world can be recorded");
+    let interval = u64::from(TICKS_PER_SECOND / u32::from(settings.snapshot_rate.max(1))).max(1);
+    let mut game = Game {
+        publisher: Publisher::new(settings.config.surface, interval),
+        interval,
+        settings,
+        world,
+        recorder,
+        clients: HashMap::new(),
+        slots: Default::default(),
+        occupancy,
+        metrics,
+        roster_dirty: false,
+        pending_events: Vec::new(),
+        empty_since: Some(Instant::now()),
+        wire_constants: kappa_net::wire_constants(),
+    };
+    game.add_bots();
+    info!(id = %game.settings.id, surface = %game.settings.config.surface, bots = game.settings.bots, "match started");
+    let start = Instant::now();
+    let mut last_hash = (0, game.world.state_hash());
+    let end_code = loop {
+        let next = game.world.tick() + 1;
+        let deadline = start + tick_offset(next);
+        tokio::select! {
+            biased;
+            cmd = rx.recv() => match cmd {
+                Some(Command::Shutdown) | None => break KICK_SHUTTING_DOWN,
+                Some(cmd) => game.handle(cmd),
+            },
+            () = tokio::time::sleep_until(deadline) => {
+                let late = Instant::now().saturating_duration_since(deadline);
+                if late > tick_offset(1) {
+                    game.metrics.tick_overruns.inc();
+                }
+                let t0 = std::time::Instant::now();
+                if let Some(h) = game.step() {
+                    last_hash = h;
+                }
+                game.metrics.tick_seconds.observe(t0.elapsed().as_secs_f64());
+                if game.expired() {
+                    break KICK_MATCH_ENDED;
+                }
+            }
+        }
+    };
+    game.end(end_code, last_hash).await
+}
+
+/// The offset of tick `n` from the match start: exact integer nanoseconds, so that the schedule
+/// never drifts (`n · 10⁹ / 60`).
+fn tick_offset(n: u64) -> Duration {
+    let nanos = u128::from(n) * 1_000_000_000 / u128::from(TICKS_PER_SECOND);
+    Duration::from_nanos(u64::try_from(nanos).unwrap_or(u64::MAX))
+}
+
+impl Game {
+    fn add_bots(&mut self) {
+        let n = self.settings.bots.min(self.settings.max_players);
+        for i in 0..n {
+            // i < max_players ≤ 16 = MAX_PLAYERS.
+            let pid = PlayerId::new(i).expect("bot slot below MAX_PLAYERS");
+            if self.recorder.join(&mut self.world, pid).is_ok() {
+                self.slots[usize::from(i)] = Some(Slot {
+                    bot: Some(kappa_sim::bot::Bot::new(pid)),
+                    token: random_bytes::<TOKEN_BYTES>(),
+                    name: format!("bot {}", i + 1),
+                    conn: None,
+                    dropped_at: None,
+                    inputs: BTreeMap::new(),
+                    held: Buttons::NONE,
+                    input_ack: 0,
+                    late_counted: 0,
+                });
+            }
+        }
+        self.roster_dirty = n > 0;
+    }
+
+    fn handle(&mut self, cmd: Command) {
+        match cmd {
+            Command::Join(req) => {
+                let conn = req.conn;
+                let role = req.role;
+                match self.join(req) {
+                    Ok(()) => {}
+                    Err(r) => {
+                        debug!(id = %self.settings.id, conn, ?role, code = r.code, "join refused")
+                    }
+                }
+            }
+            Command::Input {
+                conn,
+                tick,
+                buttons,
+            } => self.input(conn, tick, &buttons),
+            Command::Ack { conn, tick } => {
+                if let Some(c) = self.clients.get_mut(&conn) {
+                    if tick == 0 {
+                        c.wants_keyframe = true;
+                    } else {
+                        c.acked = Some(u64::from(tick)).max(c.acked);
+                    }
+                }
+            }
+            Command::Leave { conn } => self.leave(conn),
+            Command::Shutdown => {}
+        }
+    }
+
+    fn join(&mut self, req: JoinRequest) -> Result<(), Refusal> {
+        let result = match req.role {
+            Role::Spectator => self.join_spectator(),
+            Role::Player => self.join_player(req.conn, &req.name, req.token),
+        };
+        match result {
+            Ok((slot, token)) => {
+                let welcome = self.welcome(req.role, slot, token);
+                self.clients.insert(
+                    req.conn,
+                    Client {
+                        role: req.role,
+                        slot,
+                        link: req.link,
+                        acked: None,
+                        wants_keyframe: false,
+                        seq: 0,
+                    },
+                );
+                self.roster_dirty = true;
+                self.empty_since = None;
+                self.publish_occupancy();
+                info!(id = %self.settings.id, conn = req.conn, role = ?req.role, ?slot, "joined");
+                // The session may have gone meanwhile; then its Leave follows.
+                let _ = req.reply.send(Ok(Joined { welcome, slot }));
+                Ok(())
+            }
+            Err(r) => {
+                let _ = req.reply.send(Err(r.clone()));
+                Err(r)
+            }
+        }
+    }
+
+    fn join_spectator(&mut self) -> Result<(Option<u8>, Token), Refusal> {
+        let spectators = self
+            .clients
+            .values()
+            .filter(|c| c.role == Role::Spectator)
+            .count();
+        if spectators >= MAX_SPECTATORS_PER_MATCH as usize {
+            return Err(Refusal {
+                code: kappa_proto::consts::ERR_MATCH_FULL,
+                text: "the match has no room for more spectators".into(),
+            });
+        }
+        Ok((None, [0; TOKEN_BYTES]))
+    }
+
+    fn join_player(
+        &mut self,
+        conn: ConnId,
+        name: &str,
+        token: Option<Token>,
+    ) -> Result<(Option<u8>, Token), Refusal> {
+        if let Some(token) = token {
+            let found = self
+                .slots
+                .iter()
+                .position(|s| s.as_ref().is_some_and(|s| s.token == token));
+            let Some(i) = found else {
+                return Err(Refusal {
+                    code: kappa_proto::consts::ERR_BAD_TOKEN,
+                    text: "unknown or expired rejoin token".into(),
+                });
+            };
+            // `found` indexes a slot that is Some.
+            let slot = self.slots[i].as_mut().expect("found slot is occupied");
+            if let Some(old) = slot.conn.replace(conn)
+                && let Some(c) = self.clients.remove(&old)
+            {
+                kick(
+                    &c.link,
+                    KICK_REPLACED,
+                    "your slot was rejoined from another connection",
+                );
+            }
+            slot.dropped_at = None;
+            slot.name = name.to_owned();
+            let token = slot.token;
+            return Ok((Some(i as u8), token));
+        }
+        let free = (0..usize::from(self.settings.max_players)).find(|&i| self.slots[i].is_none());
+        let Some(i) = free else {
+            return Err(Refusal {
+                code: kappa_proto::consts::ERR_MATCH_FULL,
+                text: "no free player slot".into(),
+            });
+        };
+        // i < max_players ≤ 16 = MAX_PLAYERS.
+        let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
+        if let Err(e) = self.recorder.join(&mut self.world, pid) {
+            warn!(id = %self.settings.id, slot = i, error = %e, "world refused a free slot");
+            return Err(Refusal {
+                code: kappa_proto::consts::ERR_MATCH_FULL,
+                text: "no free player slot".into(),
+            });
+        }
+        let token = random_bytes::<TOKEN_BYTES>();
+        self.slots[i] = Some(Slot {
+            bot: None,
+            token,
+            name: name.to_owned(),
+            conn: Some(conn),
+            dropped_at: None,
+            inputs: BTreeMap::new(),
+            held: Buttons::NONE,
+            input_ack: 0,
+            late_counted: 0,
+        });
+        Ok((Some(i as u8), token))
+    }
+
+    fn welcome(&self, role: Role, slot: Option<u8>, token: Token) -> Bytes {
+        let shapes = kappa_net::shapes();
+        let shape_lists: Vec<List<'_, [i8; 2]>> = shapes
+            .iter()
+            .map(|s| List::from_slice(s.as_slice()))
+            .collect();
+        let mut options = 0;
+        if self.settings.config.pvp {
+            options |= kappa_proto::consts::OPTION_PVP;
+        }
+        if self.settings.config.friendly_fire {
+            options |= kappa_proto::consts::OPTION_FRIENDLY_FIRE;
+        }
+        let msg = ServerMsg::Welcome(Welcome {
+            version: PROTOCOL_VERSION,
+            role,
+            slot: slot.unwrap_or(SPECTATOR_SLOT),
+            token,
+            tick: wire_tick(self.world.tick()),
+            surface: self.settings.config.surface,
+            tick_rate: TICKS_PER_SECOND as u16,
+            snapshot_rate: self.settings.snapshot_rate,
+            max_players: self.settings.max_players,
+            options,
+            constants: List::from_slice(&self.wire_constants),
+            shapes: List::from_slice(&shape_lists),
+        });
+        // Built from in-range values: the constants are finite and the lists short.
+        Bytes::from(msg.encode_vec().expect("welcome is encodable"))
+    }
+
+    fn input(&mut self, conn: ConnId, tick: u32, buttons: &[u8]) {
+        let Some(slot) = self.clients.get(&conn).and_then(|c| c.slot) else {
+            return;
+        };
+        let Some(s) = self.slots[usize::from(slot)].as_mut() else {
+            return;
+        };
+        let now = self.world.tick();
+        let newest = u64::from(tick);
+        let n = buttons.len() as u64;
+        for (i, &b) in buttons.iter().enumerate() {
+            let Some(t) = (newest + 1 + i as u64).checked_sub(n) else {
+                continue;
+            };
+            if t <= now {
+                // Already stepped. Repeats of applied inputs are expected; an input never
+                // applied arrived too late: counted once.
+                if t > s.input_ack && t > s.late_counted {
+                    s.late_counted = t;
+                    self.metrics.inputs_late.inc();
+                }
+                continue;
+            }
+            if t > now + MAX_INPUT_LEAD_TICKS {
+                continue;
+            }
+            s.inputs.insert(t, Buttons::from_bits_truncate(b));
+        }
+    }
+
+    fn leave(&mut self, conn: ConnId) {
+        let Some(c) = self.clients.remove(&conn) else {
+            return;
+        };
+        if let Some(slot) = c.slot
+            && let Some(s) = self.slots[usize::from(slot)].as_mut()
+            && s.conn == Some(conn)
+        {
+            s.conn = None;
+            s.dropped_at = Some(Instant::now());
+            s.inputs.clear();
+            s.held = Buttons::NONE;
+        }
+        info!(id = %self.settings.id, conn, role = ?c.role, slot = ?c.slot, "left");
+        self.roster_dirty = true;
+        if self.clients.is_empty() {
+            self.empty_since = Some(Instant::now());
+        }
+        self.publish_occupancy();
+    }
+
+    /// One tick. Returns `(tick, hash)` when a snapshot carried the state hash.
+    fn step(&mut self) -> Option<(u64, u64)> {
+        let tick = self.world.tick();
+        self.expire_slots();
+        let mut inputs = Vec::with_capacity(MAX_PLAYERS_PER_MATCH);
+        let mut held = [Buttons::NONE; 16];
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            let Some(s) = s else { continue };
+            if let Some(bot) = s.bot.as_mut() {
+                s.held = bot.input(&self.world).buttons;
+            }
+            // Entries for ticks already stepped cannot exist (input() refuses them).
+            if let Some(b) = s.inputs.remove(&(tick + 1)) {
+                s.held = b;
+                s.input_ack = tick + 1;
+            }
+            held[i] = s.held;
+            // i < 16 = MAX_PLAYERS.
+            let player = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
+            inputs.push(Input {
+                tick,
+                player,
+                buttons: s.held,
+            });
+        }
+        let events = self.recorder.step(&mut self.world, &inputs);
+        self.pending_events
+            .extend(events.iter().filter_map(wire_event));
+        let now = self.world.tick();
+        // Events go out once per snapshot interval, just before the snapshot: one message per
+        // client per interval, however busy the tick (SPEC §4.5).
+        if now.is_multiple_of(self.interval) && !self.pending_events.is_empty() {
+            for chunk in self.pending_events.chunks(MAX_EVENTS_PER_MESSAGE) {
+                let msg = ServerMsg::Events {
+                    tick: wire_tick(now),
+                    events: List::from_slice(chunk),
+                };
+                if let Ok(bytes) = msg.encode_vec() {
+                    self.broadcast(Bytes::from(bytes));
+                }
+            }
+            self.pending_events.clear();
+        }
+        if self.roster_dirty {
+            self.roster_dirty = false;
+            self.send_roster();
+        }
+        let mut hashed = None;
+        if now.is_multiple_of(self.interval) {
+            self.publisher.publish(now, &self.world, &held);
+            let hash = now
+                .is_multiple_of(u64::from(TICKS_PER_SECOND))
+                .then(|| self.world.state_hash());
+            if let Some(h) = hash {
+                hashed = Some((now, h));
+            }
+            self.send_snapshots(hash);
+        }
+        self.publish_occupancy();
+        hashed
+    }
+
+    fn send_snapshots(&mut self, hash: Option<u64>) {
+        let mut cache: HashMap<(Option<u64>, u32), Arc<Vec<Bytes>>> = HashMap::new();
+        let latest = self.publisher.latest().map(|t| t.tick);
+        for c in self.clients.values_mut() {
+            let input_ack = c
+                .slot
+                .and_then(|s| self.slots[usize::from(s)].as_ref())
+                .map_or(0, |s| wire_tick(s.input_ack));
+            // The baseline: the newest snapshot known to reach the client before this one — the
+            // last one handed to TCP, or the last acknowledged; a keyframe when it asked for one
+            // or the baseline left the history.
+            let sent = c.link.sent.load(std::sync::atomic::Ordering::Acquire);
+            let known = c.acked.max((sent != 0).then_some(sent));
+            let baseline = known.filter(|b| {
+                !c.wants_keyframe && Some(*b) != latest && self.publisher.table_at(*b).is_some()
+            });
+            c.wants_keyframe = false;
+            let parts = cache.entry((baseline, input_ack)).or_insert_with(|| {
+                match self.publisher.encode(baseline, hash, input_ack) {
+                    Ok(parts) => Arc::new(parts.into_iter().map(Bytes::from).collect()),
+                    Err(e) => {
+                        warn!(error = %e, "snapshot encoding failed");
+                        Arc::new(Vec::new())
+                    }
+                }
+            });
+            if parts.is_empty() {
+                continue;
+            }
+            c.seq += 1;
+            let bytes: u64 = parts.iter().map(|p| p.len() as u64).sum();
+            self.metrics.bytes_out.inc_by(bytes);
+            c.link.snapshots.send_replace(SnapshotSlot {
+                seq: c.seq,
+                tick: latest.unwrap_or(0),
+                parts: parts.clone(),
+            });
+        }
+    }
+
+    fn broadcast(&self, msg: Bytes) {
+        for c in self.clients.values() {
+            if c.link.control.try_send(msg.clone()).is_ok() {
+                self.metrics.bytes_out.inc_by(msg.len() as u64);
+            }
+        }
+    }
+
+    fn send_roster(&self) {
+        let spectators = self
+            .clients
+            .values()
+            .filter(|c| c.role == Role::Spectator)
+            .count();
+        let entries: Vec<RosterEntry<'_>> = self
+            .slots
+            .iter()
+            .enumerate()
+            .filter_map(|(i, s)| {
+                s.as_ref().map(|s| RosterEntry {
+                    slot: i as u8,
+                    connected: s.conn.is_some() || s.bot.is_some(),
+                    name: &s.name,
+                })
+            })
+            .collect();
+        let msg = ServerMsg::Roster {
+            spectators: u16::try_from(spectators).unwrap_or(u16::MAX),
+            players: List::from_slice(&entries),
+        };
+        match msg.encode_vec() {
+            Ok(b) => self.broadcast(Bytes::from(b)),
+            Err(e) => warn!(error = %e, "roster encoding failed"),
+        }
+    }
+
+    /// Free the slots whose grace period is over (their ship leaves the world).
+    fn expire_slots(&mut self) {
+        let grace = Duration::from_secs(u64::from(REJOIN_GRACE_SECONDS));
+        for i in 0..self.slots.len() {
+            let expired = self.slots[i]
+                .as_ref()
+                .and_then(|s| s.dropped_at)
+                .is_some_and(|t| t.elapsed() >= grace);
+            if expired {
+                self.slots[i] = None;
+                // i < 16.
+                let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
+                if let Err(e) = self.recorder.leave(&mut self.world, pid) {
+                    warn!(id = %self.settings.id, slot = i, error = %e, "leave failed");
+                }
+                self.roster_dirty = true;
+                info!(id = %self.settings.id, slot = i, "slot freed after the rejoin grace");
+            }
+        }
+    }
+
+    fn expired(&self) -> bool {
+        self.empty_since
+            .is_some_and(|t| t.elapsed() >= self.settings.empty_timeout)
+    }
+
+    fn publish_occupancy(&self) {
+        let players = self
+            .slots
+            .iter()
+            .flatten()
+            .filter(|s| s.conn.is_some() || s.bot.is_some())
+            .count();
+        let spectators = self
+            .clients
+            .values()
+            .filter(|c| c.role == Role::Spectator)
+            .count();
+        // Never poisoned: writers only store three integers.
+        let mut o = self.occupancy.lock().unwrap_or_else(|e| e.into_inner());
+        *o = Occupancy {
+            players: u32::try_from(players).unwrap_or(u32::MAX),
+            spectators: u32::try_from(spectators).unwrap_or(u32::MAX),
+            tick: self.world.tick(),
+        };
+    }
+
+    async fn end(self, code: u16, last_hash: (u64, u64)) -> Option<(PathBuf, u64, u64)> {
+        let text = if code == KICK_SHUTTING_DOWN {
+            "the server is shutting down"
+        } else {
+            "the match is over"
+        };
+        for c in self.clients.values() {
+            kick(&c.link, code, text);
+        }
+        let final_tick = self.world.tick();
+        let final_hash = self.world.state_hash();
+        let replay = self.recorder.finish();
+        let path = self.settings.data_dir.join(format!(
+            "{}-{}-{}.kreplay",
+            self.settings.id, self.settings.config.surface, self.settings.seed
+        ));
+        let bytes = replay.to_bytes();
+        let write = async {
+            tokio::fs::create_dir_all(&self.settings.data_dir).await?;
+            tokio::fs::write(&path, &bytes).await
+        };
+        match write.await {
+            Ok(()) => {
+                self.metrics.replays_written.inc();
+                info!(id = %self.settings.id, path = %path.display(), ticks = final_tick,
+                      hash = format!("{final_hash:016x}"), last_snapshot_hash = format!("{:016x}", last_hash.1),
+                      last_snapshot_hash_tick = last_hash.0, "match ended, replay written");
+                Some((path, final_tick, final_hash))
+            }
+            Err(e) => {
+                warn!(id = %self.settings.id, path = %path.display(), error = %e, "replay not written");
+                None
+            }
+        }
+    }
+}
+
+/// Kick a client: its writer sends the `Kick`, then closes.
+pub fn kick(link: &ClientLink, code: u16, text: &str) {
+    match (ServerMsg::Kick { code, text }).encode_vec() {
+        Ok(b) => link.closer.close_with(Bytes::from(b)),
+        Err(_) => link.closer.close(),
+    }
+}
+
+/// Ticks on the wire are u32 (2.2 years at 60 Hz).
+fn wire_tick(t: u64) -> u32 {
+    u32::try_from(t).unwrap_or(u32::MAX)
+}
+
+fn wire_event(e: &Event) -> Option<kappa_proto::msg::Event> {
+    use kappa_proto::msg::{EntityKind as K, Event as W};
+    Some(match *e {
+        Event::Spawned { id, kind, .. } => W::Spawn {
+            id: id.0,
+            kind: match kind {
+                kappa_sim::EntityKind::Ship => K::Ship,
+                kappa_sim::EntityKind::Rock(_) => K::Rock,
+                kappa_sim::EntityKind::Bullet => K::Bullet,
+            },
+        },
+        Event::Destroyed { id, .. } => W::Destroy { id: id.0 },
+        Event::Split { parent, children } => W::Split {
+            parent: parent.0,
+            a: children[0].0,
+            b: children[1].0,
+        },
+        Event::Died { player, killer, .. } => W::Death {
+            slot: player.get(),
+            by: match killer {
+                kappa_sim::Killer::Bullet { owner, .. } => owner.get(),
+                // Rammed a rock or a ship: no shooter to credit.
+                kappa_sim::Killer::Rock(_) | kappa_sim::Killer::Ship(_) => {
+                    kappa_proto::consts::DEATH_BY_ROCK
+                }
+            },
+        },
+        Event::Scored { player, total, .. } => W::Score {
+            slot: player.get(),
+            score: total,
+        },
+        Event::WaveStarted { wave } => W::Wave {
+            number: u16::try_from(wave).unwrap_or(u16::MAX),
+        },
+        Event::PlayerJoined { .. } | Event::PlayerLeft { .. } => return None,
+    })
+}

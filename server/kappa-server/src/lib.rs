@@ -1,0 +1,401 @@
+//! # kappa-server: the authoritative match server
+//!
+//! An axum HTTP API to host and list matches, a WebSocket endpoint per match, and one tokio task
+//! per match that steps the deterministic `kappa-sim` world at exactly 60 Hz and streams
+//! quantized references (`kappa-net`, `kappa-proto`) to every player and spectator.
+//!
+//! ## Layout
+//! - [`config`]: command-line settings and the server's own limits.
+//! - [`registry`]: the live matches, by id and join code.
+//! - [`game`]: the match task (tick loop, inputs, snapshots per baseline, replay on exit).
+//! - [`session`]: one WebSocket session (Join handshake, reader with limits, writer).
+//! - [`metrics`]: Prometheus metrics.
+//! - [`app`] builds the router (tests call it directly); [`run`] serves it until shutdown.
+//!
+//! ## Errors
+//! `anyhow` appears only in [`run`] and `main`, at the edge where any failure ends the process;
+//! everything a peer can cause is a typed protocol error answered on its own connection.
+
+pub mod config;
+pub mod game;
+pub mod metrics;
+pub mod registry;
+pub mod session;
+
+use std::future::Future;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use axum::extract::ws::WebSocketUpgrade;
+use axum::extract::{DefaultBodyLimit, Path, Query, State};
+use axum::http::{HeaderValue, StatusCode, header};
+use axum::response::{IntoResponse, Response};
+use axum::routing::get;
+use axum::{Json, Router};
+use kappa_geom::SurfaceKind;
+use kappa_proto::consts::{MAX_CLIENT_MESSAGE_BYTES, MAX_NAME_BYTES, MAX_PLAYERS_PER_MATCH};
+use kappa_proto::msg::Role;
+use kappa_sim::MatchConfig;
+use serde::{Deserialize, Serialize};
+use tokio::net::TcpListener;
+use tokio::sync::{Semaphore, mpsc};
+use tokio_util::sync::CancellationToken;
+use tokio_util::task::TaskTracker;
+use tower_http::services::{ServeDir, ServeFile};
+use tracing::{info, warn};
+
+use crate::config::{MAX_HTTP_BODY_BYTES, ServerConfig};
+use crate::game::{Command, MatchSettings};
+use crate::metrics::Metrics;
+use crate::registry::{MatchEntry, Occupancy, Registry, random_bytes};
+
+/// Commands a match task may have queued before senders wait.
+const MATCH_COMMAND_QUEUE: usize = 1024;
+/// The transport refuses frames above this before buffering them; between this and
+/// `MAX_CLIENT_MESSAGE_BYTES` the session answers `OVERSIZE` itself.
+const TRANSPORT_FRAME_LIMIT: usize = 16 * MAX_CLIENT_MESSAGE_BYTES;
+
+/// State shared by every handler.
+pub struct Shared {
+    /// The live matches.
+    pub registry: Registry,
+    /// Metrics.
+    pub metrics: Metrics,
+    /// The Prometheus registry the metrics live in.
+    pub prometheus: prometheus_client::registry::Registry,
+    /// Settings.
+    pub config: ServerConfig,
+    /// Set when shutdown starts: no new matches or joins.
+    pub shutdown: CancellationToken,
+    /// Places in the connection limit.
+    pub connections: Arc<Semaphore>,
+    /// The match tasks (waited for at shutdown).
+    pub tasks: TaskTracker,
+    /// The most recent finished matches (newest last, at most [`FINISHED_KEPT`]).
+    pub finished: Mutex<Vec<Finished>>,
+}
+
+/// How many finished matches [`Shared::finished`] remembers.
+pub const FINISHED_KEPT: usize = 256;
+
+/// A finished match: where its replay is and the state hash it ended with.
+#[derive(Clone, Debug)]
+pub struct Finished {
+    /// Registry id.
+    pub id: String,
+    /// The replay file.
+    pub replay: std::path::PathBuf,
+    /// The last tick.
+    pub tick: u64,
+    /// `World::state_hash()` at that tick (what `kappa-sim replay` of the file prints).
+    pub hash: u64,
+}
+
+/// The handlers' state.
+pub type AppState = Arc<Shared>;
+
+impl Shared {
+    /// Fresh state for `config`.
+    pub fn new(config: ServerConfig) -> AppState {
+        let mut prometheus = prometheus_client::registry::Registry::default();
+        let metrics = Metrics::register(&mut prometheus);
+        Arc::new(Self {
+            registry: Registry::default(),
+            metrics,
+            prometheus,
+            connections: Arc::new(Semaphore::new(config.max_connections as usize)),
+            config,
+            shutdown: CancellationToken::new(),
+            tasks: TaskTracker::new(),
+            finished: Mutex::new(Vec::new()),
+        })
+    }
+}
+
+/// The router: HTTP API, WebSocket, health, metrics, and the built client at `/`.
+pub fn app(state: AppState) -> Router {
+    let mut router = Router::new()
+        .route("/api/matches", get(list_matches).post(create_match))
+        .route("/api/matches/{id}", get(get_match))
+        .route("/ws/{id}", get(websocket))
+        .route("/healthz", get(|| async { "ok" }))
+        .route("/readyz", get(readyz))
+        .route("/metrics", get(metrics))
+        .layer(DefaultBodyLimit::max(MAX_HTTP_BODY_BYTES));
+    if let Some(dir) = &state.config.static_dir {
+        let index = dir.join("index.html");
+        router = router.fallback_service(ServeDir::new(dir).fallback(ServeFile::new(index)));
+    }
+    router.with_state(state)
+}
+
+/// A JSON error body `{"error": "…"}` with a status.
+fn error(status: StatusCode, text: &str) -> Response {
+    (status, Json(serde_json::json!({ "error": text }))).into_response()
+}
+
+/// `POST /api/matches` body.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CreateMatch {
+    /// `torus`, `elliptic` or `genus2`.
+    pub surface: String,
+    /// 1..=16; default 8.
+    #[serde(default)]
+    pub max_players: Option<u8>,
+    /// Match options.
+    #[serde(default)]
+    pub options: MatchOptions,
+}
+
+/// Options of a new match.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MatchOptions {
+    /// Bullets hit other players.
+    #[serde(default)]
+    pub pvp: bool,
+    /// A ship's own bullets hit it.
+    #[serde(default)]
+    pub friendly_fire: bool,
+    /// Lives per player, 1..=9; default 3.
+    #[serde(default)]
+    pub lives: Option<u8>,
+    /// Waves of rocks (default on); off gives a calm field to explore the geometry in.
+    #[serde(default)]
+    pub rocks: Option<bool>,
+    /// House bots taking the first slots (0..=max_players; default 0).
+    #[serde(default)]
+    pub bots: u8,
+}
+
+/// `POST /api/matches` answer.
+#[derive(Debug, Serialize, Deserialize)]
+pub struct Created {
+    /// Id for URLs.
+    pub id: String,
+    /// Short join code.
+    pub code: String,
+    /// Page that joins as a player.
+    pub join_url: String,
+    /// Page that spectates.
+    pub spectate_url: String,
+    /// The WebSocket path.
+    pub ws_url: String,
+}
+
+async fn create_match(
+    State(state): State<AppState>,
+    body: Result<Json<CreateMatch>, axum::extract::rejection::JsonRejection>,
+) -> Response {
+    if state.shutdown.is_cancelled() {
+        return error(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "the server is shutting down",
+        );
+    }
+    let Json(req) = match body {
+        Ok(b) => b,
+        Err(e) => return error(StatusCode::BAD_REQUEST, &e.body_text()),
+    };
+    let surface: SurfaceKind = match req.surface.parse() {
+        Ok(s) => s,
+        Err(e) => return error(StatusCode::BAD_REQUEST, &format!("{e}")),
+    };
+    let max_players = req.max_players.unwrap_or(8);
+    if max_players == 0 || usize::from(max_players) > MAX_PLAYERS_PER_MATCH {
+        return error(
+            StatusCode::BAD_REQUEST,
+            &format!("max_players must be 1..={MAX_PLAYERS_PER_MATCH}"),
+        );
+    }
+    let config = MatchConfig {
+        pvp: req.options.pvp,
+        friendly_fire: req.options.friendly_fire,
+        lives: req.options.lives.unwrap_or(3),
+        waves: req.options.rocks.unwrap_or(true),
+        ..MatchConfig::new(surface)
+    };
+    if !config.is_valid() {
+        return error(StatusCode::BAD_REQUEST, "lives must be 1..=9");
+    }
+    if req.options.bots > max_players {
+        return error(StatusCode::BAD_REQUEST, "bots must be 0..=max_players");
+    }
+    let seed = u64::from_le_bytes(random_bytes::<8>());
+    match spawn_match(&state, config, max_players, seed, req.options.bots) {
+        Some(entry) => {
+            let created = Created {
+                join_url: format!("/?match={}&role=player", entry.id),
+                spectate_url: format!("/?match={}&role=spectator", entry.id),
+                ws_url: format!("/ws/{}", entry.id),
+                id: entry.id.clone(),
+                code: entry.code.clone(),
+            };
+            (StatusCode::CREATED, Json(created)).into_response()
+        }
+        None => error(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "the server runs as many matches as it can",
+        ),
+    }
+}
+
+/// Start a match task and register it. `None` at the match limit.
+pub fn spawn_match(
+    state: &AppState,
+    config: MatchConfig,
+    max_players: u8,
+    seed: u64,
+    bots: u8,
+) -> Option<Arc<MatchEntry>> {
+    let (tx, rx) = mpsc::channel(MATCH_COMMAND_QUEUE);
+    let occupancy = Arc::new(Mutex::new(Occupancy::default()));
+    let entry = state.registry.insert_with(|id, code| MatchEntry {
+        id,
+        code,
+        config,
+        max_players,
+        created: Instant::now(),
+        tx,
+        occupancy: occupancy.clone(),
+    })?;
+    let settings = MatchSettings {
+        id: entry.id.clone(),
+        config,
+        max_players,
+        snapshot_rate: state.config.snapshot_rate,
+        empty_timeout: state.config.empty_match_timeout,
+        data_dir: state.config.data_dir.clone(),
+        seed,
+        bots,
+    };
+    let st = state.clone();
+    let id = entry.id.clone();
+    state.metrics.matches.inc();
+    state.tasks.spawn(async move {
+        let result = game::run(settings, rx, occupancy, st.metrics.clone()).await;
+        st.registry.remove(&id);
+        if let Some((replay, tick, hash)) = result {
+            // Never poisoned: the lock only guards a push and a drain.
+            let mut f = st.finished.lock().unwrap_or_else(|e| e.into_inner());
+            if f.len() == FINISHED_KEPT {
+                f.remove(0);
+            }
+            f.push(Finished {
+                id: id.clone(),
+                replay,
+                tick,
+                hash,
+            });
+        }
+        st.metrics.matches.dec();
+    });
+    info!(id = %entry.id, code = %entry.code, %seed, surface = %config.surface, "match created");
+    Some(entry)
+}
+
+async fn list_matches(State(state): State<AppState>) -> Response {
+    Json(state.registry.list()).into_response()
+}
+
+async fn get_match(State(state): State<AppState>, Path(id): Path<String>) -> Response {
+    match state.registry.get(&id) {
+        Some(m) => Json(m.summary()).into_response(),
+        None => error(StatusCode::NOT_FOUND, "no such match"),
+    }
+}
+
+/// Query of the WebSocket URL.
+#[derive(Debug, Deserialize)]
+pub struct WsQuery {
+    /// `player` or `spectator`.
+    pub role: Option<String>,
+    /// Display name.
+    pub name: Option<String>,
+}
+
+async fn websocket(
+    State(state): State<AppState>,
+    Path(id): Path<String>,
+    Query(q): Query<WsQuery>,
+    ws: WebSocketUpgrade,
+) -> Response {
+    if state.shutdown.is_cancelled() {
+        return error(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "the server is shutting down",
+        );
+    }
+    let Some(entry) = state.registry.get(&id) else {
+        return error(StatusCode::NOT_FOUND, "no such match");
+    };
+    let role = match q.role.as_deref() {
+        None => None,
+        Some("player") => Some(Role::Player),
+        Some("spectator") => Some(Role::Spectator),
+        Some(_) => return error(StatusCode::BAD_REQUEST, "role must be player or spectator"),
+    };
+    if q.name.as_ref().is_some_and(|n| n.len() > MAX_NAME_BYTES) {
+        return error(StatusCode::BAD_REQUEST, "name too long");
+    }
+    let Ok(permit) = state.connections.clone().try_acquire_owned() else {
+        warn!("connection limit reached");
+        return error(StatusCode::SERVICE_UNAVAILABLE, "the server is full");
+    };
+    let metrics = state.metrics.clone();
+    let requested = session::Requested { role, name: q.name };
+    ws.max_message_size(TRANSPORT_FRAME_LIMIT)
+        .max_frame_size(TRANSPORT_FRAME_LIMIT)
+        .on_upgrade(move |socket| session::run(socket, entry, requested, metrics, permit))
+}
+
+async fn readyz(State(state): State<AppState>) -> Response {
+    if state.shutdown.is_cancelled() {
+        error(StatusCode::SERVICE_UNAVAILABLE, "shutting down")
+    } else {
+        "ready".into_response()
+    }
+}
+
+async fn metrics(State(state): State<AppState>) -> Response {
+    let mut out = String::new();
+    if let Err(e) = prometheus_client::encoding::text::encode(&mut out, &state.prometheus) {
+        return error(StatusCode::INTERNAL_SERVER_ERROR, &format!("metrics: {e}"));
+    }
+    let mut resp = out.into_response();
+    resp.headers_mut().insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/openmetrics-text; version=1.0.0; charset=utf-8"),
+    );
+    resp
+}
+
+/// Serve until `shutdown` resolves; then refuse new matches and joins, end every match (each
+/// finishes its tick, kicks its clients and writes its replay), and return.
+///
+/// # Errors
+/// If serving fails (the listener breaks).
+pub async fn run(
+    listener: TcpListener,
+    state: AppState,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> anyhow::Result<()> {
+    let router = app(state.clone());
+    let st = state.clone();
+    let stop = async move {
+        shutdown.await;
+        info!("shutdown: refusing new joins, ending matches");
+        st.shutdown.cancel();
+        for tx in st.registry.senders() {
+            let _ = tx.send(Command::Shutdown).await;
+        }
+        st.tasks.close();
+        st.tasks.wait().await;
+        info!("shutdown: every match ended and wrote its replay");
+    };
+    axum::serve(listener, router)
+        .with_graceful_shutdown(stop)
+        .await?;
+    Ok(())
+}

@@ -1,0 +1,173 @@
+//! The live matches: created over HTTP, looked up by id or join code, removed when their task ends.
+
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+use kappa_sim::MatchConfig;
+use serde::Serialize;
+use tokio::sync::mpsc;
+
+use crate::game::Command;
+
+/// Characters of a join code: Crockford's base32 without I, L, O, U, easy to read aloud.
+const CODE_ALPHABET: &[u8; 32] = b"0123456789ABCDEFGHJKMNPQRSTVWXYZ";
+/// Length of a join code (30 bits: collisions among ≤ 256 live matches are retried).
+const CODE_LEN: usize = 6;
+
+/// Counts that a match task publishes for the lobby.
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Occupancy {
+    /// Connected players.
+    pub players: u32,
+    /// Connected spectators.
+    pub spectators: u32,
+    /// The match's current tick.
+    pub tick: u64,
+}
+
+/// One live match as the registry knows it.
+pub struct MatchEntry {
+    /// Unguessable id (16 hex digits), used in URLs.
+    pub id: String,
+    /// Short join code (6 characters).
+    pub code: String,
+    /// Options it was created with.
+    pub config: MatchConfig,
+    /// Player slots.
+    pub max_players: u8,
+    /// When it was created.
+    pub created: Instant,
+    /// Commands to the match task.
+    pub tx: mpsc::Sender<Command>,
+    /// Counts published by the match task.
+    pub occupancy: Arc<Mutex<Occupancy>>,
+}
+
+/// What the lobby shows of a match.
+#[derive(Clone, Debug, Serialize)]
+pub struct MatchSummary {
+    /// Id for URLs.
+    pub id: String,
+    /// Join code.
+    pub code: String,
+    /// `torus`, `elliptic` or `genus2`.
+    pub surface: &'static str,
+    /// Connected players.
+    pub players: u32,
+    /// Player slots.
+    pub max_players: u8,
+    /// Connected spectators.
+    pub spectators: u32,
+    /// Seconds since creation.
+    pub age_seconds: u64,
+    /// PvP on.
+    pub pvp: bool,
+    /// Friendly fire on.
+    pub friendly_fire: bool,
+}
+
+impl MatchEntry {
+    /// The lobby view.
+    pub fn summary(&self) -> MatchSummary {
+        // A poisoned lock only means a match task panicked while writing two integers.
+        let occ = *self.occupancy.lock().unwrap_or_else(|e| e.into_inner());
+        MatchSummary {
+            id: self.id.clone(),
+            code: self.code.clone(),
+            surface: self.config.surface.as_str(),
+            players: occ.players,
+            max_players: self.max_players,
+            spectators: occ.spectators,
+            age_seconds: self.created.elapsed().as_secs(),
+            pvp: self.config.pvp,
+            friendly_fire: self.config.friendly_fire,
+        }
+    }
+}
+
+/// All live matches, in id order.
+#[derive(Default)]
+pub struct Registry {
+    matches: Mutex<BTreeMap<String, Arc<MatchEntry>>>,
+}
+
+/// Random bytes from the OS.
+///
+/// # Panics
+/// If the OS has no entropy source — the server cannot issue tokens safely without one.
+pub fn random_bytes<const N: usize>() -> [u8; N] {
+    let mut b = [0u8; N];
+    getrandom::fill(&mut b).expect("the OS random number generator is available");
+    b
+}
+
+impl Registry {
+    fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<String, Arc<MatchEntry>>> {
+        // Held only for map operations that cannot panic half-way.
+        self.matches.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Number of live matches.
+    pub fn len(&self) -> usize {
+        self.lock().len()
+    }
+
+    /// Whether there are no matches.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Insert a match built by `make(id, code)`, with a fresh id and code. `None` when the server
+    /// already runs [`crate::config::MAX_MATCHES`].
+    pub fn insert_with(
+        &self,
+        make: impl FnOnce(String, String) -> MatchEntry,
+    ) -> Option<Arc<MatchEntry>> {
+        let mut map = self.lock();
+        if map.len() >= crate::config::MAX_MATCHES {
+            return None;
+        }
+        let (id, code) = loop {
+            let id: String = random_bytes::<8>()
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect();
+            let code: String = random_bytes::<CODE_LEN>()
+                .iter()
+                .map(|b| char::from(CODE_ALPHABET[usize::from(b & 31)]))
+                .collect();
+            if !map.contains_key(&id) && !map.values().any(|m| m.code == code) {
+                break (id, code);
+            }
+        };
+        let entry = Arc::new(make(id.clone(), code));
+        map.insert(id, entry.clone());
+        Some(entry)
+    }
+
+    /// Look a match up by id or by join code (case-insensitive).
+    pub fn get(&self, key: &str) -> Option<Arc<MatchEntry>> {
+        let map = self.lock();
+        if let Some(m) = map.get(key) {
+            return Some(m.clone());
+        }
+        let upper = key.to_ascii_uppercase();
+        map.values().find(|m| m.code == upper).cloned()
+    }
+
+    /// Remove a match (its task has ended).
+    pub fn remove(&self, id: &str) {
+        self.lock().remove(id);
+    }
+
+    /// The lobby: every match, in id order.
+    pub fn list(&self) -> Vec<MatchSummary> {
+        self.lock().values().map(|m| m.summary()).collect()
+    }
+
+    /// Every match's command sender (to broadcast shutdown).
+    pub fn senders(&self) -> Vec<mpsc::Sender<Command>> {
+        self.lock().values().map(|m| m.tx.clone()).collect()
+    }
+}

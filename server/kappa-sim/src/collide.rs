@@ -1,0 +1,774 @@
+//! Collision detection: circle–circle by surface distance (the minimum over the images
+//! `{id} ∪ N`, GEOMETRY.md §7), with a broad phase, and the naive all-pairs × all-images
+//! baseline it is measured (and tested) against.
+//!
+//! Only ship–rock, bullet–rock, bullet–ship and ship–ship pairs matter. The broad phase:
+//! 1. **Targets** are the rocks and ships with their images: a body b can only touch a probe
+//!    in D through the image g·b if that image's disk of radius `r_b + PROBE_MAX_RADIUS`
+//!    reaches into D. Every path from b to the tile g⁻¹D crosses each side line of D that
+//!    separates D from g⁻¹D, so g is a candidate only if b is within that radius of all those
+//!    lines: one side test per side gives a bit mask, and a table built once per surface lists
+//!    the candidates for each mask (a body near one octagon side has ~5 of the 48, most have 0).
+//! 2. Each target image goes into a uniform grid over D's chart bounding box, in every cell its
+//!    **chart footprint** (the geodesic disk of radius `r_b + PROBE_MAX_RADIUS`, an exact chart
+//!    circle, §4) overlaps. The cell size is the largest such footprint radius over D.
+//! 3. Each **probe** (bullet or ship) looks at the one cell it lies in; a chart-circle test (4
+//!    flops) rejects almost every entry; the rest get the exact distance, computed by the same
+//!    function as the baseline's (`Kappa::distance` for the identity, `distance_to_image`
+//!    otherwise), so both find bit-identical hit sets.
+
+use std::sync::LazyLock;
+
+use kappa_geom::surface::TORUS_HALF_SIDE;
+use kappa_geom::{Complex, Isometry, Kappa, Surface, SurfaceKind, distance_to_image};
+
+use crate::config::{BULLET_RADIUS, PROBE_MAX_RADIUS, ROCK_RADIUS, SHIP_RADIUS};
+use crate::entity::{Bullet, Rock, Ship};
+
+/// How the step finds collisions.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CollisionMode {
+    /// The grid broad phase (the default).
+    #[default]
+    BroadPhase,
+    /// All pairs × all images, for the benchmark baseline and the equivalence test.
+    Naive,
+}
+
+/// A contact between two bodies, by their indices in the id-ordered entity vectors. The order
+/// of the variants is the resolution order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) enum Hit {
+    BulletRock { bullet: u32, rock: u32 },
+    BulletShip { bullet: u32, ship: u32 },
+    ShipRock { ship: u32, rock: u32 },
+    ShipShip { a: u32, b: u32 },
+}
+
+/// Relative slack of the conservative tests (pruning, chart circles): far above round-off, far
+/// below any distance that matters.
+const SLACK: f64 = 1e-9;
+
+/// The radius classes of targets: three rock sizes and the ship.
+const CLASSES: usize = 4;
+const SHIP_CLASS: usize = 3;
+
+fn class_radius(class: usize) -> f64 {
+    if class == SHIP_CLASS {
+        SHIP_RADIUS
+    } else {
+        ROCK_RADIUS[class]
+    }
+}
+
+/// Per radius class: the side-test threshold and the chart radii `tan_κ(R/2)` of the footprints
+/// against ship probes and against bullet probes.
+#[derive(Clone, Copy, Debug)]
+struct ClassData {
+    near_threshold: f64,
+    /// An image beyond a side line by more than R cannot touch D: `sin_κ R` (+ slack).
+    far_threshold: f64,
+    p_ship: f64,
+    p_bullet: f64,
+}
+
+/// The per-surface tables of the broad phase (built once).
+#[derive(Debug)]
+pub(crate) struct Tables {
+    /// Candidate neighbour indices for each side mask: `cand[cand_start[m]..cand_start[m+1]]`.
+    cand_start: Vec<u16>,
+    cand: Vec<u8>,
+    /// Per neighbour g and side i, the normal `m` with `n_i·X(g·z) = m·X(z)`: the side tests of
+    /// an image, straight from the body's own model point.
+    /// Flat: `image_normals[g·sides + i]`.
+    image_normals: Vec<[f64; 3]>,
+    /// The side normals of D, contiguous.
+    pub(crate) normals: Vec<[f64; 3]>,
+    classes: [ClassData; CLASSES],
+    grid_half: f64,
+    grid_n: usize,
+    /// `tan_κ(r_q/2)` for a ship's grid query, `r_q = SHIP_RADIUS − BULLET_RADIUS`.
+    p_ship_query: f64,
+    inv_cell: f64,
+}
+
+static TABLES: [LazyLock<Tables>; 3] = [
+    LazyLock::new(|| Tables::build(SurfaceKind::Torus.surface())),
+    LazyLock::new(|| Tables::build(SurfaceKind::Elliptic.surface())),
+    LazyLock::new(|| Tables::build(SurfaceKind::Genus2.surface())),
+];
+
+pub(crate) fn tables(kind: SurfaceKind) -> &'static Tables {
+    match kind {
+        SurfaceKind::Torus => &TABLES[0],
+        SurfaceKind::Elliptic => &TABLES[1],
+        SurfaceKind::Genus2 => &TABLES[2],
+    }
+}
+
+#[inline]
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The vertices of D: intersections `X ∝ n_i × n_j` of two side lines that lie in D.
+fn vertices(s: &Surface) -> Vec<Complex> {
+    let k = s.kappa.value();
+    let mut out: Vec<Complex> = Vec::new();
+    for (i, a) in s.sides.iter().enumerate() {
+        for b in &s.sides[i + 1..] {
+            let (n, m) = (a.normal, b.normal);
+            let x = [
+                n[1] * m[2] - n[2] * m[1],
+                n[2] * m[0] - n[0] * m[2],
+                n[0] * m[1] - n[1] * m[0],
+            ];
+            let q = x[0] * x[0] + k * (x[1] * x[1] + x[2] * x[2]);
+            if !(q > 1e-12) {
+                continue; // parallel (torus) or ideal
+            }
+            let t = x[0].signum() / q.sqrt();
+            let x = [x[0] * t, x[1] * t, x[2] * t];
+            let z = kappa_geom::c(x[1], x[2]).scale(1.0 / (1.0 + x[0]));
+            if s.side_excess(z) <= 1e-9 && !out.iter().any(|v| (*v - z).abs() < 1e-9) {
+                out.push(z);
+            }
+        }
+    }
+    out
+}
+
+/// `P(0) = β/ᾱ = βα/|α|²` with one division: for culling only (the exact tests use
+/// [`Isometry::position`], as the baseline does).
+#[inline]
+fn fast_position(p: Isometry) -> Complex {
+    (p.beta * p.alpha).scale(1.0 / p.alpha.norm_sqr())
+}
+
+/// The chart circle of the geodesic disk of radius R around chart point c, from `p = tan_κ(R/2)`
+/// (§4): centre `c(1+κp²)/D`, radius `p(1+κ|c|²)/D`, `D = 1 − κ²p²|c|²`. `None` when `D ≤ 0`
+/// (κ > 0: the disk contains ∞, so it is far from D).
+#[inline]
+fn chart_circle(k: f64, p: f64, c: Complex) -> Option<(Complex, f64)> {
+    let c2 = c.norm_sqr();
+    let d = 1.0 - k * k * p * p * c2;
+    if !(d > 0.0) {
+        return None;
+    }
+    let inv = 1.0 / d;
+    Some((c.scale((1.0 + k * p * p) * inv), p * (1.0 + k * c2) * inv))
+}
+
+/// The vector m with `rows[a]·m = rhs[a]` (Cramer's rule; the rows are the model points of 0,
+/// 0.3 and 0.3i, well conditioned).
+fn solve3(rows: [[f64; 3]; 3], rhs: [f64; 3]) -> [f64; 3] {
+    let det3 = |m: [[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det3(rows);
+    core::array::from_fn(|col| {
+        let mut m = rows;
+        for (row, r) in m.iter_mut().zip(rhs) {
+            row[col] = r;
+        }
+        det3(m) / d
+    })
+}
+
+/// [`chart_circle`] for two radii at once, with one division.
+#[inline]
+fn chart_circles(k: f64, p1: f64, p2: f64, c: Complex) -> Option<((Complex, f64), (Complex, f64))> {
+    let c2 = c.norm_sqr();
+    let k2c2 = k * k * c2;
+    let d1 = 1.0 - k2c2 * p1 * p1;
+    let d2 = 1.0 - k2c2 * p2 * p2;
+    if !(d1 > 0.0 && d2 > 0.0) {
+        return None;
+    }
+    let inv = 1.0 / (d1 * d2);
+    let (i1, i2) = (d2 * inv, d1 * inv);
+    let w = 1.0 + k * c2;
+    Some((
+        (c.scale((1.0 + k * p1 * p1) * i1), p1 * w * i1),
+        (c.scale((1.0 + k * p2 * p2) * i2), p2 * w * i2),
+    ))
+}
+
+impl Tables {
+    fn build(s: &Surface) -> Self {
+        let k = s.kappa;
+        let verts = vertices(s);
+        // Sides whose lines separate D from g⁻¹D (all of g⁻¹D's vertices and centre beyond).
+        let sep: Vec<u16> = s
+            .neighbours
+            .iter()
+            .map(|g| {
+                let gi = g.inverse();
+                let mut points: Vec<[f64; 3]> =
+                    verts.iter().map(|v| k.embed(gi.apply(k, *v))).collect();
+                points.push(gi.embed_position(k));
+                let mut mask = 0u16;
+                for (j, side) in s.sides.iter().enumerate() {
+                    if points.iter().all(|x| dot3(side.normal, *x) >= -1e-9) {
+                        mask |= 1 << j;
+                    }
+                }
+                mask
+            })
+            .collect();
+        // X(g·z) = M_g X(z) is linear in X(z); solve m·X(z_a) = n·X(g z_a) on three points.
+        let basis = [
+            Complex::ZERO,
+            kappa_geom::c(0.3, 0.0),
+            kappa_geom::c(0.0, 0.3),
+        ];
+        let xb: Vec<[f64; 3]> = basis.iter().map(|z| k.embed(*z)).collect();
+        let mut image_normals = Vec::with_capacity(s.neighbours.len() * s.sides.len());
+        for g in &s.neighbours {
+            for side in &s.sides {
+                let rhs: [f64; 3] = core::array::from_fn(|a| {
+                    // Through the pose g·M_z: fine where g(z) = ∞ (RP²'s J(0)).
+                    let image = g.compose(k, Isometry::translation_to(k, basis[a]));
+                    dot3(side.normal, image.embed_position(k))
+                });
+                image_normals.push(solve3([xb[0], xb[1], xb[2]], rhs));
+            }
+        }
+        let masks = 1usize << s.sides.len();
+        let mut cand_start = Vec::with_capacity(masks + 1);
+        let mut cand = Vec::new();
+        for m in 0..masks {
+            cand_start.push(u16::try_from(cand.len()).expect("≤ 256 masks × 48 neighbours"));
+            for (i, sm) in sep.iter().enumerate() {
+                if usize::from(*sm) & !m == 0 {
+                    cand.push(u8::try_from(i).expect("at most 48 neighbours"));
+                }
+            }
+        }
+        cand_start.push(u16::try_from(cand.len()).expect("≤ 256 masks × 48 neighbours"));
+
+        let classes = core::array::from_fn(|cl| {
+            let r = class_radius(cl);
+            let reach = r + PROBE_MAX_RADIUS;
+            ClassData {
+                near_threshold: -k.sin(reach) * (1.0 + SLACK) - 1e-12,
+                far_threshold: k.sin(reach) * (1.0 + SLACK) + 1e-12,
+                p_ship: k.chart_radius(reach) * (1.0 + SLACK),
+                p_bullet: k.chart_radius(r + BULLET_RADIUS) * (1.0 + SLACK),
+            }
+        });
+        let grid_half = match s.kind {
+            SurfaceKind::Torus => TORUS_HALF_SIDE,
+            _ => s.chart_circumradius,
+        } * (1.0 + SLACK)
+            // A ship's query disk (radius 0.05) may leave D's box; 0.06 chart units cover it
+            // wherever λ ≥ 5/6 (everywhere in D and its RP² ghosts' reach).
+            + 0.06;
+        // The largest footprint radius over D: at the centre for κ ≤ 0 (λ smallest there), at
+        // the rim for κ > 0.
+        let p_max = k.chart_radius(ROCK_RADIUS[0] + BULLET_RADIUS);
+        let edge = kappa_geom::c(s.chart_circumradius, 0.0);
+        let rho = [Complex::ZERO, edge]
+            .iter()
+            .filter_map(|z| chart_circle(k.value(), p_max, *z).map(|(_, r)| r))
+            .fold(0.0_f64, f64::max);
+        let cells = (2.0 * grid_half / (rho * 1.5)).ceil();
+        let grid_n = if (1.0..=64.0).contains(&cells) {
+            cells as usize
+        } else {
+            64
+        };
+        Self {
+            cand_start,
+            cand,
+            image_normals,
+            normals: s.sides.iter().map(|side| side.normal).collect(),
+            classes,
+            grid_half,
+            grid_n,
+            p_ship_query: k.chart_radius(SHIP_RADIUS - BULLET_RADIUS) * (1.0 + SLACK),
+            inv_cell: grid_n as f64 / (2.0 * grid_half),
+        }
+    }
+
+    #[inline]
+    fn candidates(&self, mask: usize) -> &[u8] {
+        let a = usize::from(self.cand_start[mask]);
+        let b = usize::from(self.cand_start[mask + 1]);
+        &self.cand[a..b]
+    }
+
+    #[inline]
+    fn cell_coord(&self, x: f64) -> isize {
+        ((x + self.grid_half) * self.inv_cell) as isize
+    }
+
+    #[inline]
+    fn cell_of(&self, z: Complex) -> usize {
+        let n = self.grid_n as isize;
+        let ix = self.cell_coord(z.re).clamp(0, n - 1);
+        let iy = self.cell_coord(z.im).clamp(0, n - 1);
+        (iy * n + ix) as usize
+    }
+}
+
+/// One image of a target body.
+#[derive(Clone, Copy, Debug)]
+struct Target {
+    /// Index into rocks (class < 3) or ships (class 3).
+    index: u32,
+    class: u8,
+    /// 0 = identity, i + 1 = `neighbours[i]`.
+    deck: u8,
+    /// The footprint circle against ship probes (also the grid footprint).
+    centre_ship: Complex,
+    rho2_ship: f64,
+    /// The footprint circle against bullet probes.
+    centre_bullet: Complex,
+    rho2_bullet: f64,
+    /// Cell range, inclusive.
+    cells: [u16; 4],
+}
+
+/// A grid entry: a target image with its bullet footprint inline, so that the bullets' scan of
+/// a cell reads one contiguous run of memory.
+#[derive(Clone, Copy, Debug, Default)]
+struct CellItem {
+    centre_bullet: Complex,
+    rho2_bullet: f64,
+    target: u32,
+}
+
+/// Reused buffers of the broad phase (derived per step; not part of the state).
+#[derive(Debug, Default)]
+pub(crate) struct Scratch {
+    targets: Vec<Target>,
+    cell_start: Vec<u32>,
+    cell_items: Vec<CellItem>,
+    /// Per target: the last ship probe that tested it.
+    seen: Vec<u32>,
+    pub(crate) hits: Vec<Hit>,
+}
+
+impl Clone for Scratch {
+    /// A clone keeps the capacities (not the contents), so a cloned world steps without
+    /// allocating, like the original.
+    fn clone(&self) -> Self {
+        Self {
+            targets: Vec::with_capacity(self.targets.capacity()),
+            cell_start: Vec::with_capacity(self.cell_start.capacity()),
+            cell_items: Vec::with_capacity(self.cell_items.capacity()),
+            seen: Vec::with_capacity(self.seen.capacity()),
+            hits: Vec::with_capacity(self.hits.capacity()),
+        }
+    }
+}
+
+/// The distance from probe position `zp` to the image `deck` of the target at `zt`, exactly as
+/// [`Surface::distance_reduced`] computes that image's term.
+#[inline]
+fn image_distance(k: Kappa, s: &Surface, zp: Complex, deck: u8, zt: Complex) -> f64 {
+    if deck == 0 {
+        k.distance(zp, zt)
+    } else {
+        distance_to_image(k, zp, s.neighbours[usize::from(deck) - 1], zt)
+    }
+}
+
+/// The bodies of one step, in id order.
+pub(crate) struct Bodies<'a> {
+    pub(crate) ships: &'a [Ship],
+    pub(crate) rocks: &'a [Rock],
+    pub(crate) bullets: &'a [Bullet],
+}
+
+impl Scratch {
+    fn push_target(&mut self, t: &Tables, s: &Surface, index: u32, class: usize, pose: Isometry) {
+        let k = s.kappa;
+        let cd = t.classes[class];
+        let z = fast_position(pose);
+        let x = pose.embed_position(k);
+        let mut mask = 0usize;
+        for (j, n) in t.normals.iter().enumerate() {
+            mask |= usize::from(dot3(*n, x) > cd.near_threshold) << j;
+        }
+        self.push_image(t, k, index, class, 0, z);
+        if mask != 0 {
+            for &g in t.candidates(mask) {
+                // Only images within R of every side's half-plane can reach a probe in D (the
+                // test of `Surface::ghosts`), evaluated on X(c) through the pulled-back normals.
+                let ns = t.normals.len();
+                let normals = &t.image_normals[usize::from(g) * ns..(usize::from(g) + 1) * ns];
+                // One branch on the largest test (fewer mispredictions than a short circuit).
+                let worst = normals
+                    .iter()
+                    .fold(f64::NEG_INFINITY, |w, m| w.max(dot3(*m, x)));
+                if worst <= cd.far_threshold {
+                    let q = s.neighbours[usize::from(g)].mul_raw(k, pose);
+                    self.push_image(t, k, index, class, g + 1, fast_position(q));
+                }
+            }
+        }
+    }
+
+    #[inline]
+    fn push_image(&mut self, t: &Tables, k: Kappa, index: u32, class: usize, deck: u8, z: Complex) {
+        let cd = t.classes[class];
+        let Some(((cs, rs), (cb, rb))) = chart_circles(k.value(), cd.p_ship, cd.p_bullet, z) else {
+            return;
+        };
+        let n = t.grid_n as isize;
+        let x0 = t.cell_coord(cb.re - rb);
+        let x1 = t.cell_coord(cb.re + rb);
+        let y0 = t.cell_coord(cb.im - rb);
+        let y1 = t.cell_coord(cb.im + rb);
+        if x1 < 0 || y1 < 0 || x0 >= n || y0 >= n {
+            return; // entirely outside D's box: no probe can be inside it
+        }
+        let cl = |v: isize| v.clamp(0, n - 1) as u16;
+        self.targets.push(Target {
+            index,
+            class: class as u8,
+            deck,
+            centre_ship: cs,
+            rho2_ship: rs * rs,
+            centre_bullet: cb,
+            rho2_bullet: rb * rb,
+            cells: [cl(x0), cl(x1), cl(y0), cl(y1)],
+        });
+    }
+
+    /// Build the grid over this step's targets (counting sort into cells).
+    fn build_grid(&mut self, t: &Tables) {
+        let n = t.grid_n;
+        self.cell_start.clear();
+        self.cell_start.resize(n * n + 1, 0);
+        for tg in &self.targets {
+            let [x0, x1, y0, y1] = tg.cells;
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    self.cell_start[usize::from(iy) * n + usize::from(ix) + 1] += 1;
+                }
+            }
+        }
+        let mut sum = 0;
+        for c in &mut self.cell_start {
+            sum += *c;
+            *c = sum;
+        }
+        let total = self.cell_start[n * n] as usize;
+        self.cell_items.clear();
+        self.cell_items.resize(total, CellItem::default());
+        // Fill, using cell_start[c] as the cursor and restoring it afterwards.
+        for (ti, tg) in self.targets.iter().enumerate() {
+            let [x0, x1, y0, y1] = tg.cells;
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let c = usize::from(iy) * n + usize::from(ix);
+                    let slot = self.cell_start[c] as usize;
+                    self.cell_items[slot] = CellItem {
+                        centre_bullet: tg.centre_bullet,
+                        rho2_bullet: tg.rho2_bullet,
+                        target: ti as u32,
+                    };
+                    self.cell_start[c] += 1;
+                }
+            }
+        }
+        for c in (1..=n * n).rev() {
+            self.cell_start[c] = self.cell_start[c - 1];
+        }
+        self.cell_start[0] = 0;
+    }
+
+    /// Find every contact of this step into `self.hits`, sorted and without duplicates.
+    pub(crate) fn detect(&mut self, mode: CollisionMode, s: &Surface, bodies: &Bodies<'_>) {
+        self.hits.clear();
+        match mode {
+            CollisionMode::BroadPhase => self.detect_broad(s, bodies),
+            CollisionMode::Naive => self.detect_naive(s, bodies),
+        }
+        self.hits.sort_unstable();
+        self.hits.dedup();
+    }
+
+    fn detect_broad(&mut self, s: &Surface, bodies: &Bodies<'_>) {
+        let t = tables(s.kind);
+        let k = s.kappa;
+        self.targets.clear();
+        for (i, r) in bodies.rocks.iter().enumerate() {
+            self.push_target(t, s, i as u32, r.size.index(), r.pose);
+        }
+        for (i, sh) in bodies.ships.iter().enumerate() {
+            self.push_target(t, s, i as u32, SHIP_CLASS, sh.pose);
+        }
+        self.build_grid(t);
+        // Exact positions, as the baseline computes them, only for the exact tests.
+        let target_position = |tg: &Target| {
+            if usize::from(tg.class) == SHIP_CLASS {
+                bodies.ships[tg.index as usize].pose.position()
+            } else {
+                bodies.rocks[tg.index as usize].pose.position()
+            }
+        };
+        for (bi, b) in bodies.bullets.iter().enumerate() {
+            let zf = fast_position(b.pose);
+            let cell = t.cell_of(zf);
+            let (a, e) = (
+                self.cell_start[cell] as usize,
+                self.cell_start[cell + 1] as usize,
+            );
+            for item in &self.cell_items[a..e] {
+                if (zf - item.centre_bullet).norm_sqr() >= item.rho2_bullet {
+                    continue;
+                }
+                let tg = &self.targets[item.target as usize];
+                let is_ship = usize::from(tg.class) == SHIP_CLASS;
+                let rt = class_radius(usize::from(tg.class));
+                let (zp, zt) = (b.pose.position(), target_position(tg));
+                if image_distance(k, s, zp, tg.deck, zt) < BULLET_RADIUS + rt {
+                    self.hits.push(if is_ship {
+                        Hit::BulletShip {
+                            bullet: bi as u32,
+                            ship: tg.index,
+                        }
+                    } else {
+                        Hit::BulletRock {
+                            bullet: bi as u32,
+                            rock: tg.index,
+                        }
+                    });
+                }
+            }
+        }
+        // A ship within r_t + SHIP_RADIUS of a target image has, on the geodesic toward it
+        // and within SHIP_RADIUS − BULLET_RADIUS of itself, a point within r_t + BULLET_RADIUS
+        // of the image — inside the image's (bullet) footprint: so a ship scans every cell its
+        // own disk of that radius meets. A target seen in two cells is tested once.
+        self.seen.clear();
+        self.seen.resize(self.targets.len(), u32::MAX);
+        for (si, sh) in bodies.ships.iter().enumerate() {
+            let zf = fast_position(sh.pose);
+            let Some((qc, qr)) = chart_circle(k.value(), t.p_ship_query, zf) else {
+                continue;
+            };
+            let n = t.grid_n as isize;
+            let cl = |v: f64| t.cell_coord(v).clamp(0, n - 1) as usize;
+            for iy in cl(qc.im - qr)..=cl(qc.im + qr) {
+                for ix in cl(qc.re - qr)..=cl(qc.re + qr) {
+                    let cell = iy * t.grid_n + ix;
+                    let (a, e) = (
+                        self.cell_start[cell] as usize,
+                        self.cell_start[cell + 1] as usize,
+                    );
+                    for item in &self.cell_items[a..e] {
+                        let ti = item.target as usize;
+                        if self.seen[ti] == si as u32 {
+                            continue;
+                        }
+                        self.seen[ti] = si as u32;
+                        let tg = &self.targets[ti];
+                        let is_ship = usize::from(tg.class) == SHIP_CLASS;
+                        if is_ship && tg.index as usize <= si {
+                            continue; // each ship pair once, from the lower id; never itself
+                        }
+                        if (zf - tg.centre_ship).norm_sqr() >= tg.rho2_ship {
+                            continue;
+                        }
+                        let rt = class_radius(usize::from(tg.class));
+                        let (zp, zt) = (sh.pose.position(), target_position(tg));
+                        if image_distance(k, s, zp, tg.deck, zt) < SHIP_RADIUS + rt {
+                            self.hits.push(if is_ship {
+                                Hit::ShipShip {
+                                    a: si as u32,
+                                    b: tg.index,
+                                }
+                            } else {
+                                Hit::ShipRock {
+                                    ship: si as u32,
+                                    rock: tg.index,
+                                }
+                            });
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    fn detect_naive(&mut self, s: &Surface, bodies: &Bodies<'_>) {
+        let touch = |za: Complex, zb: Complex, r: f64| s.distance_reduced(za, zb) < r;
+        for (bi, b) in bodies.bullets.iter().enumerate() {
+            let zp = b.pose.position();
+            for (ri, r) in bodies.rocks.iter().enumerate() {
+                if touch(zp, r.pose.position(), BULLET_RADIUS + r.size.radius()) {
+                    self.hits.push(Hit::BulletRock {
+                        bullet: bi as u32,
+                        rock: ri as u32,
+                    });
+                }
+            }
+            for (si, sh) in bodies.ships.iter().enumerate() {
+                if touch(zp, sh.pose.position(), BULLET_RADIUS + SHIP_RADIUS) {
+                    self.hits.push(Hit::BulletShip {
+                        bullet: bi as u32,
+                        ship: si as u32,
+                    });
+                }
+            }
+        }
+        for (si, sh) in bodies.ships.iter().enumerate() {
+            let zp = sh.pose.position();
+            for (ri, r) in bodies.rocks.iter().enumerate() {
+                if touch(zp, r.pose.position(), SHIP_RADIUS + r.size.radius()) {
+                    self.hits.push(Hit::ShipRock {
+                        ship: si as u32,
+                        rock: ri as u32,
+                    });
+                }
+            }
+            for (sj, other) in bodies.ships.iter().enumerate().skip(si + 1) {
+                if touch(zp, other.pose.position(), 2.0 * SHIP_RADIUS) {
+                    self.hits.push(Hit::ShipShip {
+                        a: si as u32,
+                        b: sj as u32,
+                    });
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::entity::{EntityId, RockSize};
+    use crate::input::PlayerId;
+    use kappa_geom::{Parity, c};
+
+    /// SplitMix64 in [0, 1).
+    struct Rng(u64);
+    impl Rng {
+        fn unit(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A random pose in D, mostly within 0.3 of the boundary (where images matter), by pulling
+    /// chart points toward the rim of D's box and rejecting those outside D.
+    fn pose_near_edge(s: &Surface, rng: &mut Rng) -> Isometry {
+        let k = s.kappa;
+        let half = match s.kind {
+            SurfaceKind::Torus => TORUS_HALF_SIDE,
+            _ => s.chart_circumradius,
+        };
+        loop {
+            let u = 2.0 * rng.unit() - 1.0;
+            let v = 2.0 * rng.unit() - 1.0;
+            // Push |u|, |v| toward 1: most points land near the sides and corners.
+            let f = |t: f64| t.signum() * t.abs().powf(0.3);
+            let z = c(f(u) * half, f(v) * half);
+            if s.contains(z) {
+                let parity = if rng.unit() < 0.5 {
+                    Parity::Even
+                } else {
+                    Parity::Odd
+                };
+                return Isometry::from_pose(k, z, 6.0 * rng.unit(), parity);
+            }
+        }
+    }
+
+    /// The broad phase finds exactly the naive hit set for random bodies near edges and
+    /// corners, on every surface (the grid, the candidate tables and the chart-circle tests
+    /// never drop a contact).
+    #[test]
+    fn broad_equals_naive_near_edges() {
+        let mut rng = Rng(7);
+        let id = |i: usize| EntityId(i as u32 + 1);
+        let owner = PlayerId::new(0).expect("0 < MAX_PLAYERS");
+        for kind in SurfaceKind::ALL {
+            let s = kind.surface();
+            let mut total = 0;
+            for _ in 0..150 {
+                let rocks: Vec<Rock> = (0..24)
+                    .map(|i| Rock {
+                        id: id(i),
+                        size: RockSize::ALL[i % 3],
+                        pose: pose_near_edge(s, &mut rng),
+                        vel: Complex::ZERO,
+                        step: Isometry::IDENTITY,
+                    })
+                    .collect();
+                let ships: Vec<Ship> = (0..8)
+                    .map(|i| Ship {
+                        id: id(100 + i),
+                        owner,
+                        pose: pose_near_edge(s, &mut rng),
+                        vel: Complex::ZERO,
+                        turn_rate: 0.0,
+                        cooldown: 0,
+                        invulnerable: 0,
+                    })
+                    .collect();
+                let bullets: Vec<Bullet> = (0..64)
+                    .map(|i| Bullet {
+                        id: id(200 + i),
+                        owner,
+                        pose: pose_near_edge(s, &mut rng),
+                        vel: Complex::ZERO,
+                        range_left: 1.0,
+                        step: Isometry::IDENTITY,
+                        step_len: 0.0,
+                    })
+                    .collect();
+                let bodies = Bodies {
+                    ships: &ships,
+                    rocks: &rocks,
+                    bullets: &bullets,
+                };
+                let mut a = Scratch::default();
+                let mut b = Scratch::default();
+                a.detect(CollisionMode::BroadPhase, s, &bodies);
+                b.detect(CollisionMode::Naive, s, &bodies);
+                assert_eq!(a.hits, b.hits, "{kind}");
+                total += a.hits.len();
+            }
+            assert!(
+                total > 500,
+                "{kind}: only {total} contacts: the test is too sparse"
+            );
+        }
+    }
+
+    #[test]
+    fn tables_shape() {
+        for kind in SurfaceKind::ALL {
+            let s = kind.surface();
+            let t = tables(kind);
+            let nv = vertices(s).len();
+            assert_eq!(
+                nv,
+                match kind {
+                    SurfaceKind::Torus => 4,
+                    SurfaceKind::Elliptic => 0,
+                    SurfaceKind::Genus2 => 8,
+                }
+            );
+            // With no side near, no candidate; with all near, all neighbours.
+            assert!(t.candidates(0).is_empty(), "{kind}: mask 0 has candidates");
+            let all = (1usize << s.sides.len()) - 1;
+            assert_eq!(t.candidates(all).len(), s.neighbours.len());
+            assert!(t.grid_n >= 4 && t.grid_n <= 64, "{kind}: grid {}", t.grid_n);
+        }
+        // Near one octagon side only: the edge tile and a few vertex tiles, not 48.
+        let t = tables(SurfaceKind::Genus2);
+        assert!(t.candidates(1).len() <= 8, "{:?}", t.candidates(1));
+    }
+}

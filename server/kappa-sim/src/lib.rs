@@ -1,0 +1,66 @@
+//! # kappa-sim: the deterministic κ-generic Asteroids simulation
+//!
+//! A pure library: no async, no clock, no I/O (the `kappa-sim` binary alone reads and writes
+//! files). [`World::step`] advances one fixed tick of 1/60 s on whichever surface the match is
+//! played on — the flat torus (κ = 0), the elliptic plane RP² (κ = +1, non-orientable) or the
+//! genus-2 octagon (κ = −1) — with one code path: the [`kappa_geom::Surface`] is a value. The
+//! math is `shared/GEOMETRY.md` (§5 motion, §6 integrators, §7 surfaces).
+//!
+//! ## Conventions
+//! - Poses and body velocities as in `kappa-geom`: a pose `P` places a body (`P(0)` position,
+//!   `2 arg α` heading, parity = mirrored); body motion multiplies on the right
+//!   (`P ← P·exp(hξ)`), the surface's deck maps on the left. Every pose is renormalised and
+//!   reduced into the fundamental domain D after every step.
+//! - Body velocities are in the body frame (Re forward, Im to the body's own left), so they are
+//!   untouched by reductions, and controls act in the ship's own frame: after an RP² crossing
+//!   mirrors a ship (its parity is state), LEFT still turns it toward its own left.
+//! - Lengths are metric (curvature radius 1), times in ticks or seconds; every constant lives
+//!   once in [`config`].
+//!
+//! ## Layout
+//! - [`config`]: every game constant with its unit; [`MatchConfig`] (surface, PvP, friendly
+//!   fire, lives, waves, free-body integrator).
+//! - [`input`]: [`PlayerId`], [`Buttons`], [`Input`] (tick + player + buttons).
+//! - [`entity`]: [`EntityId`], [`EntityKind`], [`RockSize`], the read-only [`EntityView`] and
+//!   [`PlayerView`].
+//! - [`event`]: [`Event`]s emitted per step (spawn, destroy, split, death, score, wave, join,
+//!   leave).
+//! - [`world`]: [`World`]: the state, `join`/`leave`/`step`, read access, `state_hash`.
+//! - [`integrate`]: exact geodesic flow, the ship's Strang splitting (§6.7), VI1 (§6.1),
+//!   VImid (§6.2), RK4; [`Integrator`] selects the free-body scheme.
+//! - `collide` (private): the broad phase (per-side ghost candidates + chart grid) and the
+//!   naive all-pairs × all-images baseline; [`CollisionMode`] picks one.
+//! - [`replay`]: the binary replay format (`REPLAY.md`), [`replay::parse`] (never panics),
+//!   [`replay::Recorder`].
+//! - [`bot`]: deterministic built-in bots.
+//! - [`scenario`]: the standard benchmark match.
+//! - [`accuracy`]: the integrator accuracy table of §6.5.
+//! - `rng` (private): the seeded ChaCha8 stream.
+//!
+//! ## Determinism
+//! The same config, seed and inputs give bit-identical states on every run and platform:
+//! transcendentals come from the pure-Rust `libm` (through `kappa-geom`), every formula has a
+//! fixed operation order (Rust never contracts to FMA), the PRNG is ChaCha8 with floats made
+//! here, entities live in id-ordered vectors, and no hash map is iterated.
+
+pub mod accuracy;
+pub mod bot;
+mod collide;
+pub mod config;
+pub mod entity;
+pub mod event;
+pub mod input;
+pub mod integrate;
+pub mod replay;
+mod rng;
+pub mod scenario;
+pub mod world;
+
+pub use collide::CollisionMode;
+pub use config::MatchConfig;
+pub use entity::{EntityId, EntityKind, EntityView, PlayerView, RockSize};
+pub use event::{DestroyCause, Event, Killer};
+pub use input::{Buttons, Input, PlayerId};
+pub use integrate::Integrator;
+pub use replay::{Recorder, Replay, ReplayError};
+pub use world::{ConfigError, PlayerError, World};

@@ -1,0 +1,208 @@
+//! The `kappa-sim` binary: run → record → replay prints the same last line; bad arguments and
+//! bad files give a message and a non-zero exit, never a panic.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_kappa-sim"))
+}
+
+fn last_line(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout)
+        .lines()
+        .last()
+        .unwrap_or_default()
+        .to_owned()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("kappa-sim-cli-{}-{name}", std::process::id()))
+}
+
+#[track_caller]
+fn assert_clean_failure(o: &Output, what: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{what}: exit 0");
+    assert!(!err.contains("panicked"), "{what}: panicked: {err}");
+    assert!(!err.trim().is_empty(), "{what}: no message");
+}
+
+#[test]
+fn run_record_replay_same_hash() {
+    for surface in ["torus", "elliptic", "genus2"] {
+        let file = tmp(&format!("{surface}.ksr"));
+        let run = bin()
+            .args([
+                "run",
+                "--surface",
+                surface,
+                "--seed",
+                "42",
+                "--ticks",
+                "300",
+                "--bots",
+                "3",
+            ])
+            .arg("--record")
+            .arg(&file)
+            .output()
+            .expect("the binary runs");
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let line = last_line(&run);
+        assert!(
+            line.starts_with("hash ") && line.len() == 21,
+            "last line {line:?}"
+        );
+        let replay = bin()
+            .arg("replay")
+            .arg(&file)
+            .output()
+            .expect("the binary runs");
+        assert!(
+            replay.status.success(),
+            "{}",
+            String::from_utf8_lossy(&replay.stderr)
+        );
+        assert_eq!(last_line(&replay), line, "{surface}");
+        let again = bin()
+            .args([
+                "run",
+                "--surface",
+                surface,
+                "--seed",
+                "42",
+                "--ticks",
+                "300",
+                "--bots",
+                "3",
+            ])
+            .output()
+            .expect("the binary runs");
+        assert_eq!(last_line(&again), line, "{surface}: not deterministic");
+        let _ = std::fs::remove_file(&file);
+    }
+}
+
+#[test]
+fn bad_arguments_fail_cleanly() {
+    for args in [
+        vec![
+            "run",
+            "--surface",
+            "sphere",
+            "--seed",
+            "1",
+            "--ticks",
+            "1",
+            "--bots",
+            "1",
+        ],
+        vec![
+            "run",
+            "--surface",
+            "torus",
+            "--seed",
+            "-1",
+            "--ticks",
+            "1",
+            "--bots",
+            "1",
+        ],
+        vec![
+            "run",
+            "--surface",
+            "torus",
+            "--seed",
+            "1",
+            "--ticks",
+            "x",
+            "--bots",
+            "1",
+        ],
+        vec![
+            "run",
+            "--surface",
+            "torus",
+            "--seed",
+            "1",
+            "--ticks",
+            "1",
+            "--bots",
+            "99",
+        ],
+        vec!["run", "--surface", "torus", "--seed", "1", "--ticks", "1"],
+        vec![
+            "run",
+            "--surface",
+            "torus",
+            "--seed",
+            "1",
+            "--ticks",
+            "1",
+            "--bots",
+            "1",
+            "--lives",
+            "0",
+        ],
+        vec!["fly"],
+        vec![],
+    ] {
+        let o = bin().args(&args).output().expect("the binary runs");
+        assert_clean_failure(&o, &format!("{args:?}"));
+    }
+}
+
+#[test]
+fn bad_files_fail_cleanly() {
+    let good = tmp("good.ksr");
+    let run = bin()
+        .args([
+            "run",
+            "--surface",
+            "genus2",
+            "--seed",
+            "1",
+            "--ticks",
+            "120",
+            "--bots",
+            "2",
+        ])
+        .arg("--record")
+        .arg(&good)
+        .output()
+        .expect("the binary runs");
+    assert!(run.status.success());
+    let bytes = std::fs::read(&good).expect("recorded");
+    let mut corrupt = bytes.clone();
+    let mid = corrupt.len() / 2;
+    corrupt[mid] ^= 0x55;
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("truncated", bytes[..bytes.len() / 2].to_vec()),
+        ("corrupt", corrupt),
+        ("foreign", b"#!/bin/sh\necho hello\n".to_vec()),
+        ("empty", Vec::new()),
+    ];
+    for (name, data) in cases {
+        let f = tmp(name);
+        std::fs::write(&f, data).expect("temp dir is writable");
+        let o = bin()
+            .arg("replay")
+            .arg(&f)
+            .output()
+            .expect("the binary runs");
+        assert_clean_failure(&o, name);
+        let _ = std::fs::remove_file(&f);
+    }
+    let o = bin()
+        .arg("replay")
+        .arg(tmp("missing"))
+        .output()
+        .expect("runs");
+    assert_clean_failure(&o, "missing file");
+    let _ = std::fs::remove_file(&good);
+}

@@ -1,0 +1,19 @@
+// kappa-proto: the Kappa Arcade wire protocol v1 (shared-proto/SPEC.md) for the browser client.
+//
+// Layout (mirror of the Rust crate shared-proto/rust):
+// - consts.generated.ts: every protocol constant (generated from consts.rs; do not edit).
+// - bits.ts: BitReader/BitWriter (SPEC §7) and every byte field.
+// - messages.ts: ClientMsg / ServerMsg discriminated unions (SPEC §3–4).
+// - codec.ts: decode (throws DecodeError only) and encode into a caller's Uint8Array.
+// - quant.ts: quantization of poses and velocities (SPEC §6).
+// - crc.ts: the table CRC (SPEC §6.4).
+// - json.ts: the JSON form used by the golden vectors (SPEC §9).
+
+export * from './consts.generated';
+export * from './bits';
+export * from './errors';
+export * from './messages';
+export * from './codec';
+export * from './quant';
+export * from './crc';
+export * from './json';

@@ -1,0 +1,190 @@
+// The messages of SPEC §3–4 as discriminated unions (mirror of shared-proto/rust/src/msg.rs and
+// snapshot.rs). Field names follow the JSON form of SPEC §9; only `token` (bytes) and `hash`
+// (a u64) have richer types here than in JSON.
+
+export const ROLES = ['player', 'spectator'] as const;
+export type Role = (typeof ROLES)[number];
+
+export const SURFACES = ['torus', 'elliptic', 'genus2'] as const;
+export type SurfaceName = (typeof SURFACES)[number];
+
+export const ROCK_SIZES = ['small', 'medium', 'large'] as const;
+export type RockSize = (typeof ROCK_SIZES)[number];
+
+export const ENTITY_KINDS = ['ship', 'rock', 'bullet'] as const;
+export type EntityKind = (typeof ENTITY_KINDS)[number];
+
+// ---- Client → server (SPEC §3)
+
+export interface Join {
+  readonly type: 'Join';
+  /** Always 1 when decoded; the encoder writes any value (for tests). */
+  readonly version: number;
+  readonly role: Role;
+  /** 16 bytes; all zero asks for a new slot. */
+  readonly token: Uint8Array;
+  /** 1..=24 bytes, name rules of SPEC §3. */
+  readonly name: string;
+}
+
+export interface Input {
+  readonly type: 'Input';
+  readonly seq: number;
+  /** The tick of the newest input; buttons[i] is for tick `tick − buttons.length + 1 + i`. */
+  readonly tick: number;
+  /** 1..=32 button bytes, bits 4–7 zero. */
+  readonly buttons: readonly number[];
+}
+
+export interface Ack {
+  readonly type: 'Ack';
+  readonly tick: number;
+}
+
+export interface Ping {
+  readonly type: 'Ping';
+  readonly nonce: number;
+}
+
+export type ClientMsg = Join | Input | Ack | Ping;
+
+// ---- Server → client (SPEC §4)
+
+export type Vertex = readonly [x: number, y: number];
+
+export interface Welcome {
+  readonly type: 'Welcome';
+  readonly version: number;
+  readonly role: Role;
+  /** 0..15, or 0xFF for a spectator. */
+  readonly slot: number;
+  readonly token: Uint8Array;
+  readonly tick: number;
+  readonly surface: SurfaceName;
+  readonly tickRate: number;
+  readonly snapshotRate: number;
+  readonly maxPlayers: number;
+  readonly options: number;
+  /** Simulation constants in kappa_sim::constants::WIRE_ORDER order. */
+  readonly constants: readonly number[];
+  /** Outlines (ship, rock small/medium/large, bullet): vertices ×127 of the body radius. */
+  readonly shapes: readonly (readonly Vertex[])[];
+}
+
+export interface PoseAbsolute {
+  readonly mode: 'absolute';
+  readonly qx: number;
+  readonly qy: number;
+  readonly h: number;
+  readonly parity: number;
+}
+
+export interface PoseResidual {
+  readonly mode: 'residual';
+  readonly dqx: number;
+  readonly dqy: number;
+  readonly dh: number;
+  readonly parity: number;
+}
+
+export type ShipMotion =
+  | (PoseAbsolute & { readonly ux: number; readonly uy: number })
+  | (PoseResidual & { readonly dux: number; readonly duy: number });
+
+export type BodyMotion =
+  | (PoseAbsolute & { readonly speed: number })
+  | (PoseResidual & { readonly dspeed: number });
+
+export type ShipRecord = {
+  readonly id: number;
+  readonly slot: number;
+  readonly flags: number;
+  readonly buttons: number;
+  readonly age: number;
+} & ShipMotion;
+
+export type RockRecord = {
+  readonly id: number;
+  readonly size: RockSize;
+  readonly age: number;
+} & BodyMotion;
+
+export type BulletRecord = {
+  readonly id: number;
+  readonly owner: number;
+  readonly age: number;
+} & BodyMotion;
+
+export interface PlayerRecord {
+  readonly slot: number;
+  readonly lives: number;
+  readonly alive: boolean;
+  readonly score: number;
+}
+
+export interface SnapshotHeader {
+  readonly tick: number;
+  /** 0xFFFF_FFFF for a keyframe. */
+  readonly baseline: number;
+  readonly moreParts: boolean;
+  readonly part: number;
+  /** The sim state hash (part 0 only), or null. */
+  readonly hash: bigint | null;
+  readonly tableCrc: number;
+  readonly inputAck: number;
+}
+
+export interface Snapshot extends SnapshotHeader {
+  readonly type: 'Snapshot';
+  readonly ships: readonly ShipRecord[];
+  readonly rocks: readonly RockRecord[];
+  readonly bullets: readonly BulletRecord[];
+  readonly removed: readonly number[];
+  readonly players: readonly PlayerRecord[];
+}
+
+export type GameEvent =
+  | { readonly kind: 'spawn'; readonly id: number; readonly entityKind: EntityKind }
+  | { readonly kind: 'destroy'; readonly id: number }
+  | { readonly kind: 'split'; readonly parent: number; readonly a: number; readonly b: number }
+  | { readonly kind: 'death'; readonly slot: number; readonly by: number }
+  | { readonly kind: 'score'; readonly slot: number; readonly score: number }
+  | { readonly kind: 'wave'; readonly number: number };
+
+export interface Events {
+  readonly type: 'Events';
+  readonly tick: number;
+  readonly events: readonly GameEvent[];
+}
+
+export interface Pong {
+  readonly type: 'Pong';
+  readonly nonce: number;
+  readonly tick: number;
+}
+
+export interface ErrorMsg {
+  readonly type: 'Error';
+  readonly code: number;
+  readonly text: string;
+}
+
+export interface Kick {
+  readonly type: 'Kick';
+  readonly code: number;
+  readonly text: string;
+}
+
+export interface RosterEntry {
+  readonly slot: number;
+  readonly connected: boolean;
+  readonly name: string;
+}
+
+export interface Roster {
+  readonly type: 'Roster';
+  readonly spectators: number;
+  readonly players: readonly RosterEntry[];
+}
+
+export type ServerMsg = Welcome | Snapshot | Events | Pong | ErrorMsg | Kick | Roster;
