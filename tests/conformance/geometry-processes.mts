@@ -46,7 +46,7 @@ function run(name: string, cmd: string, args: string[]): Promise<string[]> {
 }
 
 const implementations: [string, string, string[]][] = [
-  ['rust', join(root, 'target/release/kappa-geom-conformance'), []],
+  ['rust', join(process.env['CARGO_TARGET_DIR'] ?? join(root, 'target'), 'release/kappa-geom-conformance'), []],
   ['typescript', 'npm', ['run', '--silent', 'conformance', '-w', 'client']],
 ];
 
