@@ -8,7 +8,7 @@ NPM ?= npm
 BIND ?= 127.0.0.1:8080
 
 .PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
-        bench bench-geom bench-net bench-fanout node-deps client-build help fuzz-proto
+        bench bench-geom bench-net bench-fanout node-deps client-build help fuzz fuzz-smoke
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -26,7 +26,7 @@ client-build: node-deps
 	$(NPM) run -s build -w client
 
 ## Every check, in the order that fails fastest.
-test: lint codegen-check vectors-check test-rust test-ts conformance
+test: lint codegen-check vectors-check test-rust test-ts conformance fuzz-smoke
 	@echo "make test: all checks passed"
 
 lint: node-deps
@@ -61,12 +61,14 @@ vectors-check:
 	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- --check shared-proto/vectors/geometry.json
 	$(CARGO) run -q -p kappa-proto --bin kappa-proto-vectors -- --check shared-proto/vectors/proto.json
 
-## Protocol fuzzing (nightly + cargo-fuzz; not part of `make test`). FUZZ_RUNS per target.
-FUZZ_RUNS ?= 1000000
-fuzz-proto:
-	cd shared-proto/rust && for t in client_msg server_msg roundtrip session; do \
-	  mkdir -p fuzz/work/$$t && cargo +nightly fuzz run -a $$t fuzz/work/$$t fuzz/corpus/$$t -- -runs=$(FUZZ_RUNS) -max_len=1400 || exit 1; \
-	done
+## Fuzzing (nightly + cargo-fuzz): every decoder of outside bytes, the connection state
+## machine and the replay reader. `fuzz-smoke` (20 000 runs each) is part of `make test`;
+## `make fuzz FUZZ_RUNS=10000000` does the long runs.
+FUZZ_RUNS ?= 10000000
+fuzz:
+	RUNS=$(FUZZ_RUNS) tests/fuzz/run.sh
+fuzz-smoke:
+	tests/fuzz/run.sh
 
 ## Benchmarks (figures, never assertions).
 bench: bench-geom bench-net bench-fanout
