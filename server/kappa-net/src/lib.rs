@@ -215,34 +215,47 @@ impl Predictor {
     /// The state predicted from `r` at `tick` (≥ the anchor; ships step whole ticks).
     #[must_use]
     pub fn predict(&self, r: &Reference, tick: u64) -> Predicted {
-        let k = self.surface.kappa;
-        let n = tick.saturating_sub(r.anchor);
         let start = self.pose(r.pose);
         match r.body {
-            RefBody::Ship {
-                buttons, ux, uy, ..
-            } => {
-                let b = Buttons::from_bits_truncate(buttons);
-                let turn = self.turns[usize::from((b.turn() + 1).unsigned_abs())];
-                let thrust = if b.contains(Buttons::THRUST) {
-                    SHIP_THRUST
-                } else {
-                    0.0
+            RefBody::Ship { ux, uy, .. } => {
+                let at_anchor = Predicted {
+                    pose: start,
+                    velocity: quant::dequantize_ship_velocity(ux, uy),
                 };
-                let mut pose = start;
-                let mut u = quant::dequantize_ship_velocity(ux, uy);
-                for _ in 0..n {
-                    let (p, v) = ship_step(k, pose, u, turn, thrust, SHIP_MAX_SPEED, TICK);
-                    pose = self.reduce(p);
-                    u = v;
-                }
-                Predicted { pose, velocity: u }
+                self.advance_ship(r, at_anchor, tick.saturating_sub(r.anchor))
             }
             RefBody::Rock { speed, .. } | RefBody::Bullet { speed, .. } => {
                 // Ticks as f64: exact for any tick count a match reaches.
+                let n = tick.saturating_sub(r.anchor);
                 self.predict_body(start, quant::dequantize_speed(speed), n as f64)
             }
         }
+    }
+
+    /// `n` more ticks of a ship predicted from `r` (its buttons held) from the state `from`.
+    /// Stepping a cached state on gives exactly the bits of predicting from the anchor: the
+    /// same operations in the same order.
+    #[must_use]
+    pub fn advance_ship(&self, r: &Reference, from: Predicted, n: u64) -> Predicted {
+        let k = self.surface.kappa;
+        let buttons = match r.body {
+            RefBody::Ship { buttons, .. } => Buttons::from_bits_truncate(buttons),
+            _ => Buttons::NONE,
+        };
+        let turn = self.turns[usize::from((buttons.turn() + 1).unsigned_abs())];
+        let thrust = if buttons.contains(Buttons::THRUST) {
+            SHIP_THRUST
+        } else {
+            0.0
+        };
+        let mut pose = from.pose;
+        let mut u = from.velocity;
+        for _ in 0..n {
+            let (p, v) = ship_step(k, pose, u, turn, thrust, SHIP_MAX_SPEED, TICK);
+            pose = self.reduce(p);
+            u = v;
+        }
+        Predicted { pose, velocity: u }
     }
 
     /// A rock or bullet at `pose` moving at `speed` along its heading, `ticks` later (any real
@@ -486,6 +499,9 @@ pub fn table_crc(p: &Predictor, table: &Table) -> Result<u32, EncodeError> {
 pub struct Publisher {
     predictor: Predictor,
     current: Table,
+    /// Each ship reference's prediction at the last published tick, so that checking it costs
+    /// one step per interval instead of re-running every tick since its anchor.
+    ship_predictions: BTreeMap<u32, (Reference, u64, Predicted)>,
     history: VecDeque<Arc<Table>>,
     /// References re-issued since creation (a measure of prediction quality).
     pub reissued: u64,
@@ -498,6 +514,7 @@ impl Publisher {
         Self {
             predictor: Predictor::new(surface, interval),
             current: Table::default(),
+            ship_predictions: BTreeMap::new(),
             history: VecDeque::with_capacity(HISTORY),
             reissued: 0,
         }
@@ -529,19 +546,28 @@ impl Publisher {
         let p = &self.predictor;
         let max_age = u64::from(MAX_REF_AGE_SNAPSHOTS) * p.interval;
         let mut next = BTreeMap::new();
+        let mut predictions = BTreeMap::new();
+        let mut reissued = 0;
         for e in world.entities() {
             let id = e.id.0;
             let truth = self.truth(&e, buttons, tick);
-            let keep =
-                self.current.entities.get(&id).copied().filter(|old| {
-                    tick - old.anchor < max_age && self.still_valid(old, &truth, tick)
-                });
+            let keep = self.current.entities.get(&id).copied().filter(|old| {
+                if tick - old.anchor >= max_age {
+                    return false;
+                }
+                let pred = self.prediction_at(id, old, tick);
+                if matches!(old.body, RefBody::Ship { .. }) {
+                    predictions.insert(id, (*old, tick, pred));
+                }
+                self.still_valid(old, &truth, pred)
+            });
             let r = keep.unwrap_or_else(|| {
-                self.reissued += 1;
+                reissued += 1;
                 truth.reference
             });
             next.insert(id, r);
         }
+        self.reissued += reissued;
         let players = world
             .players()
             .map(|pv| {
@@ -565,6 +591,7 @@ impl Publisher {
         // The publisher built every value from quantizers that clamp to the wire's ranges.
         table.crc = table_crc(p, &table).expect("published references are encodable");
         self.current = table.clone();
+        self.ship_predictions = predictions;
         let table = Arc::new(table);
         if self.history.len() == HISTORY {
             self.history.pop_front();
@@ -638,8 +665,18 @@ impl Publisher {
         .anchored_at(tick)
     }
 
-    /// Whether `old` still predicts `truth` at `tick` within the tolerances.
-    fn still_valid(&self, old: &Reference, truth: &Truth, tick: u64) -> bool {
+    /// `old`'s prediction at `tick`, stepped on from the cached one when there is one.
+    fn prediction_at(&self, id: u32, old: &Reference, tick: u64) -> Predicted {
+        match self.ship_predictions.get(&id) {
+            Some((r, at, pred)) if r == old && *at <= tick => {
+                self.predictor.advance_ship(old, *pred, tick - at)
+            }
+            _ => self.predictor.predict(old, tick),
+        }
+    }
+
+    /// Whether `old`, predicted as `pred`, still matches `truth` within the tolerances.
+    fn still_valid(&self, old: &Reference, truth: &Truth, pred: Predicted) -> bool {
         let p = &self.predictor;
         // Kind-specific fields that the prediction does not produce must match exactly.
         let same_fields = match (old.body, truth.reference.body) {
@@ -675,7 +712,6 @@ impl Publisher {
         if !same_fields {
             return false;
         }
-        let pred = p.predict(old, tick);
         if pred.pose.parity != truth.pose.parity {
             return false;
         }
@@ -1056,4 +1092,44 @@ fn libm_cos(x: f64) -> f64 {
 
 fn libm_sin(x: f64) -> f64 {
     Complex::cis(x).im
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Stepping a cached ship prediction on gives the same bits as predicting from the anchor.
+    #[test]
+    fn advancing_a_cached_prediction_is_exact() {
+        for kind in SurfaceKind::ALL {
+            let p = Predictor::new(kind, 2);
+            for buttons in 0..16u8 {
+                let r = Reference {
+                    anchor: 100,
+                    pose: QPose {
+                        qx: 40_000,
+                        qy: -70_000,
+                        h: 1234,
+                        parity: buttons & 1,
+                    },
+                    body: RefBody::Ship {
+                        slot: 0,
+                        flags: 0,
+                        buttons,
+                        ux: 900,
+                        uy: -300,
+                    },
+                };
+                let mut cached = p.predict(&r, 100);
+                for t in (102..=340).step_by(2) {
+                    cached = p.advance_ship(&r, cached, 2);
+                    assert_eq!(
+                        cached,
+                        p.predict(&r, t),
+                        "{kind} buttons {buttons} tick {t}"
+                    );
+                }
+            }
+        }
+    }
 }
