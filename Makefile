@@ -8,7 +8,7 @@ NPM ?= npm
 BIND ?= 127.0.0.1:8080
 
 .PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
-        bench bench-geom bench-net bench-fanout node-deps client-build help fuzz fuzz-smoke
+        bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e node-deps client-build help fuzz fuzz-smoke
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -26,7 +26,7 @@ client-build: node-deps
 	$(NPM) run -s build -w client
 
 ## Every check, in the order that fails fastest.
-test: lint codegen-check vectors-check test-rust test-ts conformance fuzz-smoke
+test: lint codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke
 	@echo "make test: all checks passed"
 
 lint: node-deps
@@ -41,6 +41,11 @@ test-rust:
 test-ts: node-deps
 	$(NPM) test -s -w client
 	$(NPM) test -s -w shared-proto/ts
+
+## The browser tests: Debian's Chromium (headless, SwiftShader WebGL2) against the real server.
+e2e: client-build
+	$(CARGO) build --release -q -p kappa-server
+	$(NPM) run -s e2e -w client
 
 ## Both kernels answer the shared vector file through their real processes.
 conformance: node-deps
@@ -57,9 +62,11 @@ codegen-check:
 vectors:
 	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- shared-proto/vectors/geometry.json
 	$(CARGO) run -q -p kappa-proto --bin kappa-proto-vectors -- shared-proto/vectors/proto.json --corpus shared-proto/rust/fuzz/corpus
+	$(CARGO) run --release -q -p kappa-net --bin kappa-net-vectors -- shared-proto/vectors/net.json
 vectors-check:
 	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- --check shared-proto/vectors/geometry.json
 	$(CARGO) run -q -p kappa-proto --bin kappa-proto-vectors -- --check shared-proto/vectors/proto.json
+	$(CARGO) run --release -q -p kappa-net --bin kappa-net-vectors -- --check shared-proto/vectors/net.json
 
 ## Fuzzing (nightly + cargo-fuzz): every decoder of outside bytes, the connection state
 ## machine and the replay reader. `fuzz-smoke` (20 000 runs each) is part of `make test`;
@@ -71,11 +78,16 @@ fuzz-smoke:
 	tests/fuzz/run.sh
 
 ## Benchmarks (figures, never assertions).
-bench: bench-geom bench-net bench-fanout
+bench: bench-geom bench-sim bench-net bench-fanout bench-fps
 
 bench-geom:
 	$(CARGO) bench -p kappa-geom --bench geom
+bench-sim:
+	$(CARGO) bench -p kappa-sim --bench tick
+	$(CARGO) bench -p kappa-sim --bench integrators
 bench-net:
 	$(CARGO) bench -p kappa-net --bench bandwidth
 bench-fanout:
 	$(CARGO) bench -p kappa-server --bench fanout
+bench-fps: client-build
+	$(NPM) run -s bench:fps -w client

@@ -1,6 +1,99 @@
-// Placeholder entry point: the WebGL2 client is not written yet. The geometry kernel it will draw
-// with is in ./geom (pure functions, no DOM).
-const root = document.querySelector<HTMLDivElement>('#app');
-if (root !== null) {
-  root.textContent = 'Kappa Arcade — client coming';
+/**
+ * Kappa Arcade's entry point: parse the URL, put up the canvas, and show either the lobby (over
+ * a local demo match), an offline demo match (`?demo=SURFACE`), or a live match
+ * (`?match=ID&role=…&view=…`).
+ *
+ * Demo extras for the bench and tests: `ships=`, `rocks=`, `bullets=` (counts), `seed=`.
+ */
+
+import type { SurfaceName } from './geom/surface';
+import { DemoMatchView } from './render/demo';
+import { App, type ViewSettings } from './ui/app';
+import { getMatch, wsUrl } from './ui/api';
+import { installDebugHook } from './ui/debug';
+import { Lobby, savedName } from './ui/lobby';
+import { netAvailable, openConnection } from './ui/net';
+import { type UrlState, parseUrl, shownKappa } from './ui/url';
+import './ui/style.css';
+
+function count(q: URLSearchParams, key: string, fallback: number, max: number): number {
+  const v = Number(q.get(key));
+  return q.has(key) && Number.isInteger(v) && v >= 0 ? Math.min(v, max) : fallback;
 }
+
+function settingsFrom(url: UrlState, sim: SurfaceName, defaults: Partial<ViewSettings>): Partial<ViewSettings> {
+  return {
+    ...defaults,
+    split: url.view === 'split',
+    kappa: shownKappa(url, sim),
+    ...(url.camera !== null ? { camera: url.camera } : {}),
+    ...(url.projection !== null ? { projection: url.projection } : {}),
+    overlays: url.overlays,
+  };
+}
+
+async function start(): Promise<void> {
+  const root = document.querySelector<HTMLDivElement>('#app');
+  if (root === null) {
+    return;
+  }
+  const url = parseUrl(location.search);
+  const q = new URLSearchParams(location.search);
+  const background = new DemoMatchView({ surface: 'genus2', ships: 4, rocks: 14, bullets: 6, seed: 3 });
+  let app: App;
+  try {
+    app = new App(root, background, url);
+  } catch (e) {
+    root.textContent = `Kappa Arcade needs WebGL2: ${e instanceof Error ? e.message : String(e)}`;
+    console.error(e);
+    return;
+  }
+  installDebugHook(app);
+  if (url.demo !== null) {
+    const demo = new DemoMatchView({
+      surface: url.demo,
+      ships: count(q, 'ships', 3, 16),
+      rocks: count(q, 'rocks', 10, 256),
+      bullets: count(q, 'bullets', 4, 1024),
+      seed: count(q, 'seed', 11, 1 << 30),
+      mySlot: 0,
+    });
+    app.setView(demo, null, settingsFrom(url, url.demo, { camera: 'domain' }), true, (bits) => demo.setButtons(bits));
+    return;
+  }
+  if (url.match === null) {
+    app.setView(background, null, { camera: 'domain', kappa: -1 }, false);
+    new Lobby(root, (to) => {
+      location.href = to;
+    });
+    return;
+  }
+  // a live match
+  app.setView(background, null, {}, true);
+  app.showStatus('Connecting…');
+  try {
+    const summary = await getMatch(url.match);
+    if (!netAvailable()) {
+      app.showStatus('This build has no network layer yet (src/net/ws.ts): showing a local demo instead.');
+      return;
+    }
+    const name = (url.name ?? savedName()) || 'player';
+    const tokenKey = `kappa.token.${summary.id}`;
+    const saved = url.role === 'player' ? sessionStorage.getItem(tokenKey) : null;
+    const conn = await openConnection(wsUrl(summary.id), url.role, name, saved ?? undefined);
+    if (conn === null) {
+      app.showStatus('No network layer in this build.');
+      return;
+    }
+    const token = conn.token();
+    if (url.role === 'player' && token !== null) {
+      // a reload of this tab rejoins the same slot
+      sessionStorage.setItem(tokenKey, token);
+    }
+    app.setView(conn.view, conn, settingsFrom(url, summary.surface, {}), true);
+  } catch (e) {
+    app.showStatus(`Could not join: ${e instanceof Error ? e.message : String(e)}`);
+  }
+}
+
+void start();

@@ -42,6 +42,30 @@ export interface ViewPlayer {
   connected: boolean;
 }
 
+/** The connection's state (the network layer's `Session`). */
+export type ConnectionStateName = 'connecting' | 'joining' | 'live' | 'reconnecting' | 'closed';
+
+/** The connection as the UI shows it. */
+export interface ViewConnection {
+  readonly state: ConnectionStateName;
+  /**
+   * Why the last connection dropped (while reconnecting) or why the session ended (closed);
+   * null while all is well. `name` is the SPEC §5 name of a server Error/Kick (`MATCH_FULL`,
+   * `BAD_TOKEN`, `REPLACED`, `MATCH_ENDED`, `SHUTTING_DOWN`, `TIMEOUT`, …) or a local one
+   * (`DROPPED`, `SILENT`, `UNREACHABLE`).
+   */
+  readonly problem: {
+    readonly source: 'error' | 'kick' | 'local';
+    readonly code: number;
+    readonly name: string;
+    readonly text: string;
+  } | null;
+  /** Reconnect attempts since the last Welcome (0 while connected). */
+  readonly attempt: number;
+  /** Ms until the next reconnect attempt (reconnecting), else null. */
+  readonly retryInMs: number | null;
+}
+
 /** The match as the renderer and HUD see it. */
 export interface MatchView {
   /** The surface the match is simulated on. */
@@ -67,4 +91,6 @@ export interface MatchView {
   players(): readonly ViewPlayer[];
   /** Whether this viewer's own ship has an odd parity now (the chirality marker after an RP² crossing). */
   mirrored(): boolean;
+  /** The connection state at `nowMs` (optional: a local demo view has no connection). */
+  connection?(nowMs: number): ViewConnection;
 }

@@ -97,13 +97,18 @@ pub fn dequantize_pose(qx: i32, qy: i32, h: u16, parity: u8, rho: f64) -> (Compl
 }
 
 /// The dequantized pose as an isometry of `surface`: `(α, β)` from `(a, θ)`, renormalised and
-/// reduced into the fundamental domain (SPEC §6.1).
+/// reduced into the fundamental domain (SPEC §6.1). Total: the wire can carry positions that no
+/// server sends (a corner of the 18-bit square lies outside the κ = −1 disk); such a position is
+/// pulled in radially to the domain's circumradius, so a hostile message cannot make a receiver
+/// compute with NaN.
 #[must_use]
 pub fn pose_isometry(surface: &Surface, qx: i32, qy: i32, h: u16, parity: u8) -> Isometry {
-    let (a, theta, eps) = dequantize_pose(qx, qy, h, parity, surface.chart_circumradius);
+    let rho = surface.chart_circumradius;
+    let (a, theta, eps) = dequantize_pose(qx, qy, h, parity, rho);
     let k = surface.kappa;
+    let a = if k.w(a) > 0.0 { a } else { a.scale(rho / a.abs()) };
     let pose = Isometry::from_pose(k, a, theta, eps).renormalized(k);
-    surface.reduce_pose(pose).value
+    surface.try_reduce_pose(pose).map_or(pose, |r| r.value)
 }
 
 /// A ship's body velocity: `round(u/VEL_STEP)` per component, clamped to 16 bits.
@@ -254,6 +259,27 @@ mod tests {
             let d = heading_residual(h, ph);
             prop_assert!((-1024..=1023).contains(&d));
             prop_assert_eq!(apply_heading_residual(ph, d), h);
+        }
+    }
+}
+
+#[cfg(test)]
+mod total_tests {
+    use super::*;
+    use kappa_geom::SurfaceKind;
+
+    /// Every corner and edge of the 18-bit square gives a finite pose in the domain.
+    #[test]
+    fn pose_isometry_is_total() {
+        for kind in SurfaceKind::ALL {
+            let s = kind.surface();
+            for qx in [-Q, -Q / 2, 0, Q / 2, Q] {
+                for qy in [-Q, -Q / 2, 0, Q / 2, Q] {
+                    let p = pose_isometry(s, qx, qy, 100, 1);
+                    assert!(p.is_finite(), "{kind} {qx} {qy}");
+                    assert!(s.contains(p.position()), "{kind} {qx} {qy}: {:?}", p.position());
+                }
+            }
         }
     }
 }

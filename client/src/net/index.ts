@@ -1,0 +1,44 @@
+/**
+ * # The browser's network layer (SPEC §2–§6)
+ *
+ * What the renderer and UI use: `connect(url, role, name, token?)` → a `NetClient` with
+ * `view` (a `MatchView`, view.ts), `ready`, `setButtons`/`press` and `close`; the `session` for
+ * the connection state (`status`, `subscribe`), RTT and the rejoin token.
+ *
+ * ## Layout
+ * - `view`       — the `MatchView` interface the renderer reads (no sockets, no bytes).
+ * - `exact`      — the kernel operations of prediction in Rust's operation order (bit-matched).
+ * - `predict`    — `Predictor`: dequantization and prediction (mirror of `kappa_net::Predictor`).
+ * - `table`      — `Reference`, `Table`, `Assembler` (mirror of `kappa_net::Assembler`).
+ * - `clock`      — RTT (EWMA) and the server-tick estimate.
+ * - `session`    — `Session`: the protocol state machine over an abstract `Transport`.
+ * - `interp`     — allocation-free Lie-group interpolation for drawing.
+ * - `match-view` — `NetMatchView`: remote entities delayed and blended, own ship predicted.
+ * - `ws`         — the WebSocket transport and `connect` (the only DOM-dependent module).
+ *
+ * The cross-language proof is `shared-proto/vectors/net.json` (written by `kappa-net-vectors`),
+ * replayed by `net-vectors.test.ts`.
+ */
+
+export type { ConnectionStateName, EntityKindName, MatchView, ViewConnection, ViewEntity, ViewPlayer } from './view';
+export { Predictor, constantsFromWire } from './predict';
+export type { MatchConstants, Predicted } from './predict';
+export { Assembler, HISTORY, computeTableCrc, describeApplyError, needsKeyframe } from './table';
+export type { ApplyError, PushResult, RefBody, Reference, Table } from './table';
+export { RttEstimator, ServerClock } from './clock';
+export { CODE_NAMES, Session, codeName, describeProblem } from './session';
+export type {
+  BackoffOptions,
+  Dialer,
+  SessionListener,
+  SessionOptions,
+  SessionProblem,
+  SessionState,
+  SessionStatus,
+  Transport,
+  TransportSink,
+} from './session';
+export { NetMatchView } from './match-view';
+export type { MatchViewOptions } from './match-view';
+export { WebSocketTransport, connect, matchSocketUrl } from './ws';
+export type { ConnectOptions, NetClient } from './ws';

@@ -1,0 +1,458 @@
+/**
+ * Test support: an in-memory server for the network layer's tests. It speaks the real wire
+ * protocol (the kappa-proto codec) over a fake network with a one-way delay, on a fake clock,
+ * and simulates what the client predicts: ships by the ship integrator with the inputs applied
+ * at their ticks (as `kappa-server` does), rocks on geodesics; it publishes references with the
+ * publisher's rules (re-issue on a button change, a deviation > REF_TOLERANCE, or old age) as
+ * keyframes every snapshot interval, with the table CRC.
+ */
+
+import {
+  MAX_REF_AGE_SNAPSHOTS,
+  PROTOCOL_VERSION,
+  REF_TOLERANCE,
+  ROCK_SIZES,
+  decodeClientMsg,
+  quantizeShipVelocity,
+  quantizeSpeed,
+  serverMsgBytes,
+} from 'kappa-proto';
+import type { BulletRecord, ClientMsg, RockRecord, ServerMsg, ShipRecord } from 'kappa-proto';
+import type { Isometry } from '../../geom/isometry';
+import { surface as surfaceOf } from '../../geom/surface';
+import type { SurfaceName } from '../../geom/surface';
+import { wrapAngle } from '../../geom/pose';
+import {
+  type MutIsometry,
+  type ShipState,
+  copyIsometry,
+  composeInto,
+  copyShipState,
+  fromPoseInto,
+  heading,
+  newIsometry,
+  newShipState,
+  positionInto,
+} from '../exact';
+import { Predictor, constantsFromWire } from '../predict';
+import type { Dialer, Transport, TransportSink } from '../session';
+import { computeTableCrc } from '../table';
+import type { Reference } from '../table';
+
+/** The wire constants of the real match (kappa_net::wire_constants). */
+export const WIRE_CONSTANTS = [0.06, 0.05, 0.09, 0.16, 0.01, 3.5, 1.2, 0.8, 1.4, 3.4, 1 / 60];
+
+export const SHAPES: [number, number][][] = [
+  [
+    [127, 0],
+    [-90, 80],
+    [-50, 0],
+    [-90, -80],
+  ],
+  [
+    [127, 0],
+    [0, 127],
+    [-127, 0],
+    [0, -127],
+  ],
+  [
+    [127, 0],
+    [0, 127],
+    [-127, 0],
+    [0, -127],
+  ],
+  [
+    [127, 0],
+    [0, 127],
+    [-127, 0],
+    [0, -127],
+  ],
+  [
+    [127, 0],
+    [0, 127],
+    [-127, 0],
+  ],
+];
+
+export class FakeClock {
+  now = 0;
+}
+
+/** A FIFO with a delay (a TCP stream: messages keep their order). */
+class Pipe {
+  private readonly queue: { at: number; bytes: Uint8Array }[] = [];
+  private last = 0;
+  constructor(
+    private readonly clock: FakeClock,
+    private readonly delay: () => number,
+  ) {}
+  push(bytes: Uint8Array): void {
+    const at = Math.max(this.last, this.clock.now + this.delay());
+    this.last = at;
+    this.queue.push({ at, bytes });
+  }
+  take(): Uint8Array[] {
+    const out: Uint8Array[] = [];
+    while (this.queue.length > 0 && (this.queue[0] as { at: number }).at <= this.clock.now) {
+      out.push((this.queue.shift() as { bytes: Uint8Array }).bytes);
+    }
+    return out;
+  }
+}
+
+/** One client connection as the server sees it. */
+export class Conn {
+  readonly up: Pipe;
+  readonly down: Pipe;
+  open = false;
+  closed = false;
+  openAt: number;
+  slot: number | null = null;
+  role: 'player' | 'spectator' = 'player';
+  joined = false;
+  /** Every client message received, decoded. */
+  readonly received: ClientMsg[] = [];
+  constructor(
+    clock: FakeClock,
+    delay: () => number,
+    readonly sink: TransportSink,
+  ) {
+    this.up = new Pipe(clock, delay);
+    this.down = new Pipe(clock, delay);
+    this.openAt = clock.now + delay();
+  }
+}
+
+interface Rock {
+  readonly pose: MutIsometry;
+  /** Units/s (a multiple of VEL_STEP, so the reference's speed is exact). */
+  speed: number;
+  readonly size: number;
+}
+
+interface Ship {
+  readonly id: number;
+  readonly state: ShipState;
+  held: number;
+  readonly inputs: Map<number, number>;
+  inputAck: number;
+  token: Uint8Array;
+  conn: Conn | null;
+}
+
+export interface FakeServerOptions {
+  readonly surface: SurfaceName;
+  readonly clock: FakeClock;
+  /** One-way delay, ms (called per message: jitter allowed). */
+  readonly delayMs: () => number;
+  readonly startTick?: number;
+  readonly snapshotRate?: number;
+}
+
+export class FakeServer {
+  readonly clock: FakeClock;
+  readonly predictor: Predictor;
+  readonly surfaceName: SurfaceName;
+  readonly tickMs = 1000 / 60;
+  readonly interval: number;
+  tick: number;
+  private nextTickMs: number;
+  private readonly delayMs: () => number;
+  readonly conns: Conn[] = [];
+  readonly rocks = new Map<number, Rock>();
+  readonly ships = new Map<number, Ship>();
+  private nextId = 1;
+  /** The published references. */
+  readonly refs = new Map<number, Reference>();
+  /** Truth history: entity id → tick → pose (copies). */
+  readonly history = new Map<number, Map<number, Isometry>>();
+  /** Answer Joins (false: stay silent, to test timeouts). */
+  answering = true;
+  /** Publish snapshots (false: a stalled stream). */
+  publishing = true;
+  /** Inputs that arrived after their tick was simulated, and ticks stepped without an input. */
+  lateInputs = 0;
+  missedTicks = 0;
+  /** Inputs arriving before this time are dropped (a network hiccup), ms. */
+  ignoreInputsUntilMs = -Infinity;
+  /** Ships spawn here. */
+  spawnPose: Isometry;
+  /** A hook run after each server tick. */
+  afterTick: ((tick: number) => void) | null = null;
+
+  constructor(o: FakeServerOptions) {
+    this.clock = o.clock;
+    this.surfaceName = o.surface;
+    const constants = constantsFromWire(WIRE_CONSTANTS);
+    if (constants === null) throw new Error('constants');
+    const rate = o.snapshotRate ?? 30;
+    this.interval = 60 / rate;
+    this.predictor = new Predictor(surfaceOf(o.surface), this.interval, constants);
+    this.tick = o.startTick ?? 1000;
+    this.nextTickMs = o.clock.now + this.tickMs;
+    this.delayMs = o.delayMs;
+    this.spawnPose = fromPoseInto(this.predictor.kappa, 0.1, -0.05, 0.3, 0, newIsometry());
+  }
+
+  /** The client side: dial a connection. */
+  readonly dial: Dialer = (sink: TransportSink): Transport => {
+    const conn = new Conn(this.clock, this.delayMs, sink);
+    this.conns.push(conn);
+    return {
+      send: (bytes: Uint8Array) => {
+        if (!conn.closed) conn.up.push(bytes.slice());
+      },
+      close: () => {
+        conn.closed = true;
+        this.leave(conn);
+      },
+    };
+  };
+
+  addRock(x: number, y: number, theta: number, speed: number, size = 2): number {
+    const id = this.nextId++;
+    const pose = fromPoseInto(this.predictor.kappa, x, y, theta, 0, newIsometry());
+    this.rocks.set(id, { pose, speed, size });
+    return id;
+  }
+
+  /** Turn a rock's velocity by `dtheta` (a perturbation: its reference must be re-issued). */
+  turnRock(id: number, dtheta: number): void {
+    const r = this.rocks.get(id);
+    if (r === undefined) return;
+    const rot = { alpha: { re: Math.cos(dtheta / 2), im: Math.sin(dtheta / 2) }, beta: { re: 0, im: 0 }, parity: 0 as const };
+    composeInto(this.predictor.kappa, r.pose, rot, r.pose);
+  }
+
+  /** Drop a connection from the server side (a network failure). */
+  drop(conn: Conn, reason = 'network down'): void {
+    conn.closed = true;
+    this.leave(conn);
+    conn.sink.closed(reason);
+  }
+
+  /** Send a message to one connection. */
+  sendTo(conn: Conn, m: ServerMsg): void {
+    if (!conn.closed) conn.down.push(serverMsgBytes(m));
+  }
+
+  private leave(conn: Conn): void {
+    for (const s of this.ships.values()) {
+      if (s.conn === conn) {
+        s.conn = null;
+        s.inputs.clear();
+        s.held = 0;
+      }
+    }
+  }
+
+  /** Advance the fake world to `clock.now`: deliver messages, step ticks. */
+  pump(): void {
+    const now = this.clock.now;
+    for (const c of this.conns) {
+      if (c.closed) continue;
+      if (!c.open && now >= c.openAt) {
+        c.open = true;
+        c.sink.opened();
+      }
+      for (const bytes of c.up.take()) this.onClientBytes(c, bytes);
+      for (const bytes of c.down.take()) {
+        if (!c.closed) c.sink.received(bytes);
+      }
+    }
+    while (now >= this.nextTickMs) {
+      this.nextTickMs += this.tickMs;
+      this.step();
+    }
+  }
+
+  private onClientBytes(c: Conn, bytes: Uint8Array): void {
+    const m = decodeClientMsg(bytes);
+    c.received.push(m);
+    switch (m.type) {
+      case 'Join': {
+        if (!this.answering) return;
+        c.joined = true;
+        c.role = m.role;
+        let slot = 0xff;
+        let token: Uint8Array = new Uint8Array(16);
+        if (m.role === 'player') {
+          const known = [...this.ships.entries()].find(([, s]) => m.token.some((x) => x !== 0) && s.token.every((x, i) => x === m.token[i]));
+          if (known !== undefined) {
+            slot = known[0];
+            known[1].conn = c;
+            token = known[1].token;
+          } else {
+            slot = this.ships.size;
+            token = new Uint8Array(16).map((_, i) => (i * 37 + slot * 11 + 1) & 0xff);
+            const state = newShipState();
+            copyIsometry(state.pose, this.spawnPose);
+            this.ships.set(slot, { id: this.nextId++, state, held: 0, inputs: new Map(), inputAck: 0, token, conn: c });
+          }
+          c.slot = slot;
+        }
+        this.sendTo(c, {
+          type: 'Welcome',
+          version: PROTOCOL_VERSION,
+          role: m.role,
+          slot,
+          token,
+          tick: this.tick,
+          surface: this.surfaceName,
+          tickRate: 60,
+          snapshotRate: 60 / this.interval,
+          maxPlayers: 16,
+          options: 0,
+          constants: WIRE_CONSTANTS,
+          shapes: SHAPES,
+        });
+        this.sendTo(c, {
+          type: 'Roster',
+          spectators: this.conns.filter((x) => !x.closed && x.joined && x.role === 'spectator').length,
+          players: [...this.ships.keys()].sort((a, b) => a - b).map((s) => ({ slot: s, connected: this.ships.get(s)?.conn != null, name: `p${s}` })),
+        });
+        return;
+      }
+      case 'Input': {
+        if (c.slot === null || this.clock.now < this.ignoreInputsUntilMs) return;
+        const s = this.ships.get(c.slot);
+        if (s === undefined) return;
+        const n = m.buttons.length;
+        m.buttons.forEach((b, i) => {
+          const t = m.tick - n + 1 + i;
+          if (t > this.tick) s.inputs.set(t, b);
+          else if (t > s.inputAck) this.lateInputs++;
+        });
+        return;
+      }
+      case 'Ping':
+        this.sendTo(c, { type: 'Pong', nonce: m.nonce, tick: this.tick });
+        return;
+      case 'Ack':
+        return;
+    }
+  }
+
+  private step(): void {
+    const p = this.predictor;
+    for (const s of this.ships.values()) {
+      const b = s.inputs.get(this.tick + 1);
+      if (b !== undefined) {
+        s.held = b;
+        s.inputAck = this.tick + 1;
+        s.inputs.delete(this.tick + 1);
+      } else if (s.inputAck > 0 && s.conn !== null) {
+        this.missedTicks++;
+      }
+      p.shipStep(s.state, s.held);
+    }
+    for (const r of this.rocks.values()) {
+      p.bodyInto(r.pose, r.speed, 1, r.pose);
+    }
+    this.tick++;
+    for (const s of this.ships.values()) this.record(s.id, s.state.pose);
+    for (const [id, r] of this.rocks) this.record(id, r.pose);
+    if (this.tick % this.interval === 0 && this.publishing) this.publish();
+    this.afterTick?.(this.tick);
+  }
+
+  private record(id: number, pose: Isometry): void {
+    let h = this.history.get(id);
+    if (h === undefined) {
+      h = new Map();
+      this.history.set(id, h);
+    }
+    h.set(this.tick, { alpha: { ...pose.alpha }, beta: { ...pose.beta }, parity: pose.parity });
+  }
+
+  /** Whether `old` still predicts the truth within the publisher's tolerances. */
+  private valid(old: Reference, pose: Isometry, velRe: number, velIm: number): boolean {
+    const p = this.predictor;
+    if (this.tick - old.anchor >= MAX_REF_AGE_SNAPSHOTS * this.interval) return false;
+    const pred = p.predict(old, this.tick);
+    if (pred.pose.parity !== pose.parity) return false;
+    const a = positionInto(pred.pose, { re: 0, im: 0 });
+    const b = positionInto(pose, { re: 0, im: 0 });
+    const d = p.surface.distanceReduced(a, b);
+    const dh = Math.abs(wrapAngle(heading(pred.pose) - heading(pose)));
+    const dv = Math.hypot(pred.velocity.re - velRe, pred.velocity.im - velIm);
+    return d <= REF_TOLERANCE && dh <= 8e-3 && dv <= 2e-3;
+  }
+
+  private publish(): void {
+    const p = this.predictor;
+    const next = new Map<number, Reference>();
+    for (const [slot, s] of this.ships) {
+      const old = this.refs.get(s.id);
+      const [ux, uy] = quantizeShipVelocity([s.state.u.re, s.state.u.im]);
+      const fresh: Reference = {
+        anchor: this.tick,
+        pose: p.quantize(s.state.pose),
+        body: { kind: 'ship', slot, flags: 0, buttons: s.held, ux, uy },
+      };
+      const keep =
+        old !== undefined &&
+        old.body.kind === 'ship' &&
+        old.body.buttons === s.held &&
+        this.valid(old, s.state.pose, s.state.u.re, s.state.u.im);
+      next.set(s.id, keep ? old : fresh);
+    }
+    for (const [id, r] of this.rocks) {
+      const old = this.refs.get(id);
+      const speed = quantizeSpeed(r.speed);
+      const fresh: Reference = { anchor: this.tick, pose: p.quantize(r.pose), body: { kind: 'rock', size: r.size, speed } };
+      const keep = old !== undefined && old.body.kind === 'rock' && old.body.speed === speed && this.valid(old, r.pose, r.speed, 0);
+      next.set(id, keep ? old : fresh);
+    }
+    this.refs.clear();
+    for (const [id, r] of next) this.refs.set(id, r);
+    const crc = computeTableCrc(p, this.tick, next);
+    if (crc === null) throw new Error('unencodable table');
+    const ids = [...next.keys()].sort((a, b) => a - b);
+    const ships: ShipRecord[] = [];
+    const rocks: RockRecord[] = [];
+    const bullets: BulletRecord[] = [];
+    for (const id of ids) {
+      const r = next.get(id) as Reference;
+      const age = p.age(r.anchor, this.tick);
+      const q = r.pose;
+      if (r.body.kind === 'ship') {
+        const b = r.body;
+        ships.push({ id, slot: b.slot, flags: b.flags, buttons: b.buttons, age, mode: 'absolute', ...q, ux: b.ux, uy: b.uy });
+      } else if (r.body.kind === 'rock') {
+        rocks.push({ id, size: ROCK_SIZES[r.body.size] ?? 'large', age, mode: 'absolute', ...q, speed: r.body.speed });
+      }
+    }
+    const players = [...this.ships.keys()].sort((a, b) => a - b).map((slot) => ({ slot, lives: 3, alive: true, score: 0 }));
+    for (const c of this.conns) {
+      if (c.closed || !c.joined) continue;
+      const inputAck = c.slot === null ? 0 : (this.ships.get(c.slot)?.inputAck ?? 0);
+      this.sendTo(c, {
+        type: 'Snapshot',
+        tick: this.tick,
+        baseline: 0xffff_ffff,
+        moreParts: false,
+        part: 0,
+        hash: null,
+        tableCrc: crc,
+        inputAck,
+        ships,
+        rocks,
+        bullets,
+        removed: [],
+        players,
+      });
+    }
+  }
+
+  /** The true pose of entity `id` at `tick` (recorded), or undefined. */
+  truth(id: number, tick: number): Isometry | undefined {
+    return this.history.get(id)?.get(tick);
+  }
+
+  /** A copy of a ship's state (for tests). */
+  shipState(slot: number): ShipState | undefined {
+    const s = this.ships.get(slot);
+    return s === undefined ? undefined : copyShipState(newShipState(), s.state);
+  }
+}

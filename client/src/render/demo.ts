@@ -1,0 +1,264 @@
+/**
+ * `DemoMatchView`: a purely local match for the lobby background, offline play and tests. Rocks
+ * and bullets follow geodesics (`P ← P·exp(hξ)`, reduced on the surface: GEOMETRY.md §5, §7),
+ * bot ships fly geodesic circles, and the own ship (if any) obeys the buttons with the ship
+ * integrator of §6.7. No game rules (no collisions, no score): it only moves things.
+ */
+
+import { compose, isometry, type Isometry } from '../geom/isometry';
+import { expTwist } from '../geom/motion';
+import { poseToIsometry } from '../geom/pose';
+import { type Surface, type SurfaceName, surface as surfaceOf } from '../geom/surface';
+import type { EntityKindName, MatchView, ViewEntity, ViewPlayer } from '../net/view';
+
+/** The server's outlines (kappa-net `shapes()`, SPEC §4.1), as fractions of the radius. */
+export const STANDARD_SHAPES: readonly (readonly [number, number])[][] = (() => {
+  const ship: [number, number][] = [
+    [127, 0],
+    [-90, 80],
+    [-50, 0],
+    [-90, -80],
+  ];
+  const rock = (bumps: number[]): [number, number][] =>
+    bumps.map((r, i) => {
+      const a = (2 * Math.PI * i) / bumps.length;
+      return [Math.round(r * Math.cos(a)), Math.round(r * Math.sin(a))];
+    });
+  const small = rock([127, 100, 120, 95, 127, 105, 118]);
+  const medium = rock([127, 96, 118, 127, 92, 120, 104, 127, 98]);
+  const large = rock([120, 127, 94, 116, 127, 100, 121, 90, 127, 110, 99]);
+  const bullet: [number, number][] = [
+    [127, 0],
+    [0, 127],
+    [-127, 0],
+    [0, -127],
+  ];
+  return [ship, small, medium, large, bullet].map((s) => s.map(([x, y]) => [x / 127, y / 127] as const));
+})();
+
+const SHIP_RADIUS = 0.06;
+const ROCK_RADIUS = [0.05, 0.09, 0.16] as const;
+const BULLET_RADIUS = 0.01;
+const BULLET_SPEED = 1.4;
+const BULLET_RANGE = 3.4;
+const TURN_RATE = 3.5;
+const THRUST = 1.2;
+const MAX_SPEED = 0.8;
+const TICK = 1 / 60;
+
+/** Buttons, as the protocol's bits. */
+export const BUTTON_LEFT = 1;
+export const BUTTON_RIGHT = 2;
+export const BUTTON_THRUST = 4;
+export const BUTTON_FIRE = 8;
+
+/** A small deterministic PRNG (mulberry32). */
+export function mulberry32(seed: number): () => number {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6d2b79f5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
+}
+
+interface Body {
+  id: number;
+  kind: EntityKindName;
+  pose: Isometry;
+  radius: number;
+  slot: number;
+  size: number;
+  /** Turn rate and body velocity (metric units/s). */
+  omega: number;
+  vr: number;
+  vi: number;
+  /** Bullets: distance left. */
+  left: number;
+  thrusting: boolean;
+}
+
+/** How many of each, and whose ship is steered. */
+export interface DemoOptions {
+  readonly surface: SurfaceName;
+  readonly ships?: number;
+  readonly rocks?: number;
+  readonly bullets?: number;
+  readonly seed?: number;
+  /** Slot of the ship the buttons steer (null: all bots, a spectator). */
+  readonly mySlot?: number | null;
+}
+
+/** A local animation that implements the network layer's `MatchView`. */
+export class DemoMatchView implements MatchView {
+  readonly surface: SurfaceName;
+  readonly mySlot: number | null;
+  readonly live = true;
+  readonly rttMs = Number.NaN;
+  readonly spectators = 0;
+  readonly shapes = STANDARD_SHAPES;
+  displayTick = 0;
+  private readonly surf: Surface;
+  private readonly bodies: Body[] = [];
+  private readonly rand: () => number;
+  private readonly roster: ViewPlayer[] = [];
+  private buttons = 0;
+  private lastMs: number | null = null;
+  private nextId = 1;
+  private cooldown = 0;
+
+  constructor(opts: DemoOptions) {
+    this.surface = opts.surface;
+    this.mySlot = opts.mySlot ?? null;
+    this.surf = surfaceOf(opts.surface);
+    this.rand = mulberry32(opts.seed ?? 7);
+    const ships = opts.ships ?? 3;
+    for (let s = 0; s < ships; s++) {
+      const mine = s === this.mySlot;
+      const speed = mine ? 0 : 0.35 + 0.25 * this.rand();
+      this.add('ship', SHIP_RADIUS, s, 0, mine ? 0 : (this.rand() - 0.5) * 1.6, speed);
+      this.roster.push({ slot: s, name: mine ? 'you' : `bot ${s}`, score: 0, lives: 3, alive: true, connected: true });
+    }
+    for (let r = 0; r < (opts.rocks ?? 10); r++) {
+      const size = r % 3;
+      this.add('rock', ROCK_RADIUS[size] as number, -1, size, (this.rand() - 0.5) * 0.4, 0.12 + 0.2 * this.rand());
+    }
+    for (let b = 0; b < (opts.bullets ?? 0); b++) {
+      const body = this.add('bullet', BULLET_RADIUS, ships > 0 ? b % ships : -1, 0, 0, BULLET_SPEED);
+      body.left = BULLET_RANGE * this.rand();
+    }
+  }
+
+  private add(kind: EntityKindName, radius: number, slot: number, size: number, omega: number, speed: number): Body {
+    const k = this.surf.kappa;
+    const rho = this.surf.chartCircumradius * 0.8 * Math.sqrt(this.rand());
+    const phi = 2 * Math.PI * this.rand();
+    const pose = this.surf.reducePose(
+      poseToIsometry(k, { a: { re: rho * Math.cos(phi), im: rho * Math.sin(phi) }, theta: 2 * Math.PI * this.rand(), parity: 0 }),
+    ).value;
+    const b: Body = { id: this.nextId++, kind, pose, radius, slot, size, omega, vr: speed, vi: 0, left: BULLET_RANGE, thrusting: false };
+    this.bodies.push(b);
+    return b;
+  }
+
+  /** The buttons of the own ship (bits: 1 left, 2 right, 4 thrust, 8 fire). */
+  setButtons(bits: number): void {
+    this.buttons = bits;
+  }
+
+  /** Advance by one tick. */
+  step(): void {
+    const k = this.surf.kappa;
+    this.displayTick++;
+    if (this.cooldown > 0) {
+      this.cooldown--;
+    }
+    for (const b of this.bodies) {
+      if (b.kind === 'ship' && b.slot === this.mySlot) {
+        this.steer(b);
+        continue;
+      }
+      const g = expTwist(k, b.omega, { re: b.vr, im: b.vi }, TICK);
+      b.pose = this.surf.reducePose(compose(k, b.pose, g)).value;
+      if (b.kind === 'bullet') {
+        b.left -= BULLET_SPEED * TICK;
+        if (b.left <= 0) {
+          this.respawnBullet(b);
+        }
+      }
+    }
+  }
+
+  /** §6.7: turn half, thrust half, drift, thrust half, turn half, reduce. */
+  private steer(b: Body): void {
+    const k = this.surf.kappa;
+    const bits = this.buttons;
+    const turn = (bits & BUTTON_LEFT ? 1 : 0) - (bits & BUTTON_RIGHT ? 1 : 0);
+    const omega = turn * TURN_RATE;
+    const a = bits & BUTTON_THRUST ? THRUST : 0;
+    b.thrusting = a > 0;
+    const half = (): void => {
+      const c = Math.cos((TICK * omega) / 4);
+      const s = Math.sin((TICK * omega) / 4);
+      b.pose = compose(k, b.pose, isometry(c, s, 0, 0, 0));
+      // u ← u e^{−ihω/2}
+      const cr = Math.cos((-TICK * omega) / 2);
+      const ci = Math.sin((-TICK * omega) / 2);
+      const vr = b.vr * cr - b.vi * ci;
+      b.vi = b.vr * ci + b.vi * cr;
+      b.vr = vr;
+    };
+    half();
+    b.vr += (TICK / 2) * a;
+    b.pose = compose(k, b.pose, expTwist(k, 0, { re: b.vr, im: b.vi }, TICK));
+    b.vr += (TICK / 2) * a;
+    half();
+    const sp = Math.hypot(b.vr, b.vi);
+    if (sp > MAX_SPEED) {
+      b.vr *= MAX_SPEED / sp;
+      b.vi *= MAX_SPEED / sp;
+    }
+    b.pose = this.surf.reducePose(b.pose).value;
+    if (bits & BUTTON_FIRE && this.cooldown === 0) {
+      this.cooldown = 12;
+      const bullet = this.bodies.find((x) => x.kind === 'bullet' && x.slot === b.slot);
+      if (bullet !== undefined) {
+        bullet.pose = b.pose;
+        bullet.left = BULLET_RANGE;
+      }
+    }
+  }
+
+  private respawnBullet(b: Body): void {
+    const ships = this.bodies.filter((x) => x.kind === 'ship' && x.slot !== this.mySlot);
+    const from = ships[Math.floor(this.rand() * ships.length)];
+    b.left = BULLET_RANGE;
+    if (from !== undefined) {
+      b.pose = from.pose;
+      b.slot = from.slot;
+    }
+  }
+
+  entities(nowMs: number, out: ViewEntity[]): number {
+    if (this.lastMs === null) {
+      this.lastMs = nowMs;
+    }
+    let ticks = Math.floor((nowMs - this.lastMs) / (1000 * TICK));
+    if (ticks > 30) {
+      // a hidden tab or a slow frame: skip ahead rather than spiral
+      this.lastMs = nowMs - 1000 * TICK * 30;
+      ticks = 30;
+    }
+    for (let i = 0; i < ticks; i++) {
+      this.step();
+    }
+    this.lastMs += ticks * 1000 * TICK;
+    this.bodies.forEach((b, i) => {
+      const e = out[i];
+      if (e === undefined) {
+        out[i] = { id: b.id, kind: b.kind, pose: b.pose, radius: b.radius, slot: b.slot, size: b.size, invulnerable: false, thrusting: b.thrusting };
+      } else {
+        e.id = b.id;
+        e.kind = b.kind;
+        e.pose = b.pose;
+        e.radius = b.radius;
+        e.slot = b.slot;
+        e.size = b.size;
+        e.invulnerable = false;
+        e.thrusting = b.thrusting;
+      }
+    });
+    return this.bodies.length;
+  }
+
+  players(): readonly ViewPlayer[] {
+    return this.roster;
+  }
+
+  mirrored(): boolean {
+    const me = this.bodies.find((b) => b.kind === 'ship' && b.slot === this.mySlot);
+    return me !== undefined && me.pose.parity === 1;
+  }
+}

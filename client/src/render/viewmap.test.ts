@@ -1,0 +1,162 @@
+import { describe, expect, it } from 'vitest';
+import fc from 'fast-check';
+import { isometryGap, type Isometry, isometry } from '../geom/isometry';
+import { isometryToPose, poseToIsometry } from '../geom/pose';
+import { ELLIPTIC, GENUS2, TORUS, type Surface } from '../geom/surface';
+import { ISO, composeIso, inverseIso, rescaleIso, storeIso } from './iso';
+import { ghostImages, mapToViewSurface, reduceIso, surfaceForKappa, tablesOf, viewMapping } from './viewmap';
+
+const SURFACES: readonly Surface[] = [TORUS, ELLIPTIC, GENUS2];
+
+function rec(g: Isometry): Float64Array {
+  const r = new Float64Array(ISO);
+  storeIso(g, r, 0);
+  return r;
+}
+
+function iso(r: Float64Array, o = 0): Isometry {
+  return isometry(r[o] as number, r[o + 1] as number, r[o + 2] as number, r[o + 3] as number, (r[o + 4] as number) > 0.5 ? 1 : 0);
+}
+
+/** A pose with its position anywhere in (about two domains of) the chart of s. */
+const poseIn = (s: Surface): fc.Arbitrary<Isometry> =>
+  fc
+    .record({
+      r: fc.double({ min: 0, max: s.kappa < 0 ? 0.97 : 2 * s.chartCircumradius, noNaN: true }),
+      phi: fc.double({ min: -Math.PI, max: Math.PI, noNaN: true }),
+      theta: fc.double({ min: -Math.PI, max: Math.PI, noNaN: true }),
+      parity: fc.constantFrom<0 | 1>(0, 1),
+    })
+    .map(({ r, phi, theta, parity }) => poseToIsometry(s.kappa, { a: { re: r * Math.cos(phi), im: r * Math.sin(phi) }, theta, parity }));
+
+describe('record arithmetic matches the kernel', () => {
+  it.each(SURFACES.map((s) => [s.name, s] as const))('reduceIso = Surface.reducePose on %s', (_, s) => {
+    fc.assert(
+      fc.property(poseIn(s), (p) => {
+        const r = rec(p);
+        expect(reduceIso(tablesOf(s), r, 0)).toBeGreaterThanOrEqual(0);
+        const k = s.reducePose(p).value;
+        expect(isometryGap(iso(r), k)).toBeLessThan(1e-9);
+      }),
+      { numRuns: 300 },
+    );
+  });
+
+  it.each(SURFACES.map((s) => [s.name, s] as const))('ghostImages = Surface.ghosts on %s', (_, s) => {
+    fc.assert(
+      fc.property(poseIn(s), fc.double({ min: 0.01, max: 0.2, noNaN: true }), (p, radius) => {
+        const reduced = s.reducePose(p).value;
+        const want = s.ghosts(reduced, radius);
+        const out = new Float64Array(ISO * 64);
+        const n = ghostImages(tablesOf(s), rec(reduced), 0, radius, out, 0, 64);
+        expect(n).toBe(want.length);
+        want.forEach((g, i) => expect(isometryGap(iso(out, ISO * i), g)).toBeLessThan(1e-9));
+      }),
+      { numRuns: 200 },
+    );
+  });
+
+  it('composeIso and inverseIso give the identity', () => {
+    fc.assert(
+      fc.property(poseIn(GENUS2), (p) => {
+        const r = rec(p);
+        const inv = new Float64Array(ISO);
+        inverseIso(r, 0, inv, 0);
+        composeIso(-1, r, 0, inv, 0, inv, 0);
+        expect(isometryGap(iso(inv), isometry(1, 0, 0, 0, 0))).toBeLessThan(1e-9);
+      }),
+    );
+  });
+});
+
+describe('GEOMETRY.md §8 (i): positions × ρ_view/ρ_sim, headings and parity kept, then reduced', () => {
+  it('the view surface is the nearest integer κ', () => {
+    expect(surfaceForKappa(-1)).toBe(GENUS2);
+    expect(surfaceForKappa(-0.6)).toBe(GENUS2);
+    expect(surfaceForKappa(-0.3)).toBe(TORUS);
+    expect(surfaceForKappa(0.49)).toBe(TORUS);
+    expect(surfaceForKappa(0.5)).toBe(ELLIPTIC);
+    expect(surfaceForKappa(1)).toBe(ELLIPTIC);
+  });
+
+  it('the scale is the ratio of chart circumradii', () => {
+    expect(viewMapping(TORUS, 1).scale).toBeCloseTo(1 / 2 ** -0.25, 12);
+    expect(viewMapping(GENUS2, 0).scale).toBeCloseTo(1, 12);
+    expect(viewMapping(ELLIPTIC, -1).scale).toBeCloseTo(2 ** -0.25, 12);
+  });
+
+  it.each([
+    ['torus', TORUS, 1],
+    ['torus', TORUS, -1],
+    ['genus2', GENUS2, 0],
+    ['genus2', GENUS2, 1],
+    ['elliptic', ELLIPTIC, 0],
+    ['elliptic', ELLIPTIC, -1],
+  ] as const)('sim %s shown in κ = %d', (_, sim, kappa) => {
+    const m = viewMapping(sim, kappa);
+    const view = m.tables.surface;
+    fc.assert(
+      fc.property(poseIn(sim), (p0) => {
+        const p = sim.reducePose(p0).value;
+        const before = isometryToPose(p);
+        const out = new Float64Array(ISO);
+        expect(mapToViewSurface(m, rec(p), 0, out, 0)).toBe(true);
+        // what the formula says: a' = a·s, θ' = θ, ε' = ε, then the kernel's reduction on the view surface
+        const scaled = poseToIsometry(view.kappa, { a: { re: before.a.re * m.scale, im: before.a.im * m.scale }, theta: before.theta, parity: before.parity });
+        const want = view.reducePose(scaled).value;
+        expect(isometryGap(iso(out), want)).toBeLessThan(1e-9);
+        expect(view.contains(isometryToPose(iso(out)).a)).toBe(true);
+      }),
+      { numRuns: 200 },
+    );
+  });
+
+  it('a pose shown in its own geometry is unchanged', () => {
+    fc.assert(
+      fc.property(poseIn(GENUS2), (p0) => {
+        const p = GENUS2.reducePose(p0).value;
+        const out = new Float64Array(ISO);
+        expect(mapToViewSurface(viewMapping(GENUS2, -1), rec(p), 0, out, 0)).toBe(true);
+        expect(isometryGap(iso(out), p)).toBeLessThan(1e-12);
+      }),
+    );
+  });
+
+  it('RP² re-entry (§7.2): a pose at 1.02 comes back at −0.980392…, mirrored', () => {
+    const p = poseToIsometry(1, { a: { re: 1.02, im: 0 }, theta: 0, parity: 0 });
+    const out = new Float64Array(ISO);
+    expect(mapToViewSurface(viewMapping(ELLIPTIC, 1), rec(p), 0, out, 0)).toBe(true);
+    const q = isometryToPose(iso(out));
+    expect(q.parity).toBe(1);
+    expect(q.a.re).toBeCloseTo(-1 / 1.02, 12);
+    expect(q.a.im).toBeCloseTo(0, 12);
+  });
+
+  it('sim domains fall inside RP²\'s disk when scaled (§8: share outside 0 for 0→+1 and −1→+1)', () => {
+    for (const sim of [TORUS, GENUS2]) {
+      const m = viewMapping(sim, 1);
+      for (let i = 0; i < 64; i++) {
+        const phi = (2 * Math.PI * i) / 64;
+        const p = poseToIsometry(sim.kappa, { a: { re: 0.99 * sim.chartCircumradius * Math.cos(phi), im: 0.99 * sim.chartCircumradius * Math.sin(phi) }, theta: 0, parity: 0 });
+        const out = new Float64Array(ISO);
+        expect(mapToViewSurface(m, rec(p), 0, out, 0)).toBe(true);
+        expect(isometryToPose(iso(out)).parity).toBe(0);
+      }
+    }
+  });
+
+  it('rescaleIso to another κ keeps chart position and heading', () => {
+    const p = poseToIsometry(-1, { a: { re: 0.3, im: -0.2 }, theta: 1.1, parity: 1 });
+    const out = new Float64Array(ISO);
+    expect(rescaleIso(-0.4, 1, rec(p), 0, out, 0)).toBe(true);
+    const q = isometryToPose(iso(out));
+    expect(q.a.re).toBeCloseTo(0.3, 12);
+    expect(q.a.im).toBeCloseTo(-0.2, 12);
+    expect(q.theta).toBeCloseTo(1.1, 12);
+    expect(q.parity).toBe(1);
+    // |α|² + κ|β|² = 1 in the new κ
+    expect((out[0] as number) ** 2 + (out[1] as number) ** 2 - 0.4 * ((out[2] as number) ** 2 + (out[3] as number) ** 2)).toBeCloseTo(1, 12);
+    // outside the chart of κ = −1: refused
+    expect(rescaleIso(-1, 1, rec(poseToIsometry(0, { a: { re: 1.2, im: 0 }, theta: 0, parity: 0 })), 0, out, 0)).toBe(false);
+  });
+});

@@ -1,0 +1,385 @@
+/**
+ * The screen: one canvas and renderer for the whole page, a `MatchView` to draw (the demo in the
+ * lobby, the live match after joining), the HUD and the view controls. Every frame:
+ * buttons → connection, scene build → four draw calls, HUD text at 4 Hz.
+ */
+
+import { surface as surfaceOf, type SurfaceName } from '../geom/surface';
+import type { MatchView } from '../net/view';
+import type { CameraMode } from '../render/camera';
+import { Renderer } from '../render/renderer';
+import { type PanelView, SceneBuilder } from '../render/scene';
+import { domainShape, gaussBonnet } from '../render/shapes';
+import { surfaceForKappa } from '../render/viewmap';
+import { ShaderError } from '../render/gl';
+import { InputState } from './input';
+import type { Connection } from './net';
+import { type UrlState, formatUrl, geometryLabel, kappaOfSurface } from './url';
+
+/** How the match is shown. */
+export interface ViewSettings {
+  split: boolean;
+  /** Single view: the κ shown (continuous). */
+  kappa: number;
+  /** Projection parameter u. */
+  projection: number;
+  camera: CameraMode;
+  overlays: boolean;
+}
+
+function el<K extends keyof HTMLElementTagNameMap>(tag: K, cls?: string, text?: string): HTMLElementTagNameMap[K] {
+  const e = document.createElement(tag);
+  if (cls !== undefined) {
+    e.className = cls;
+  }
+  if (text !== undefined) {
+    e.textContent = text;
+  }
+  return e;
+}
+
+const SPLIT_KAPPAS = [-1, 0, 1] as const;
+
+export class App {
+  readonly canvas: HTMLCanvasElement;
+  readonly renderer: Renderer;
+  readonly scene = new SceneBuilder();
+  readonly input = new InputState(window);
+  view: MatchView;
+  connection: Connection | null = null;
+  settings: ViewSettings;
+  /** The URL's match and role (null match: the lobby's demo). */
+  url: UrlState;
+  fps = 0;
+  /** Smoothed CPU time of the scene build and of issuing the draw calls, ms. */
+  buildMs = 0;
+  renderMs = 0;
+  private lastFrame = 0;
+  private lastHud = 0;
+  private lastButtons = -1;
+  private wasLive = false;
+  private readonly hud: HTMLElement;
+  private readonly hudGeo: HTMLElement;
+  private readonly hudPlayers: HTMLElement;
+  private readonly hudNet: HTMLElement;
+  private readonly chirality: HTMLElement;
+  private readonly status: HTMLElement;
+  private readonly teach: HTMLElement;
+  private readonly labels: HTMLElement;
+  readonly controls: HTMLElement;
+  private readonly touch: HTMLElement;
+  private panels: PanelView[] = [];
+  /** Set while a match screen (not the lobby) is shown. */
+  inMatch = false;
+  /** Buttons for the demo's own ship (offline play). */
+  private demoSteer: ((bits: number) => void) | null = null;
+
+  constructor(root: HTMLElement, view: MatchView, url: UrlState) {
+    this.view = view;
+    this.url = url;
+    this.canvas = el('canvas', 'stage');
+    this.canvas.id = 'stage';
+    root.append(this.canvas);
+    this.renderer = new Renderer(this.canvas, { tiles: 1024, bodies: 24576, segments: 8192 }, (e) => this.fatal(e));
+    this.settings = { split: false, kappa: kappaOfSurface(view.surface), projection: 0.5, camera: 'domain', overlays: false };
+    this.hud = el('div', 'hud hidden');
+    this.hud.id = 'hud';
+    this.hudGeo = el('div', 'hud-geo');
+    this.hudGeo.id = 'hud-geo';
+    this.hudPlayers = el('div', 'hud-players');
+    this.hudNet = el('div', 'hud-net');
+    this.chirality = el('div', 'chirality hidden', '⟲ mirrored: your ship crossed the rim and came back reflected');
+    this.chirality.id = 'chirality';
+    this.hud.append(this.hudGeo, this.hudNet, this.hudPlayers, this.chirality);
+    this.status = el('div', 'status hidden');
+    this.status.id = 'status';
+    this.teach = el('div', 'teach hidden');
+    this.teach.id = 'teach';
+    this.labels = el('div', 'labels');
+    this.controls = el('div', 'controls hidden');
+    this.controls.id = 'controls';
+    this.touch = el('div', 'touch hidden');
+    root.append(this.labels, this.hud, this.status, this.teach, this.controls, this.touch);
+    this.buildControls();
+    this.buildTouch();
+    window.addEventListener('resize', () => this.renderer.resize());
+    this.renderer.resize();
+    requestAnimationFrame((t) => this.frame(t));
+  }
+
+  private fatal(e: unknown): void {
+    const msg = e instanceof ShaderError ? e.listing : e instanceof Error ? e.message : String(e);
+    console.error(msg);
+    this.showStatus(`Rendering failed: ${e instanceof Error ? e.message : String(e)}`);
+  }
+
+  showStatus(text: string | null): void {
+    this.status.textContent = text ?? '';
+    this.status.classList.toggle('hidden', text === null);
+  }
+
+  /** Show a match (live or demo). */
+  setView(view: MatchView, connection: Connection | null, settings: Partial<ViewSettings>, inMatch: boolean, steer?: (bits: number) => void): void {
+    this.connection?.close();
+    this.view = view;
+    this.connection = connection;
+    this.demoSteer = steer ?? null;
+    this.inMatch = inMatch;
+    this.wasLive = false;
+    this.lastButtons = -1;
+    this.settings = { ...this.settings, ...settings };
+    this.hud.classList.toggle('hidden', !inMatch);
+    this.controls.classList.toggle('hidden', !inMatch);
+    this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
+    this.syncControls();
+    this.lastHud = 0; // the HUD follows at the next frame
+  }
+
+  /** The panels of the current settings. */
+  private panelViews(): PanelView[] {
+    const s = this.settings;
+    if (s.split) {
+      return SPLIT_KAPPAS.map((kappa) => ({ kappa, projection: s.projection, camera: s.camera }));
+    }
+    return [{ kappa: s.kappa, projection: s.projection, camera: s.camera }];
+  }
+
+  private frame(t: number): void {
+    requestAnimationFrame((tt) => this.frame(tt));
+    if (this.lastFrame > 0) {
+      const dt = t - this.lastFrame;
+      if (dt > 0) {
+        this.fps = this.fps === 0 ? 1000 / dt : this.fps * 0.9 + (1000 / dt) * 0.1;
+      }
+    }
+    this.lastFrame = t;
+    const buttons = this.inMatch ? this.input.buttons() : 0;
+    if (buttons !== this.lastButtons) {
+      this.connection?.setButtons(buttons);
+      this.demoSteer?.(buttons);
+      this.lastButtons = buttons;
+    }
+    this.drawNow(performance.now());
+    if (t - this.lastHud > 250) {
+      this.lastHud = t;
+      this.updateHud();
+    }
+  }
+
+  /** Build and draw one frame now (also used by the debug hook's pixel check). */
+  drawNow(nowMs: number): void {
+    this.panels = this.panelViews();
+    const r = this.renderer;
+    r.setBodyShapes(this.view.shapes as never);
+    this.panels.forEach((p, i) => r.setPanelDomain(i, p.kappa));
+    const t0 = performance.now();
+    this.scene.build(this.view, this.panels, r.shapes, this.settings.overlays, nowMs);
+    const t1 = performance.now();
+    r.render(this.scene, this.panels);
+    const t2 = performance.now();
+    this.buildMs = this.buildMs * 0.9 + (t1 - t0) * 0.1;
+    this.renderMs = this.renderMs * 0.9 + (t2 - t1) * 0.1;
+  }
+
+  private updateHud(): void {
+    const v = this.view;
+    const sim = kappaOfSurface(v.surface);
+    const shown = this.settings.split ? 'all three, side by side (split view)' : geometryLabel(this.settings.kappa);
+    this.hudGeo.replaceChildren(el('div', 'sim', `Simulated: ${geometryLabel(sim)}`), el('div', 'shown', `Shown: ${shown}`));
+    this.hudGeo.dataset['sim'] = String(sim);
+    this.hudGeo.dataset['shown'] = this.settings.split ? 'split' : String(this.settings.kappa);
+    const ping = Number.isFinite(v.rttMs) ? `${Math.round(v.rttMs)} ms` : '—';
+    this.hudNet.textContent = `ping ${ping} · ${v.spectators} watching · ${this.fps.toFixed(0)} fps · ${this.renderer.stats.drawCalls} draw calls`;
+    this.hudPlayers.replaceChildren(
+      ...v.players().map((p) => {
+        const row = el('div', `player${p.slot === v.mySlot ? ' me' : ''}${p.connected ? '' : ' gone'}`);
+        row.textContent = `${p.slot === v.mySlot ? '▶ ' : ''}${p.name} — ${p.score} pts · ${'♥'.repeat(Math.max(0, Math.min(9, p.lives)))}${p.alive ? '' : ' (respawning)'}`;
+        return row;
+      }),
+    );
+    this.chirality.classList.toggle('hidden', !(v.mySlot !== null && v.mirrored()));
+    if (this.inMatch && this.connection !== null) {
+      if (v.live) {
+        this.wasLive = true;
+        this.showStatus(null);
+      } else {
+        this.showStatus(this.wasLive ? 'Connection lost — rejoining…' : 'Connecting…');
+      }
+    }
+    // panel labels (split view)
+    const rects = this.renderer.panelRects(this.settings.split);
+    const dpr = this.canvas.width / Math.max(1, this.canvas.clientWidth);
+    this.labels.replaceChildren(
+      ...this.panels.map((p, i) => {
+        const r = rects[i];
+        const l = el('div', 'panel-label', this.settings.split ? geometryLabel(p.kappa) : '');
+        if (r !== undefined) {
+          l.style.left = `${r.x / dpr + 8}px`;
+          l.style.width = `${r.w / dpr - 16}px`;
+        }
+        return l;
+      }),
+    );
+    if (this.settings.overlays) {
+      this.teach.classList.remove('hidden');
+      const k = this.settings.split ? 0 : this.settings.kappa;
+      const lines = (this.settings.split ? SPLIT_KAPPAS : [k]).map((kk) => {
+        const s = surfaceForKappa(kk);
+        const gb = gaussBonnet(s, domainShape(s), kk);
+        const f = (x: number): string => x.toFixed(3);
+        const boundary =
+          gb.corners > 0
+            ? `Σ angles − (n−2)π = ${f(gb.angleSum)} − ${gb.corners - 2}π = ${f(gb.boundaryTerm)}`
+            : `2π − ∮k_g = ${f(gb.boundaryTerm)}`;
+        return `κ = ${kk.toFixed(2)}: area A = ${f(gb.area)}, κ·A = ${f(gb.curvatureIntegral)}; ${boundary}; glued (${s.name}, χ = ${s.chi}): 2πχ = ${f(gb.twoPiChi)}`;
+      });
+      this.teach.textContent = `Gauss–Bonnet: ${lines.join(' | ')} · white: heading geodesic · green: geodesic circle r = 0.5`;
+    } else {
+      this.teach.classList.add('hidden');
+    }
+  }
+
+  // ---- controls ----
+  private kappaSlider!: HTMLInputElement;
+  private kappaValue!: HTMLElement;
+  private projSlider!: HTMLInputElement;
+  private camButton!: HTMLButtonElement;
+  private overlayButton!: HTMLButtonElement;
+  private viewButtons: HTMLButtonElement[] = [];
+
+  private buildControls(): void {
+    const c = this.controls;
+    const row = (label: string): HTMLElement => {
+      const r = el('div', 'row');
+      r.append(el('span', 'label', label));
+      c.append(r);
+      return r;
+    };
+    const views = row('Show in');
+    const choices: { id: string; text: string; kappa: number | null }[] = [
+      { id: 'view-genus2', text: 'κ −1', kappa: -1 },
+      { id: 'view-torus', text: 'κ 0', kappa: 0 },
+      { id: 'view-elliptic', text: 'κ +1', kappa: 1 },
+      { id: 'view-split', text: 'split', kappa: null },
+    ];
+    for (const ch of choices) {
+      const b = el('button', 'view-btn', ch.text);
+      b.id = ch.id;
+      b.addEventListener('click', () => {
+        if (ch.kappa === null) {
+          this.settings.split = true;
+        } else {
+          this.settings.split = false;
+          this.settings.kappa = ch.kappa;
+        }
+        this.changed();
+      });
+      this.viewButtons.push(b);
+      views.append(b);
+    }
+    const kr = row('κ shown');
+    this.kappaSlider = el('input');
+    this.kappaSlider.id = 'kappa-slider';
+    Object.assign(this.kappaSlider, { type: 'range', min: '-1', max: '1', step: '0.01' });
+    this.kappaSlider.addEventListener('input', () => {
+      this.settings.split = false;
+      this.settings.kappa = Number(this.kappaSlider.value);
+      this.changed();
+    });
+    this.kappaValue = el('span', 'value');
+    kr.append(this.kappaSlider, this.kappaValue);
+    const pr = row('Projection');
+    this.projSlider = el('input');
+    this.projSlider.id = 'proj-slider';
+    Object.assign(this.projSlider, { type: 'range', min: '0', max: '1', step: '0.01' });
+    this.projSlider.addEventListener('input', () => {
+      this.settings.projection = Number(this.projSlider.value);
+      this.changed();
+    });
+    pr.append(el('span', 'tick', 'Klein'), this.projSlider, el('span', 'tick', 'Gans'));
+    const tr = row('');
+    this.camButton = el('button', 'toggle');
+    this.camButton.id = 'camera-toggle';
+    this.camButton.addEventListener('click', () => {
+      this.settings.camera = this.settings.camera === 'domain' ? 'follow' : 'domain';
+      this.changed();
+    });
+    this.overlayButton = el('button', 'toggle');
+    this.overlayButton.id = 'overlay-toggle';
+    this.overlayButton.addEventListener('click', () => {
+      this.settings.overlays = !this.settings.overlays;
+      this.changed();
+    });
+    const share = el('button', 'toggle', 'copy link');
+    share.id = 'share';
+    share.addEventListener('click', () => {
+      void navigator.clipboard?.writeText(location.href).catch(() => undefined);
+      share.textContent = 'link copied';
+      setTimeout(() => (share.textContent = 'copy link'), 1500);
+    });
+    const lobby = el('a', 'toggle', 'lobby');
+    lobby.setAttribute('href', '/');
+    tr.append(this.camButton, this.overlayButton, share, lobby);
+    this.syncControls();
+  }
+
+  private buildTouch(): void {
+    const pads: [string, number][] = [
+      ['◀', 1],
+      ['▶', 2],
+      ['▲', 4],
+      ['●', 8],
+    ];
+    for (const [text, bit] of pads) {
+      const b = el('button', 'pad', text);
+      this.input.bindTouch(b, bit);
+      this.touch.append(b);
+    }
+  }
+
+  private changed(): void {
+    this.syncControls();
+    this.lastHud = 0;
+    if (this.inMatch) {
+      const s = this.settings;
+      const named = s.kappa === -1 ? 'genus2' : s.kappa === 0 ? 'torus' : s.kappa === 1 ? 'elliptic' : null;
+      const url = formatUrl({
+        ...this.url,
+        view: s.split ? 'split' : named,
+        kappa: s.split || named !== null ? null : s.kappa,
+        camera: s.camera,
+        projection: s.projection === 0.5 ? null : s.projection,
+        overlays: s.overlays,
+      });
+      history.replaceState(null, '', url);
+    }
+  }
+
+  private syncControls(): void {
+    const s = this.settings;
+    this.kappaSlider.value = String(s.kappa);
+    this.kappaValue.textContent = s.split ? 'split' : s.kappa.toFixed(2);
+    this.projSlider.value = String(s.projection);
+    this.camButton.textContent = s.camera === 'domain' ? 'camera: whole domain' : 'camera: follow ship';
+    this.overlayButton.textContent = s.overlays ? 'teaching overlays: on' : 'teaching overlays: off';
+    const active = s.split ? 'view-split' : s.kappa === -1 ? 'view-genus2' : s.kappa === 0 ? 'view-torus' : s.kappa === 1 ? 'view-elliptic' : '';
+    for (const b of this.viewButtons) {
+      b.classList.toggle('active', b.id === active);
+    }
+  }
+
+  /** The sim surface of the current view. */
+  simSurface(): SurfaceName {
+    return this.view.surface;
+  }
+
+  /** The shown entities of panel p (after the §8 (i) mapping), for the debug hook. */
+  shownCount(p: number): number {
+    return this.scene.panelBodies[p] ?? 0;
+  }
+
+  /** Surface constants for the debug hook. */
+  simChartRadius(): number {
+    return surfaceOf(this.view.surface).chartCircumradius;
+  }
+}

@@ -1,0 +1,138 @@
+/**
+ * Shareable URLs: `/?match=ID&role=player|spectator&view=torus|elliptic|genus2|split&kappa=…`
+ * (plus `cam=domain|follow`, `proj=0…1`, `overlays=1`, `name=…`, and `demo=SURFACE` for the
+ * offline demo match). Pure functions: parse and format, nothing else.
+ */
+
+import { isSurfaceName } from '../geom/surface';
+import type { SurfaceName } from '../geom/surface';
+import type { CameraMode } from '../render/camera';
+
+export type Role = 'player' | 'spectator';
+export type ViewChoice = SurfaceName | 'split';
+
+/** Everything the URL can say. */
+export interface UrlState {
+  readonly match: string | null;
+  readonly role: Role;
+  /** A named geometry or the split view; null: the match's own surface. */
+  readonly view: ViewChoice | null;
+  /** A continuous κ in [−1, 1] (overrides `view` unless it is split). */
+  readonly kappa: number | null;
+  readonly camera: CameraMode | null;
+  /** Projection parameter u ∈ [0, 1]. */
+  readonly projection: number | null;
+  readonly overlays: boolean;
+  readonly name: string | null;
+  /** Offline demo match on this surface. */
+  readonly demo: SurfaceName | null;
+}
+
+function num(s: string | null, lo: number, hi: number): number | null {
+  if (s === null || s.trim() === '') {
+    return null;
+  }
+  const x = Number(s);
+  return Number.isFinite(x) ? Math.min(hi, Math.max(lo, x)) : null;
+}
+
+/** Parse a query string (`location.search`). Unknown or malformed values are ignored. */
+export function parseUrl(search: string): UrlState {
+  const q = new URLSearchParams(search);
+  const view = q.get('view');
+  const cam = q.get('cam');
+  const demo = q.get('demo');
+  const match = q.get('match');
+  return {
+    match: match !== null && /^[A-Za-z0-9_-]{1,64}$/.test(match) ? match : null,
+    role: q.get('role') === 'spectator' ? 'spectator' : 'player',
+    view: view === 'split' ? 'split' : view !== null && isSurfaceName(view) ? view : null,
+    kappa: num(q.get('kappa'), -1, 1),
+    camera: cam === 'follow' || cam === 'domain' ? cam : null,
+    projection: num(q.get('proj'), 0, 1),
+    overlays: q.get('overlays') === '1',
+    name: q.get('name'),
+    demo: demo !== null && isSurfaceName(demo) ? demo : null,
+  };
+}
+
+/** The query string of a state (only what differs from the defaults). */
+export function formatUrl(s: Partial<UrlState>): string {
+  const q = new URLSearchParams();
+  if (s.demo !== undefined && s.demo !== null) {
+    q.set('demo', s.demo);
+  }
+  if (s.match !== undefined && s.match !== null) {
+    q.set('match', s.match);
+    q.set('role', s.role ?? 'player');
+  }
+  if (s.view !== undefined && s.view !== null) {
+    q.set('view', s.view);
+  }
+  if (s.kappa !== undefined && s.kappa !== null) {
+    q.set('kappa', String(Math.round(s.kappa * 1000) / 1000));
+  }
+  if (s.camera !== undefined && s.camera !== null) {
+    q.set('cam', s.camera);
+  }
+  if (s.projection !== undefined && s.projection !== null) {
+    q.set('proj', String(Math.round(s.projection * 1000) / 1000));
+  }
+  if (s.overlays === true) {
+    q.set('overlays', '1');
+  }
+  if (s.name !== undefined && s.name !== null && s.name !== '') {
+    q.set('name', s.name);
+  }
+  const t = q.toString();
+  return t === '' ? '/' : `/?${t}`;
+}
+
+/** κ of a named view. */
+export function kappaOfSurface(s: SurfaceName): number {
+  return s === 'torus' ? 0 : s === 'elliptic' ? 1 : -1;
+}
+
+/** The single-panel κ a state asks for, given the match's own surface. */
+export function shownKappa(s: UrlState, sim: SurfaceName): number {
+  if (s.kappa !== null) {
+    return s.kappa;
+  }
+  if (s.view !== null && s.view !== 'split') {
+    return kappaOfSurface(s.view);
+  }
+  return kappaOfSurface(sim);
+}
+
+/**
+ * What the join box accepts: a full link (`…?match=ID…`), a path, or a bare join code / id.
+ * Returns the match id or code, or null.
+ */
+export function parseJoinInput(text: string): string | null {
+  const t = text.trim();
+  if (t === '') {
+    return null;
+  }
+  const m = /[?&]match=([A-Za-z0-9_-]{1,64})/.exec(t);
+  if (m !== null && m[1] !== undefined) {
+    return m[1];
+  }
+  return /^[A-Za-z0-9_-]{1,64}$/.test(t) ? t : null;
+}
+
+/** A name for a geometry, with its κ. */
+export function geometryLabel(kappa: number): string {
+  const k = Math.round(kappa * 100) / 100;
+  if (k === -1) {
+    return 'hyperbolic κ = −1 (genus-2 surface)';
+  }
+  if (k === 0) {
+    return 'Euclidean κ = 0 (flat torus)';
+  }
+  if (k === 1) {
+    return 'elliptic κ = +1 (RP²)';
+  }
+  const s = k < 0 ? `−${Math.abs(k).toFixed(2)}` : `+${k.toFixed(2)}`;
+  const wrap = k <= -0.5 ? 'genus-2' : k >= 0.5 ? 'RP²' : 'torus';
+  return `κ = ${s} (morph, wraps as the ${wrap})`;
+}

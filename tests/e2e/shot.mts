@@ -1,0 +1,21 @@
+// Ad-hoc screenshots: node --import tsx tests/e2e/shot.mts BASE_URL NAME=QUERY … (one PNG each, in tests/artifacts).
+import { artifact, launch, newPage, waitForHook } from './config.mts';
+const [base, ...shots] = process.argv.slice(2);
+const browser = await launch();
+const errors: string[] = [];
+const page = await newPage(browser, errors, 'shot');
+for (const s of shots) {
+  const i = s.indexOf('=');
+  const name = s.slice(0, i);
+  await page.goto(`${base}${s.slice(i + 1)}`);
+  await waitForHook(page);
+  await page.waitForTimeout(1200);
+  const info = await page.evaluate(() => {
+    const k = (window as any).__kappa;
+    return { px: k.pixels(), dc: k.drawCalls, inst: k.instances, fps: Math.round(k.fps), cpu: k.cpuMs, n: k.entities().length };
+  });
+  console.log(name, JSON.stringify(info));
+  await page.screenshot({ path: artifact(`${name}.png`) });
+}
+console.log(errors.join('\n'));
+await browser.close();
