@@ -106,7 +106,11 @@ pub fn pose_isometry(surface: &Surface, qx: i32, qy: i32, h: u16, parity: u8) ->
     let rho = surface.chart_circumradius;
     let (a, theta, eps) = dequantize_pose(qx, qy, h, parity, rho);
     let k = surface.kappa;
-    let a = if k.w(a) > 0.0 { a } else { a.scale(rho / a.abs()) };
+    let a = if k.w(a) > 0.0 {
+        a
+    } else {
+        a.scale(rho / a.abs())
+    };
     let pose = Isometry::from_pose(k, a, theta, eps).renormalized(k);
     surface.try_reduce_pose(pose).map_or(pose, |r| r.value)
 }
@@ -277,7 +281,11 @@ mod total_tests {
                 for qy in [-Q, -Q / 2, 0, Q / 2, Q] {
                     let p = pose_isometry(s, qx, qy, 100, 1);
                     assert!(p.is_finite(), "{kind} {qx} {qy}");
-                    assert!(s.contains(p.position()), "{kind} {qx} {qy}: {:?}", p.position());
+                    assert!(
+                        s.contains(p.position()),
+                        "{kind} {qx} {qy}: {:?}",
+                        p.position()
+                    );
                 }
             }
         }
