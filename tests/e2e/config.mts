@@ -20,7 +20,8 @@ import { chromium, type Browser, type Page } from 'playwright-core';
 export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../..');
 export const ARTIFACTS = process.env['E2E_ARTIFACTS'] ?? path.join(ROOT, 'tests/artifacts');
 export const CHROMIUM = process.env['CHROMIUM'] ?? '/usr/bin/chromium';
-export const SERVER_BIN = process.env['KAPPA_SERVER'] ?? path.join(ROOT, 'target/release/kappa-server');
+export const SERVER_BIN =
+  process.env['KAPPA_SERVER'] ?? path.join(process.env['CARGO_TARGET_DIR'] ?? path.join(ROOT, 'target'), 'release/kappa-server');
 export const STATIC_DIR = path.join(ROOT, 'client/dist');
 
 /** Chromium flags for headless WebGL2 on SwiftShader, on a machine with a closed network. */
