@@ -8,7 +8,7 @@ NPM ?= npm
 BIND ?= 127.0.0.1:8080
 
 .PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
-        bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e node-deps client-build help fuzz fuzz-smoke
+        bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check node-deps client-build help fuzz fuzz-smoke
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -26,17 +26,20 @@ client-build: node-deps
 	$(NPM) run -s build -w client
 
 ## Every check, in the order that fails fastest.
-test: lint codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke
+test: lint codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke compose-check soak
 	@echo "make test: all checks passed"
 
 lint: node-deps
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -q -- -D warnings
+	$(CARGO) clippy --all-targets -q -p kappa-server --features agones -- -D warnings
 	$(NPM) run -s typecheck -w client
 	$(NPM) run -s typecheck -w shared-proto/ts
 
 test-rust:
 	$(CARGO) test --workspace -q
+	$(CARGO) test -q -p kappa-server --features agones --test agones
+	bash tests/agones/validate.sh
 
 test-ts: node-deps
 	$(NPM) test -s -w client
@@ -46,6 +49,23 @@ test-ts: node-deps
 e2e: client-build
 	$(CARGO) build --release -q -p kappa-server
 	$(NPM) run -s e2e -w client
+
+## A 60-second soak of the real server with bots (report and chart in target/soak). The CI
+## machine shares its two cores with the build, so the timing bound here is loose (0.5 % of
+## ticks may start late and catch up); the 10-minute figures with 0 overruns come from
+## `make soak-10m` on a quiet machine. Desyncs, disconnects, protocol errors, panics and RSS
+## growth are strict.
+SOAK_FLAGS ?= --max-overruns 54
+soak:
+	$(CARGO) build --release -q -p kappa-server -p kappa-bot
+	target/release/kappa-soak --matches 3 --bots-per-match 4 --spectators 8 --duration 60s --surface all --out target/soak $(SOAK_FLAGS)
+soak-10m:
+	$(CARGO) build --release -q -p kappa-server -p kappa-bot
+	target/release/kappa-soak --matches 25 --bots-per-match 8 --duration 10m --surface all --out target/soak-10m
+
+## The compose file validates offline (Debian's docker-compose 1.29; no Docker engine here).
+compose-check:
+	bash tests/compose/validate.sh
 
 ## Both kernels answer the shared vector file through their real processes.
 conformance: node-deps

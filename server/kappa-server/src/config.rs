@@ -17,6 +17,14 @@ pub const MAX_INPUT_LEAD_TICKS: u64 = 120;
 pub const CONTROL_QUEUE_MESSAGES: usize = 64;
 /// Snapshot tables kept for deltas (4 s at 30 Hz); an older baseline gets a keyframe.
 pub const SNAPSHOT_HISTORY: usize = 120;
+/// Kernel send buffer per connection, bytes (`--socket-send-buffer`; Linux doubles it for its
+/// bookkeeping). It bounds what a client that stops reading can hold queued in the kernel: 64 KiB
+/// is ~2 s of a 30 Hz stream of ~1 KB snapshots, after which the match's one-snapshot slot takes
+/// over and the client gets the newest state instead of a backlog. With the kernel's autotuning
+/// the backlog could grow to `tcp_wmem`'s maximum (4 MiB, minutes of stale snapshots) per client.
+/// A healthy client needs far less: 1200-byte parts at 30 Hz is 36 KB/s, so even a 500 ms
+/// round trip keeps under 18 KB in flight.
+pub const DEFAULT_SOCKET_SEND_BUFFER_BYTES: u32 = 64 * 1024;
 /// Largest JSON body of the HTTP API, bytes.
 pub const MAX_HTTP_BODY_BYTES: usize = 4 * 1024;
 

@@ -102,6 +102,11 @@ pub struct ClientLink {
     /// WebSocket runs over TCP, which delivers in order: a snapshot encoded after this one
     /// arrives after it, so it is a valid delta baseline without waiting for the client's Ack.
     pub sent: Arc<std::sync::atomic::AtomicU64>,
+    /// The `seq` of the newest snapshot the writer took from `snapshots` (0: none yet). An
+    /// offer replaced before the writer took it is a dropped snapshot: counted here, by the
+    /// match, so that a client that stopped reading (its writer stuck in a send) shows up in
+    /// `kappa_snapshots_dropped_total` at once.
+    pub taken: Arc<std::sync::atomic::AtomicU64>,
 }
 
 /// What a successful join returns to the session.
@@ -268,8 +273,10 @@ pub async fn run(
         wire_constants: kappa_net::wire_constants(),
     };
     game.add_bots();
-    info!(id = %game.settings.id, surface = %game.settings.config.surface, bots = game.settings.bots, "match started");
+    info!(match_id = %game.settings.id, surface = %game.settings.config.surface, bots = game.settings.bots, "match started");
     let start = Instant::now();
+    let mut overruns = 0u64;
+    let mut last_overrun_log: Option<Instant> = None;
     let mut last_hash = (0, game.world.state_hash());
     let end_code = loop {
         let next = game.world.tick() + 1;
@@ -284,12 +291,22 @@ pub async fn run(
                 let late = Instant::now().saturating_duration_since(deadline);
                 if late > tick_offset(1) {
                     game.metrics.tick_overruns.inc();
+                    overruns += 1;
+                    // One line per burst, not per late tick: a stall is followed by catch-up
+                    // ticks that are all late.
+                    if last_overrun_log.is_none_or(|t: Instant| t.elapsed() >= OVERRUN_LOG_EVERY) {
+                        last_overrun_log = Some(Instant::now());
+                        warn!(match_id = %game.settings.id, tick = next, late_ms = late.as_secs_f64() * 1e3,
+                              overruns, "tick started more than a period late");
+                    }
                 }
                 let t0 = std::time::Instant::now();
+                let cpu0 = crate::metrics::thread_cpu_seconds();
                 if let Some(h) = game.step() {
                     last_hash = h;
                 }
-                game.metrics.tick_seconds.observe(t0.elapsed().as_secs_f64());
+                let cpu = cpu0.zip(crate::metrics::thread_cpu_seconds()).map(|(a, b)| (b - a).max(0.0));
+                game.metrics.observe_tick(t0.elapsed().as_secs_f64(), cpu);
                 if game.expired() {
                     break KICK_MATCH_ENDED;
                 }
@@ -298,6 +315,9 @@ pub async fn run(
     };
     game.end(end_code, last_hash).await
 }
+
+/// At most one overrun warning per match per this long.
+const OVERRUN_LOG_EVERY: Duration = Duration::from_secs(10);
 
 /// The offset of tick `n` from the match start: exact integer nanoseconds, so that the schedule
 /// never drifts (`n · 10⁹ / 60`).
@@ -337,7 +357,7 @@ impl Game {
                 match self.join(req) {
                     Ok(()) => {}
                     Err(r) => {
-                        debug!(id = %self.settings.id, conn, ?role, code = r.code, "join refused")
+                        debug!(match_id = %self.settings.id, conn, ?role, code = r.code, "join refused")
                     }
                 }
             }
@@ -382,7 +402,7 @@ impl Game {
                 self.roster_dirty = true;
                 self.empty_since = None;
                 self.publish_occupancy();
-                info!(id = %self.settings.id, conn = req.conn, role = ?req.role, ?slot, "joined");
+                info!(match_id = %self.settings.id, conn = req.conn, role = ?req.role, ?slot, "joined");
                 // The session may have gone meanwhile; then its Leave follows.
                 let _ = req.reply.send(Ok(Joined { welcome, slot }));
                 Ok(())
@@ -452,7 +472,7 @@ impl Game {
         // i < max_players ≤ 16 = MAX_PLAYERS.
         let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
         if let Err(e) = self.recorder.join(&mut self.world, pid) {
-            warn!(id = %self.settings.id, slot = i, error = %e, "world refused a free slot");
+            warn!(match_id = %self.settings.id, slot = i, error = %e, "world refused a free slot");
             return Err(Refusal {
                 code: kappa_proto::consts::ERR_MATCH_FULL,
                 text: "no free player slot".into(),
@@ -547,7 +567,7 @@ impl Game {
             s.inputs.clear();
             s.held = Buttons::NONE;
         }
-        info!(id = %self.settings.id, conn, role = ?c.role, slot = ?c.slot, "left");
+        info!(match_id = %self.settings.id, conn, role = ?c.role, slot = ?c.slot, "left");
         self.roster_dirty = true;
         if self.clients.is_empty() {
             self.empty_since = Some(Instant::now());
@@ -649,11 +669,16 @@ impl Game {
             c.seq += 1;
             let bytes: u64 = parts.iter().map(|p| p.len() as u64).sum();
             self.metrics.bytes_out.inc_by(bytes);
-            c.link.snapshots.send_replace(SnapshotSlot {
+            let old = c.link.snapshots.send_replace(SnapshotSlot {
                 seq: c.seq,
                 tick: latest.unwrap_or(0),
                 parts: parts.clone(),
             });
+            // The writer records what it takes under the slot's read lock, so after the replace
+            // (write lock) an offer it never took is known for sure: replaced unsent.
+            if old.seq != 0 && c.link.taken.load(std::sync::atomic::Ordering::Acquire) < old.seq {
+                self.metrics.snapshots_dropped.inc();
+            }
         }
     }
 
@@ -706,10 +731,10 @@ impl Game {
                 // i < 16.
                 let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
                 if let Err(e) = self.recorder.leave(&mut self.world, pid) {
-                    warn!(id = %self.settings.id, slot = i, error = %e, "leave failed");
+                    warn!(match_id = %self.settings.id, slot = i, error = %e, "leave failed");
                 }
                 self.roster_dirty = true;
-                info!(id = %self.settings.id, slot = i, "slot freed after the rejoin grace");
+                info!(match_id = %self.settings.id, slot = i, "slot freed after the rejoin grace");
             }
         }
     }
@@ -764,13 +789,13 @@ impl Game {
         match write.await {
             Ok(()) => {
                 self.metrics.replays_written.inc();
-                info!(id = %self.settings.id, path = %path.display(), ticks = final_tick,
+                info!(match_id = %self.settings.id, path = %path.display(), ticks = final_tick,
                       hash = format!("{final_hash:016x}"), last_snapshot_hash = format!("{:016x}", last_hash.1),
                       last_snapshot_hash_tick = last_hash.0, "match ended, replay written");
                 Some((path, final_tick, final_hash))
             }
             Err(e) => {
-                warn!(id = %self.settings.id, path = %path.display(), error = %e, "replay not written");
+                warn!(match_id = %self.settings.id, path = %path.display(), error = %e, "replay not written");
                 None
             }
         }

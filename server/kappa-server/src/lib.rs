@@ -49,6 +49,9 @@ use crate::game::{Command, MatchSettings};
 use crate::metrics::Metrics;
 use crate::registry::{MatchEntry, Occupancy, Registry, random_bytes};
 
+/// How long shutdown waits for the sessions to send their Kick and close (a writer gives up on a
+/// peer that does not read after 5 s).
+const SESSION_DRAIN_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(8);
 /// Commands a match task may have queued before senders wait.
 const MATCH_COMMAND_QUEUE: usize = 1024;
 /// The transport refuses frames above this before buffering them; between this and
@@ -291,7 +294,7 @@ pub fn spawn_match(
         }
         st.metrics.matches.dec();
     });
-    info!(id = %entry.id, code = %entry.code, %seed, surface = %config.surface, "match created");
+    info!(match_id = %entry.id, code = %entry.code, %seed, surface = %config.surface, "match created");
     Some(entry)
 }
 
@@ -340,7 +343,20 @@ async fn websocket(
         return error(StatusCode::BAD_REQUEST, "name too long");
     }
     let Ok(permit) = state.connections.clone().try_acquire_owned() else {
-        warn!("connection limit reached");
+        let before = state.metrics.connections_refused.inc();
+        // A flood would write a line per attempt: the first refusal and every 1000th warn.
+        if before % 1000 == 0 {
+            warn!(
+                refused_total = before + 1,
+                limit = state.config.max_connections,
+                "connection limit reached"
+            );
+        } else {
+            tracing::debug!(
+                limit = state.config.max_connections,
+                "connection limit reached"
+            );
+        }
         return error(StatusCode::SERVICE_UNAVAILABLE, "the server is full");
     };
     let metrics = state.metrics.clone();
@@ -397,5 +413,22 @@ pub async fn run(
     axum::serve(listener, router)
         .with_graceful_shutdown(stop)
         .await?;
+    // The HTTP server's graceful shutdown does not track upgraded WebSocket connections: without
+    // this wait the process could exit before the session writers have sent their Kick. Every
+    // session holds a place of the connection limit until it has closed, so having them all back
+    // means every client was told (each writer gives up on a peer that does not read after 5 s).
+    let places = state.config.max_connections;
+    match tokio::time::timeout(
+        SESSION_DRAIN_TIMEOUT,
+        state.connections.acquire_many(places),
+    )
+    .await
+    {
+        Ok(_) => info!("shutdown: every session closed"),
+        Err(_) => warn!(
+            open = places as usize - state.connections.available_permits(),
+            "shutdown: sessions still open after the drain timeout"
+        ),
+    }
     Ok(())
 }

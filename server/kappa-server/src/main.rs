@@ -15,6 +15,9 @@ use clap::Parser;
 use kappa_server::config::ServerConfig;
 use tracing_subscriber::EnvFilter;
 
+#[cfg(feature = "agones")]
+mod agones;
+
 /// The authoritative Kappa Arcade match server.
 #[derive(Debug, Parser)]
 #[command(version, about)]
@@ -37,6 +40,10 @@ struct Args {
     /// The most simultaneous WebSocket connections.
     #[arg(long, default_value_t = kappa_proto::consts::MAX_CONNECTIONS)]
     max_connections: u32,
+    /// Kernel send buffer of each connection, bytes (SO_SNDBUF, set on the listening socket and
+    /// inherited by every accepted one); 0 keeps the kernel's autotuning.
+    #[arg(long, default_value_t = kappa_server::config::DEFAULT_SOCKET_SEND_BUFFER_BYTES)]
+    socket_send_buffer: u32,
 }
 
 async fn shutdown_signal() {
@@ -56,10 +63,27 @@ async fn shutdown_signal() {
     };
     #[cfg(not(unix))]
     let term = std::future::pending::<()>();
-    tokio::select! {
-        () = ctrl_c => {},
-        () = term => {},
+    let signal = tokio::select! {
+        () = ctrl_c => "SIGINT",
+        () = term => "SIGTERM",
+    };
+    tracing::info!(signal, "shutdown requested");
+}
+
+/// The listening socket, with the per-connection send buffer (accepted sockets inherit it).
+fn listen(addr: SocketAddr, send_buffer: u32) -> std::io::Result<tokio::net::TcpListener> {
+    let socket = if addr.is_ipv4() {
+        tokio::net::TcpSocket::new_v4()?
+    } else {
+        tokio::net::TcpSocket::new_v6()?
+    };
+    // As TcpListener::bind does on Unix: a restarted server can bind while old sockets linger.
+    socket.set_reuseaddr(true)?;
+    if send_buffer > 0 {
+        socket.set_send_buffer_size(send_buffer)?;
     }
+    socket.bind(addr)?;
+    socket.listen(1024)
 }
 
 #[tokio::main]
@@ -86,13 +110,25 @@ async fn main() -> anyhow::Result<()> {
     {
         tracing::warn!(dir = %dir.display(), "no index.html there: build the client (make client-build)");
     }
-    let listener = tokio::net::TcpListener::bind(config.bind)
-        .await
+    let listener = listen(config.bind, args.socket_send_buffer)
         .with_context(|| format!("cannot listen on {}", config.bind))?;
     let addr = listener.local_addr()?;
     tracing::info!(%addr, "listening: open http://{addr}/");
     let state = kappa_server::Shared::new(config);
-    kappa_server::run(listener, state, shutdown_signal()).await?;
+    // Feature `agones`: Ready now that the socket listens; Shutdown once `run` has drained.
+    #[cfg(feature = "agones")]
+    let agones = agones::Agones::start(&state, addr).await?;
+    #[cfg(feature = "agones")]
+    let shutdown = agones.shutdown_on(shutdown_signal());
+    #[cfg(not(feature = "agones"))]
+    if std::env::var("KAPPA_AGONES").is_ok_and(|v| v.trim() == "on") {
+        anyhow::bail!("KAPPA_AGONES=on, but this kappa-server was built without --features agones");
+    }
+    #[cfg(not(feature = "agones"))]
+    let shutdown = shutdown_signal();
+    kappa_server::run(listener, state, shutdown).await?;
+    #[cfg(feature = "agones")]
+    agones.finish().await;
     tracing::info!("stopped");
     Ok(())
 }

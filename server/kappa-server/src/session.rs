@@ -117,11 +117,13 @@ pub async fn run(
     let (ctl_tx, ctl_rx) = mpsc::channel(CONTROL_QUEUE_MESSAGES);
     let closer = Closer::default();
     let sent = Arc::new(AtomicU64::new(0));
+    let taken = Arc::new(AtomicU64::new(0));
     let link = ClientLink {
         snapshots: snap_tx,
         control: ctl_tx.clone(),
         closer: closer.clone(),
         sent: sent.clone(),
+        taken: taken.clone(),
     };
     let (reply_tx, reply_rx) = oneshot::channel();
     let role = join.role;
@@ -162,6 +164,8 @@ pub async fn run(
     };
     metrics.connections.get_or_create(&role_label).inc();
     metrics.bytes_out.inc_by(joined.welcome.len() as u64);
+    let mut reason: &'static str = "ended";
+    let mut cut_off = false;
     if sink.send(Message::Binary(joined.welcome)).await.is_ok() {
         let mut writer = tokio::spawn(write_loop(
             sink,
@@ -169,7 +173,7 @@ pub async fn run(
             ctl_rx,
             closer.clone(),
             sent,
-            metrics.clone(),
+            taken,
         ));
         machine.admitted(role);
         let end = read_loop(
@@ -182,7 +186,8 @@ pub async fn run(
             &closer,
         )
         .await;
-        if let Err(v) = end {
+        if let Err(v) = &end {
+            reason = error_name(v.code);
             debug!(match_id = %entry.id, conn, code = v.code, text = %v.text, "protocol error");
             metrics
                 .protocol_errors
@@ -208,12 +213,16 @@ pub async fn run(
             .is_err()
         {
             writer.abort();
+            cut_off = true;
         }
     } else {
+        reason = "welcome not delivered";
         let _ = entry.tx.send(Command::Leave { conn }).await;
     }
     metrics.connections.get_or_create(&role_label).dec();
-    info!(match_id = %entry.id, conn, ?role, "session closed");
+    // reason: a SPEC error name, or "ended" (the peer closed, a kick, the match ended);
+    // cut_off: the writer was aborted because the peer stopped reading.
+    info!(match_id = %entry.id, conn, ?role, reason, cut_off, "session closed");
 }
 
 struct JoinFields {
@@ -373,9 +382,8 @@ async fn write_loop(
     mut ctl: mpsc::Receiver<Bytes>,
     closer: Closer,
     sent: Arc<AtomicU64>,
-    metrics: Metrics,
+    taken: Arc<AtomicU64>,
 ) {
-    let mut last_seq = 0u64;
     loop {
         tokio::select! {
             biased;
@@ -393,11 +401,13 @@ async fn write_loop(
             },
             r = snaps.changed() => {
                 if r.is_err() { break; }
-                let slot = snaps.borrow_and_update().clone();
-                if last_seq != 0 && slot.seq > last_seq + 1 {
-                    metrics.snapshots_dropped.inc_by(slot.seq - last_seq - 1);
-                }
-                last_seq = slot.seq;
+                let slot = {
+                    let guard = snaps.borrow_and_update();
+                    // Stored under the slot's read lock, so the match's next replace (write
+                    // lock) sees it; offers skipped over were counted by the match.
+                    taken.store(guard.seq, Ordering::Release);
+                    guard.clone()
+                };
                 // Events queued for this interval go first, then the parts; one flush.
                 let mut ok = true;
                 while ok && let Ok(more) = ctl.try_recv() {
