@@ -6,6 +6,7 @@ SHELL := /bin/bash
 CARGO ?= cargo
 NPM ?= npm
 BIND ?= 127.0.0.1:8080
+TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
         bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check node-deps client-build help fuzz fuzz-smoke
@@ -58,10 +59,10 @@ e2e: client-build
 SOAK_FLAGS ?= --max-overruns 54
 soak:
 	$(CARGO) build --release -q -p kappa-server -p kappa-bot
-	target/release/kappa-soak --matches 3 --bots-per-match 4 --spectators 8 --duration 60s --surface all --out target/soak $(SOAK_FLAGS)
+	$(TARGET_DIR)/release/kappa-soak --matches 3 --bots-per-match 4 --spectators 8 --duration 60s --surface all --out target/soak $(SOAK_FLAGS)
 soak-10m:
 	$(CARGO) build --release -q -p kappa-server -p kappa-bot
-	target/release/kappa-soak --matches 25 --bots-per-match 8 --duration 10m --surface all --out target/soak-10m
+	$(TARGET_DIR)/release/kappa-soak --matches 25 --bots-per-match 8 --duration 10m --surface all --out target/soak-10m
 
 ## The compose file validates offline (Debian's docker-compose 1.29; no Docker engine here).
 compose-check:
