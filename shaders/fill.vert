@@ -1,36 +1,38 @@
 #version 300 es
-// Instanced fills: every instance is one tile of the fundamental domain and names a range of
-// triangles (chart points) in u_triangles.
+// Tile fills by vertex pulling: vertex 3t…3t+2 is a corner of the fill triangle of item t
+// (tables.glsl), chart points in u_triangles, placed by the item's tile. The colour is flat per
+// tile (an interpolated constant rounds differently from triangle to triangle of the fan: the
+// radial streaks). No discard here: the renderer scissors each panel's fills (a discard costs
+// SwiftShader ~40 % of a large fill).
 precision highp float;
 precision highp int;
-#pragma module panel
-
-layout(location = 0) in vec4 a_pose;
-layout(location = 1) in vec4 a_misc;    // parity, scale, panel, unused
-layout(location = 2) in vec4 a_shape;   // outline first, count, fill first triangle, count
-layout(location = 3) in vec4 a_color;
+#pragma module tables
 
 uniform highp sampler2D u_triangles;    // 1 texel per vertex: (x, y, 0, 0)
-uniform vec4 u_fillColor;               // the home tile's shade; others darker by the instance's alpha
+uniform vec4 u_fillColor;               // the home tile's shade; others darker by the instance's shade
+uniform vec3 u_clear;                   // the clear colour
+uniform float u_additive;               // 1 while two domains cross-fade (κ between integers)
 
-out vec4 v_color;
-flat out vec4 v_rect;
+flat out vec4 v_color;
 
 const int TRI_TEX_WIDTH = 256;
+const int TRI_TEX_SHIFT = 8;
 
 void main() {
-  int tri = gl_VertexID / 3;
-  int panel = int(a_misc.z + 0.5);
-  v_rect = u_rect[panel];
-  v_color = vec4(u_fillColor.rgb * (0.45 + 0.55 * a_color.a), u_fillColor.a);
-  if (tri >= int(a_shape.w + 0.5)) {
-    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
-    return;
-  }
-  int i = 3 * int(a_shape.z + 0.5) + gl_VertexID;
-  vec2 z = texelFetch(u_triangles, ivec2(i % TRI_TEX_WIDTH, i / TRI_TEX_WIDTH), 0).xy;
+  int t = gl_VertexID / 3;
+  int corner = gl_VertexID - 3 * t;
+  ivec2 item = fetchItem(t);
+  vec4 pose = instanceTexel(item.x, 0);
+  vec4 misc = instanceTexel(item.x, 1);
+  vec4 shade = instanceTexel(item.x, 3);
+  int panel = int(misc.z + 0.5);
+  vec3 c = u_fillColor.rgb * shade.x;
+  // cross-fading domains add (fill − clear)·weight; a fading tiled copy is mixed towards the clear colour
+  v_color = u_additive > 0.5 ? vec4((c - u_clear) * shade.y, 1.0) : vec4(u_clear + (c - u_clear) * shade.y, 1.0);
+  int i = 3 * item.y + corner;
+  vec2 z = texelFetch(u_triangles, ivec2(i & (TRI_TEX_WIDTH - 1), i >> TRI_TEX_SHIFT), 0).xy;
   float k = u_kappa[panel];
-  vec4 q = panelProject(panel, mobiusH(k, a_pose.xy, a_pose.zw, a_misc.x, z));
+  vec4 q = panelProject(panel, mobiusH(k, pose.xy, pose.zw, misc.x, z));
   if (!panelVisible(panel, q)) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
     return;

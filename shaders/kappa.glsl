@@ -23,13 +23,12 @@ float tanK(float k, float x) {
 }
 
 // A body point given in metric units (direction and distance from the body's centre) as a chart
-// point of the body frame: radius tan_κ(r/2) along the same direction.
+// point of the body frame: radius tan_κ(r/2) along the same direction. Bodies are small (r ≤ ½
+// here, |κ| ≤ 1): the series x(1 + u/3 + 2u²/15 + 17u³/315), u = κx², x = r/2, is exact to
+// 1e-6 relative and costs no tan/tanh and no branch.
 vec2 metricToChart(float k, vec2 m) {
-  float r = length(m);
-  if (r < 1e-12) {
-    return m;
-  }
-  return m * (tanK(k, 0.5 * r) / r);
+  float u = 0.25 * k * dot(m, m);
+  return 0.5 * m * (1.0 + u * (1.0 / 3.0 + u * (2.0 / 15.0 + u * (17.0 / 315.0))));
 }
 
 // The isometry (α, β, ε) applied to z homogeneously: w = z or z̄ by parity,

@@ -1,69 +1,92 @@
 #version 300 es
-// Instanced thick outlines: every instance is one body (or one tile of the fundamental domain)
-// and names a range of segments in u_segments; vertex 6s…6s+5 of the instance is the quad of its
-// segment s. Body segments are in metric units of the body frame (times the instance's scale),
-// mapped to the chart by tan_κ(r/2) in the shown κ; tile segments are chart points already.
+// Thick outlines of bodies and of the tiles of the fundamental domain, by vertex pulling: vertex
+// 4q…4q+3 is a corner of the quad of item q (tables.glsl), one segment of its instance's
+// outline (the segment's index in u_segments). Body segments are in metric units of the body frame (times the instance's scale),
+// mapped to the chart by tan_κ(r/2) in the shown κ; tile segments are chart points already, and
+// the pieces of one glued side are mitred together (line.glsl). A "dot" segment (a bullet a few
+// pixels across) is one square quad instead of its four-segment outline: A and B are the
+// midpoints of two opposite sides of the bullet's diamond, and the square covers the diamond and
+// its outline's width, smooth on all four edges.
 precision highp float;
 precision highp int;
-#pragma module panel
-
-layout(location = 0) in vec4 a_pose;    // α.re, α.im, β.re, β.im (normalised for the panel's κ)
-layout(location = 1) in vec4 a_misc;    // parity, scale, panel, width multiplier
-layout(location = 2) in vec4 a_shape;   // outline first segment, count, fill first triangle, count
-layout(location = 3) in vec4 a_color;   // rgba (unsigned bytes, normalised)
+#pragma module tables
+#pragma module line
 
 uniform highp sampler2D u_segments;     // 2 texels per segment: (A, B), (rgb, flags)
-uniform float u_lineWidth;              // pixels
 
-out vec4 v_color;
+flat out vec4 v_color;
 out float v_across;                     // −1 … 1 across the line
-out float v_halfWidth;                  // pixels
+out float v_along;                      // −1 … 1 along a dot (0 for a line: no falloff)
+flat out vec3 v_shape;                  // half width, half length (pixels), 1 for a round dot
 flat out vec4 v_rect;
 
 const int SEG_TEX_WIDTH = 256;
+const int SEG_TEX_SHIFT = 8;
+const int SEG_METRIC = 1;
+const int SEG_JOIN_PREV = 2;
+const int SEG_JOIN_NEXT = 4;
+const int SEG_DOT = 8;
+const int SEG_ROUND = 16;
 
-vec4 fetchTexel(int i) { return texelFetch(u_segments, ivec2(i % SEG_TEX_WIDTH, i / SEG_TEX_WIDTH), 0); }
+vec4 segTexel(int i) { return texelFetch(u_segments, ivec2(i & (SEG_TEX_WIDTH - 1), i >> SEG_TEX_SHIFT), 0); }
+
+// A point of the instance's shape, placed and projected into its panel (clip space; .z den, .w X₀).
+vec4 place(vec4 pose, vec4 misc, int panel, float k, bool metric, vec2 p) {
+  vec2 z = metric ? metricToChart(k, p * misc.y) : p;
+  return panelProject(panel, mobiusH(k, pose.xy, pose.zw, misc.x, z));
+}
 
 void main() {
-  int seg = gl_VertexID / 6;
-  int corner = gl_VertexID - 6 * seg;
-  int panel = int(a_misc.z + 0.5);
+  int corner = gl_VertexID & 3;
+  ivec2 item = fetchItem(gl_VertexID >> 2);
+  vec4 pose = instanceTexel(item.x, 0);
+  vec4 misc = instanceTexel(item.x, 1);
+  int panel = int(misc.z + 0.5);
   v_rect = u_rect[panel];
-  if (seg >= int(a_shape.y + 0.5)) {
+  int s = item.y;
+  vec4 ab = segTexel(2 * s);
+  vec4 cf = segTexel(2 * s + 1);
+  int flags = int(cf.w + 0.5);
+  bool metric = (flags & SEG_METRIC) != 0;
+  float k = u_kappa[panel];
+  vec4 qa = place(pose, misc, panel, k, metric, ab.xy);
+  vec4 qb = place(pose, misc, panel, k, metric, ab.zw);
+  vec2 pa = clipToPixels(qa.xy);
+  vec2 pb = clipToPixels(qb.xy);
+  float maxLen = 2.0 * max(u_resolution.x, u_resolution.y);
+  if (!panelVisible(panel, qa) || !panelVisible(panel, qb) || length(pb - pa) > maxLen) {
     gl_Position = vec4(2.0, 2.0, 2.0, 1.0); // past the far plane: culled
     return;
   }
-  int s = int(a_shape.x + 0.5) + seg;
-  vec4 ab = fetchTexel(2 * s);
-  vec4 cf = fetchTexel(2 * s + 1);
-  float k = u_kappa[panel];
-  vec2 a = ab.xy;
-  vec2 b = ab.zw;
-  if (cf.w > 0.5) { // metric body model
-    a = metricToChart(k, a * a_misc.y);
-    b = metricToChart(k, b * a_misc.y);
-  }
-  vec4 qa = panelProject(panel, mobiusH(k, a_pose.xy, a_pose.zw, a_misc.x, a));
-  vec4 qb = panelProject(panel, mobiusH(k, a_pose.xy, a_pose.zw, a_misc.x, b));
-  vec2 pa = clipToPixels(qa.xy);
-  vec2 pb = clipToPixels(qb.xy);
-  vec2 d = pb - pa;
-  float len = length(d);
-  float maxLen = 2.0 * max(u_resolution.x, u_resolution.y);
-  if (!panelVisible(panel, qa) || !panelVisible(panel, qb) || len > maxLen) {
-    gl_Position = vec4(2.0, 2.0, 2.0, 1.0);
+  bool atB = cornerAtB(corner);
+  float side = cornerSide(corner);
+  float hw = 0.5 * u_lineWidth * misc.w + 1.0; // + 1 px for the smooth edge
+  vec4 color = instanceTexel(item.x, 2);
+  v_color = vec4(cf.rgb * color.rgb, color.a);
+  if ((flags & SEG_DOT) != 0) {
+    vec2 c = 0.5 * (pa + pb);
+    // a square: half the side-midpoint distance plus the line's half width; a disc: the radius
+    float h = 0.5 * length(pb - pa) + hw;
+    vec2 u = dirOf(pa, pb);
+    u = dot(u, u) == 0.0 ? vec2(1.0, 0.0) : u;
+    float along = atB ? 1.0 : -1.0;
+    gl_Position = vec4((c + u * (along * h) + perp(u) * (side * h)) / u_resolution * 2.0 - 1.0, 0.0, 1.0);
+    v_across = side;
+    v_along = along;
+    v_shape = vec3(h, h, (flags & SEG_ROUND) != 0 ? 1.0 : 0.0);
     return;
   }
-  vec2 dir = len > 1e-6 ? d / len : vec2(1.0, 0.0);
-  vec2 nrm = vec2(-dir.y, dir.x);
-  float hw = 0.5 * u_lineWidth * a_misc.w + 1.0; // + 1 px for the smooth edge
-  // corners: 0 (A,−) 1 (B,−) 2 (B,+) 3 (A,−) 4 (B,+) 5 (A,+)
-  bool atB = corner == 1 || corner == 2 || corner == 4;
-  float side = (corner == 2 || corner == 4 || corner == 5) ? 1.0 : -1.0;
-  vec2 base = atB ? pb + dir * (hw - 1.0) : pa - dir * (hw - 1.0);
-  vec2 px = base + nrm * side * hw;
+  bool joined = (flags & (atB ? SEG_JOIN_NEXT : SEG_JOIN_PREV)) != 0;
+  vec2 other = vec2(0.0);
+  if (joined) {
+    vec4 nb = segTexel(2 * (atB ? s + 1 : s - 1));
+    vec4 qo = place(pose, misc, panel, k, metric, atB ? nb.zw : nb.xy);
+    other = clipToPixels(qo.xy);
+    joined = panelVisible(panel, qo) && length(other - (atB ? pb : pa)) <= maxLen;
+  }
+  vec2 px = lineCorner(pa, pb, atB, joined, other, side, hw);
   gl_Position = vec4(px / u_resolution * 2.0 - 1.0, 0.0, 1.0);
   v_across = side;
-  v_halfWidth = hw;
-  v_color = vec4(cf.rgb * a_color.rgb, a_color.a);
+  v_along = 0.0;
+  v_shape = vec3(hw, 1e4, 0.0);
 }

@@ -199,3 +199,151 @@ test('the offline demo renders every surface with few draw calls', async () => {
   }
   assert.deepEqual(errors, [], 'no console errors');
 });
+
+test('a shader compile error is reported against its numbered source line', async () => {
+  const own: string[] = [];
+  const page = await newPage(browser, own, 'shader');
+  await page.goto(`${server.base}/?demo=torus&ships=2&rocks=4&bullets=4`);
+  await waitForHook(page);
+  // a broken line at kappa.glsl line 7 (a global initialised from an undeclared identifier)
+  const source = await page.evaluate(() => (window as unknown as { __kappa: { shaderModule(n: string): string | null } }).__kappa.shaderModule('kappa'));
+  assert.ok(source !== null && source.startsWith('// @module kappa'), 'the kappa module is there');
+  const lines = source.split('\n');
+  lines.splice(6, 0, 'float brokenOnPurpose = undefinedOnPurpose;');
+  const broken = lines.join('\n');
+  type Hook = { compileWithModule(s: string): { message: string; listing: string } | null; injectShaderModule(s: string | null): void };
+  const err = await page.evaluate((s) => (window as unknown as { __kappa: Hook }).__kappa.compileWithModule(s), broken);
+  assert.ok(err !== null, 'the broken module does not compile');
+  assert.match(err.message, /shader failed to compile at kappa:7:/, `the message names the file and line (${err.message})`);
+  assert.match(err.message, /undefinedOnPurpose/);
+  const listing = err.listing.split('\n');
+  const at = listing.findIndex((l) => /^\s*\d+ \[kappa:7\] float brokenOnPurpose = undefinedOnPurpose;$/.test(l));
+  assert.ok(at > 0, 'the listing numbers the failing line and names its module line');
+  assert.match(listing[at + 1] ?? '', /^\s+\^\^\^ .*undefinedOnPurpose/, 'the message sits under the failing line');
+  // the listing's own numbers are the resolved source's: the lines before kappa's come first
+  const resolvedLine = Number(/^\s*(\d+)/.exec(listing[at] ?? '')?.[1]);
+  assert.ok(resolvedLine > 7, `module lines are offset in the listing (${resolvedLine})`);
+  assert.deepEqual(own, [], 'compiling alone reports nothing to the console');
+
+  // the same failure through the renderer: the numbered listing to the console, the message to the status line
+  await page.evaluate((s) => (window as unknown as { __kappa: Hook }).__kappa.injectShaderModule(s), broken);
+  await page.waitForFunction(() => /Rendering failed: .*kappa:7/.test(document.querySelector('#status')?.textContent ?? ''), undefined, { timeout: 5000 });
+  assert.ok(own.some((e) => /\[kappa:7\] float brokenOnPurpose/.test(e) && /\^\^\^/.test(e)), 'the console has the numbered listing');
+  await page.screenshot({ path: artifact('e2e-shader-error.png') });
+  // and back: the repository's modules draw again and the message goes away
+  await page.evaluate(() => (window as unknown as { __kappa: Hook }).__kappa.injectShaderModule(null));
+  await page.waitForFunction(() => document.querySelector('#status')?.classList.contains('hidden') === true, undefined, { timeout: 5000 });
+  const p = await pixels(page);
+  assert.ok(p.boundary > 300, 'drawing again after the repair');
+  await page.close();
+});
+
+/**
+ * A TCP proxy in front of the server: the page talks to the server through it, and `cut()`
+ * drops every connection and refuses new ones until `restore()` (a network outage as the browser
+ * sees it, with the real server and the real rejoin).
+ */
+async function tcpProxy(target: string): Promise<{ base: string; cut(): void; restore(): void; close(): Promise<void> }> {
+  const net = await import('node:net');
+  const t = new URL(target);
+  const sockets = new Set<import('node:net').Socket>();
+  let open = true;
+  const server = net.createServer((client) => {
+    if (!open) {
+      client.destroy();
+      return;
+    }
+    const upstream = net.connect(Number(t.port), t.hostname);
+    sockets.add(client);
+    sockets.add(upstream);
+    const drop = (): void => {
+      client.destroy();
+      upstream.destroy();
+      sockets.delete(client);
+      sockets.delete(upstream);
+    };
+    client.on('error', drop).on('close', drop);
+    upstream.on('error', drop).on('close', drop);
+    client.pipe(upstream);
+    upstream.pipe(client);
+  });
+  await new Promise<void>((r) => server.listen(0, '127.0.0.1', () => r()));
+  const addr = server.address();
+  const port = typeof addr === 'object' && addr !== null ? addr.port : 0;
+  return {
+    base: `http://127.0.0.1:${port}`,
+    cut: () => {
+      open = false;
+      for (const s of sockets) {
+        s.destroy();
+      }
+      sockets.clear();
+    },
+    restore: () => {
+      open = true;
+    },
+    close: () =>
+      new Promise<void>((r) => {
+        for (const s of sockets) {
+          s.destroy();
+        }
+        server.close(() => r());
+      }),
+  };
+}
+
+test('a dropped connection shows a message and rejoins with the token', async () => {
+  const own: string[] = [];
+  const proxy = await tcpProxy(server.base);
+  try {
+    const res = await fetch(`${server.base}/api/matches`, {
+      method: 'POST',
+      headers: { 'content-type': 'application/json' },
+      body: JSON.stringify({ surface: 'torus', max_players: 4, options: { pvp: false, friendly_fire: false, lives: 3, rocks: false } }),
+    });
+    assert.equal(res.status < 300, true, `hosted a match (${res.status})`);
+    const { id } = (await res.json()) as { id: string };
+    const page = await newPage(browser, own, 'carol');
+    await page.goto(`${proxy.base}/?match=${id}&role=player&name=carol`);
+    await waitLive(page, true);
+    const slot = (await hook(page)).mySlot;
+    assert.ok(slot !== null);
+
+    // the network goes away: the page says so, with the retry state
+    proxy.cut();
+    await page.waitForFunction(() => (window as unknown as { __kappa: { live: boolean } }).__kappa.live === false, undefined, { timeout: 10000 });
+    await page.waitForFunction(
+      () => {
+        const s = document.querySelector('#status');
+        return s !== null && !s.classList.contains('hidden') && /Connection lost.*rejoining/.test(s.textContent ?? '');
+      },
+      undefined,
+      { timeout: 10000 },
+    );
+    const status = await page.textContent('#status');
+    assert.match(status ?? '', /Connection lost \(.+\) — rejoining (in \d+ s|now)(, attempt \d+)?…/, `the message names the retry (${status})`);
+    assert.equal(await page.getAttribute('#status', 'data-state'), 'reconnecting');
+    await page.screenshot({ path: artifact('e2e-connection-lost.png') });
+    await page.waitForTimeout(1500);
+
+    // it comes back: the session rejoins the same slot with its token, the message goes away
+    proxy.restore();
+    await page.waitForFunction(
+      (s) => {
+        const k = (window as unknown as { __kappa: { live: boolean; mySlot: number | null } }).__kappa;
+        return k.live && k.mySlot === s;
+      },
+      slot,
+      { timeout: 20000 },
+    );
+    await page.waitForFunction(() => document.querySelector('#status')?.classList.contains('hidden') === true, undefined, { timeout: 5000 });
+    const summary = (await (await fetch(`${server.base}/api/matches/${id}`)).json()) as { players: number };
+    assert.equal(summary.players, 1, 'rejoined, not joined a second time');
+    await page.close();
+  } finally {
+    await proxy.close();
+  }
+  // the browser logs the refused reconnects; nothing else may be reported
+  const unexpected = own.filter((e) => !/WebSocket connection to .* failed/.test(e));
+  assert.deepEqual(unexpected, [], 'no console errors besides the refused reconnects');
+});

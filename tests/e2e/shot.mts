@@ -1,9 +1,17 @@
-// Ad-hoc screenshots: node --import tsx tests/e2e/shot.mts BASE_URL NAME=QUERY … (one PNG each, in tests/artifacts).
+// Ad-hoc screenshots: node --import tsx tests/e2e/shot.mts BASE_URL NAME=QUERY … (one PNG each, in
+// tests/artifacts or E2E_ARTIFACTS). FREEZE=1 stops the page's clock (performance.now) so that
+// the demo stays at its seeded start: the same picture from two builds, for before/after
+// comparisons.
 import { artifact, launch, newPage, waitForHook } from './config.mts';
 const [base, ...shots] = process.argv.slice(2);
 const browser = await launch();
 const errors: string[] = [];
 const page = await newPage(browser, errors, 'shot');
+if (process.env['FREEZE'] === '1') {
+  await page.addInitScript(() => {
+    performance.now = () => 1000;
+  });
+}
 for (const s of shots) {
   const i = s.indexOf('=');
   const name = s.slice(0, i);

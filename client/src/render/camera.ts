@@ -81,6 +81,11 @@ export function panelRects(width: number, height: number, split: boolean): Panel
   return [0, 1, 2].map((i) => ({ x: i * w, y: 0, w: i === 2 ? width - 2 * w : w, h: height }));
 }
 
+/** Pixels per projected unit of a panel whose display radius fills 92 % of its smaller half-size. */
+export function pixelsPerUnit(panelWidth: number, panelHeight: number, displayRadius: number): number {
+  return (0.46 * Math.min(panelWidth, panelHeight)) / displayRadius;
+}
+
 /**
  * The panel's transform from projected units to clip space, `clip = p·scale + offset`, written
  * as (scale.x, scale.y, offset.x, offset.y) into `out[o..o+4]`: the display radius `R` fills
@@ -94,8 +99,7 @@ export function panelTransform(
   out: Float32Array,
   o: number,
 ): void {
-  const half = 0.46 * Math.min(rect.w, rect.h);
-  const pxPerUnit = half / displayRadius;
+  const pxPerUnit = pixelsPerUnit(rect.w, rect.h, displayRadius);
   out[o] = (2 * pxPerUnit) / width;
   out[o + 1] = (2 * pxPerUnit) / height;
   out[o + 2] = ((rect.x + rect.w / 2) / width) * 2 - 1;

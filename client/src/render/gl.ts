@@ -20,10 +20,12 @@ export const GL = {
   SCISSOR_TEST: 0x0c11,
   COLOR_BUFFER_BIT: 0x4000,
   ARRAY_BUFFER: 0x8892,
+  ELEMENT_ARRAY_BUFFER: 0x8893,
   STATIC_DRAW: 0x88e4,
   DYNAMIC_DRAW: 0x88e8,
   FLOAT: 0x1406,
   UNSIGNED_BYTE: 0x1401,
+  UNSIGNED_INT: 0x1405,
   VERTEX_SHADER: 0x8b31,
   FRAGMENT_SHADER: 0x8b30,
   COMPILE_STATUS: 0x8b81,
@@ -40,11 +42,18 @@ export const GL = {
   CLAMP_TO_EDGE: 0x812f,
   RGBA: 0x1908,
   RGBA32F: 0x8814,
+  RED_INTEGER: 0x8d94,
+  R32UI: 0x8236,
   NO_ERROR: 0,
   FLOAT_VEC2: 0x8b50,
+  FLOAT_VEC3: 0x8b51,
   FLOAT_VEC4: 0x8b52,
   SAMPLER_2D: 0x8b5e,
+  UNSIGNED_INT_SAMPLER_2D: 0x8dd8,
 } as const;
+
+/** How fragments are combined with the framebuffer. */
+export type BlendMode = 'off' | 'alpha' | 'add';
 
 /** A shader that did not compile or a program that did not link, with a numbered listing. */
 export class ShaderError extends Error {
@@ -155,7 +164,7 @@ export class Program {
       if (location === null) {
         continue;
       }
-      const width = info.type === GL.FLOAT_VEC4 ? 4 : info.type === GL.FLOAT_VEC2 ? 2 : 1;
+      const width = info.type === GL.FLOAT_VEC4 ? 4 : info.type === GL.FLOAT_VEC3 ? 3 : info.type === GL.FLOAT_VEC2 ? 2 : 1;
       this.uniforms.set(base, { location, type: info.type, size: info.size, last: new Float32Array(width * info.size), set: false });
     }
     const na = gl.getProgramParameter(p, GL.ACTIVE_ATTRIBUTES) as number;
@@ -184,7 +193,7 @@ export class Program {
     return diff;
   }
 
-  /** Set a float, vec2 or vec4 uniform or array from `values` (only if it changed). */
+  /** Set a float, vec2, vec3 or vec4 uniform or array from `values` (only if it changed). */
   setFloats(gl: WebGL2RenderingContext, name: string, values: Float32Array): void {
     const slot = this.uniforms.get(name);
     if (slot === undefined) {
@@ -197,6 +206,8 @@ export class Program {
     const v = n === values.length ? values : values.subarray(0, n);
     if (slot.type === GL.FLOAT_VEC4) {
       gl.uniform4fv(slot.location, v);
+    } else if (slot.type === GL.FLOAT_VEC3) {
+      gl.uniform3fv(slot.location, v);
     } else if (slot.type === GL.FLOAT_VEC2) {
       gl.uniform2fv(slot.location, v);
     } else {
@@ -235,7 +246,9 @@ export class Program {
 export class StateCache {
   private program: WebGLProgram | null = null;
   private vao: WebGLVertexArrayObject | null = null;
-  private blend: boolean | null = null;
+  private blend: BlendMode | null = null;
+  private scissor: boolean | null = null;
+  private readonly sc = new Int32Array([-1, -1, -1, -1]);
   private readonly vp = new Int32Array([-1, -1, -1, -1]);
   /** Draw calls since the last `resetCounters`. */
   drawCalls = 0;
@@ -258,18 +271,48 @@ export class StateCache {
     }
   }
 
-  /** Premultiplied-free alpha blending on or off. */
-  setBlend(on: boolean): void {
-    if (this.blend === on) {
+  /** No blending, straight (not premultiplied) alpha blending, or adding. */
+  setBlend(mode: BlendMode): void {
+    if (this.blend === mode) {
       return;
     }
-    if (on) {
-      this.gl.enable(GL.BLEND);
-      this.gl.blendFunc(GL.SRC_ALPHA, GL.ONE_MINUS_SRC_ALPHA);
-    } else {
+    if (mode === 'off') {
       this.gl.disable(GL.BLEND);
+    } else {
+      if (this.blend === 'off' || this.blend === null) {
+        this.gl.enable(GL.BLEND);
+      }
+      if (mode === 'alpha') {
+        this.gl.blendFunc(GL.SRC_ALPHA, GL.ONE_MINUS_SRC_ALPHA);
+      } else {
+        this.gl.blendFunc(GL.ONE, GL.ONE);
+      }
     }
-    this.blend = on;
+    this.blend = mode;
+  }
+
+  /** The scissor test on a rectangle, or off (`null`). */
+  setScissor(x: number | null, y = 0, w = 0, h = 0): void {
+    const on = x !== null;
+    if (this.scissor !== on) {
+      if (on) {
+        this.gl.enable(GL.SCISSOR_TEST);
+      } else {
+        this.gl.disable(GL.SCISSOR_TEST);
+      }
+      this.scissor = on;
+    }
+    if (x === null) {
+      return;
+    }
+    const v = this.sc;
+    if (v[0] !== x || v[1] !== y || v[2] !== w || v[3] !== h) {
+      this.gl.scissor(x, y, w, h);
+      v[0] = x;
+      v[1] = y;
+      v[2] = w;
+      v[3] = h;
+    }
   }
 
   viewport(x: number, y: number, w: number, h: number): void {
@@ -283,13 +326,24 @@ export class StateCache {
     }
   }
 
-  drawArraysInstanced(mode: number, count: number, instances: number): void {
-    if (count <= 0 || instances <= 0) {
+  /** `drawArrays(mode, first, count)`; `items` is what the draw stands for (for the statistics). */
+  drawArrays(mode: number, first: number, count: number, items: number): void {
+    if (count <= 0) {
       return;
     }
-    this.gl.drawArraysInstanced(mode, 0, count, instances);
+    this.gl.drawArrays(mode, first, count);
     this.drawCalls++;
-    this.instances += instances;
+    this.instances += items;
+  }
+
+  /** `drawElements` of `count` 32-bit indices from index `first` of the bound index buffer. */
+  drawElements(mode: number, count: number, first: number, items: number): void {
+    if (count <= 0) {
+      return;
+    }
+    this.gl.drawElements(mode, count, GL.UNSIGNED_INT, first * 4);
+    this.drawCalls++;
+    this.instances += items;
   }
 
   resetCounters(): void {
@@ -302,18 +356,27 @@ export class StateCache {
     this.program = null;
     this.vao = null;
     this.blend = null;
+    this.scissor = null;
     this.vp.fill(-1);
+    this.sc.fill(-1);
   }
 }
 
-/** An RGBA32F texture used as a table read with `texelFetch` (no filtering). */
+/**
+ * A texture used as a table read with `texelFetch` (no filtering): RGBA32F (four floats a texel)
+ * or R32UI (one unsigned integer a texel).
+ */
 export class DataTexture {
   readonly handle: WebGLTexture;
+  /** Numbers per texel. */
+  readonly channels: number;
   constructor(
     private readonly gl: WebGL2RenderingContext,
     readonly width: number,
     readonly height: number,
+    readonly format: 'rgba32f' | 'r32ui' = 'rgba32f',
   ) {
+    this.channels = format === 'rgba32f' ? 4 : 1;
     const t = gl.createTexture();
     if (t === null) {
       throw new Error('createTexture failed');
@@ -324,15 +387,26 @@ export class DataTexture {
     gl.texParameteri(GL.TEXTURE_2D, GL.TEXTURE_MAG_FILTER, GL.NEAREST);
     gl.texParameteri(GL.TEXTURE_2D, GL.TEXTURE_WRAP_S, GL.CLAMP_TO_EDGE);
     gl.texParameteri(GL.TEXTURE_2D, GL.TEXTURE_WRAP_T, GL.CLAMP_TO_EDGE);
-    gl.texStorage2D(GL.TEXTURE_2D, 1, GL.RGBA32F, width, height);
+    gl.texStorage2D(GL.TEXTURE_2D, 1, format === 'rgba32f' ? GL.RGBA32F : GL.R32UI, width, height);
   }
 
-  /** Upload whole rows `[row0, row0 + data.length/(4·width))` from `data`. */
-  uploadRows(row0: number, data: Float32Array): void {
-    const rows = Math.ceil(data.length / (4 * this.width));
+  /**
+   * Upload the rows that hold the first `numbers` numbers of `data` (Float32Array for RGBA32F,
+   * Uint32Array for R32UI) to rows `row0…`; `data` must be long enough for whole rows.
+   */
+  uploadRows(row0: number, data: Float32Array | Uint32Array, numbers: number = data.length): void {
+    const perRow = this.channels * this.width;
+    const rows = Math.min(this.height - row0, Math.ceil(numbers / perRow));
+    if (rows <= 0) {
+      return;
+    }
     const gl = this.gl;
     gl.bindTexture(GL.TEXTURE_2D, this.handle);
-    gl.texSubImage2D(GL.TEXTURE_2D, 0, 0, row0, this.width, rows, GL.RGBA, GL.FLOAT, data);
+    if (this.format === 'rgba32f') {
+      gl.texSubImage2D(GL.TEXTURE_2D, 0, 0, row0, this.width, rows, GL.RGBA, GL.FLOAT, data, 0);
+    } else {
+      gl.texSubImage2D(GL.TEXTURE_2D, 0, 0, row0, this.width, rows, GL.RED_INTEGER, GL.UNSIGNED_INT, data, 0);
+    }
   }
 
   bind(unit: number): void {
@@ -341,58 +415,54 @@ export class DataTexture {
   }
 }
 
-/** A vertex buffer of a fixed byte capacity, re-filled with `bufferSubData`. */
-export class DynamicBuffer {
-  readonly handle: WebGLBuffer;
+/**
+ * The index buffer of `capacity` quads, quad q being the triangles (4q, 4q+1, 4q+2) and
+ * (4q, 4q+2, 4q+3), in a VAO with no attributes (the shaders pull their data from tables by
+ * `gl_VertexID`): one VAO for every quad draw. Grows (doubling) when a frame needs more quads.
+ */
+export class QuadIndexBuffer {
+  readonly vao: WebGLVertexArrayObject;
+  private readonly buffer: WebGLBuffer;
+  capacity = 0;
   constructor(
     private readonly gl: WebGL2RenderingContext,
-    readonly bytes: number,
+    quads: number,
   ) {
+    const vao = gl.createVertexArray();
     const b = gl.createBuffer();
-    if (b === null) {
-      throw new Error('createBuffer failed');
+    if (vao === null || b === null) {
+      throw new Error('createVertexArray/createBuffer failed');
     }
-    this.handle = b;
-    gl.bindBuffer(GL.ARRAY_BUFFER, b);
-    gl.bufferData(GL.ARRAY_BUFFER, bytes, GL.DYNAMIC_DRAW);
+    this.vao = vao;
+    this.buffer = b;
+    this.ensure(quads);
   }
 
-  /** Upload the first `floats` floats of `data`. */
-  upload(data: Float32Array, floats: number): void {
-    if (floats <= 0) {
+  /** Make room for `quads` quads (leaves the VAO unbound). */
+  ensure(quads: number): void {
+    if (quads <= this.capacity) {
       return;
     }
-    this.gl.bindBuffer(GL.ARRAY_BUFFER, this.handle);
-    this.gl.bufferSubData(GL.ARRAY_BUFFER, 0, data, 0, floats);
+    let cap = Math.max(1024, this.capacity);
+    while (cap < quads) {
+      cap *= 2;
+    }
+    const idx = new Uint32Array(cap * 6);
+    for (let q = 0; q < cap; q++) {
+      const v = 4 * q;
+      const o = 6 * q;
+      idx[o] = v;
+      idx[o + 1] = v + 1;
+      idx[o + 2] = v + 2;
+      idx[o + 3] = v;
+      idx[o + 4] = v + 2;
+      idx[o + 5] = v + 3;
+    }
+    const gl = this.gl;
+    gl.bindVertexArray(this.vao);
+    gl.bindBuffer(GL.ELEMENT_ARRAY_BUFFER, this.buffer);
+    gl.bufferData(GL.ELEMENT_ARRAY_BUFFER, idx, GL.STATIC_DRAW);
+    gl.bindVertexArray(null);
+    this.capacity = cap;
   }
-}
-
-/** One attribute of an instance layout: location, components, byte offset, normalised bytes or floats. */
-export interface AttributeSpec {
-  readonly location: number;
-  readonly size: number;
-  readonly offset: number;
-  readonly type: typeof GL.FLOAT | typeof GL.UNSIGNED_BYTE;
-}
-
-/** A VAO over one buffer with per-instance attributes (divisor 1) — one VAO per layout. */
-export function instanceVao(
-  gl: WebGL2RenderingContext,
-  buffer: DynamicBuffer,
-  stride: number,
-  attributes: readonly AttributeSpec[],
-): WebGLVertexArrayObject {
-  const vao = gl.createVertexArray();
-  if (vao === null) {
-    throw new Error('createVertexArray failed');
-  }
-  gl.bindVertexArray(vao);
-  gl.bindBuffer(GL.ARRAY_BUFFER, buffer.handle);
-  for (const a of attributes) {
-    gl.enableVertexAttribArray(a.location);
-    gl.vertexAttribPointer(a.location, a.size, a.type, a.type === GL.UNSIGNED_BYTE, stride, a.offset);
-    gl.vertexAttribDivisor(a.location, 1);
-  }
-  gl.bindVertexArray(null);
-  return vao;
 }

@@ -1,7 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { INSTANCE_FLOATS, InstanceBuffer, SegmentBuffer, SEGMENT_INSTANCE_FLOATS, packRgba } from './instances';
+import { INSTANCE_FLOATS, InstanceBuffer, ItemBuffer, MAX_PIECES, SegmentBuffer, SEGMENT_INSTANCE_FLOATS, packRgba } from './instances';
 
-describe('instance packing', () => {
+describe('the per-frame tables', () => {
   it('packs rgba as little-endian normalised bytes', () => {
     const v = packRgba(1, 0.5, 0, 1);
     const bytes = new Uint8Array(new Uint32Array([v]).buffer);
@@ -9,27 +9,46 @@ describe('instance packing', () => {
     expect(packRgba(2, -1, 0, 0)).toBe(255);
   });
 
-  it('writes pose, parity, scale, panel, width, shapes and colour at their offsets', () => {
+  it('instances: pose, parity, scale, panel, width | rgba (alpha × opacity) | fill shade, weight', () => {
     const b = new InstanceBuffer(2);
     const pose = new Float64Array([0.6, 0.8, 0.1, -0.2, 1]);
-    expect(b.push(pose, 0, 0.06, 2, 1.5, { first: 10, count: 12 }, { first: 3, count: 4 }, packRgba(0, 0, 1, 1))).toBe(true);
-    const f = b.floats.subarray(0, INSTANCE_FLOATS);
-    expect([...f.subarray(0, 12)].map((x) => Math.round(x * 1e6) / 1e6)).toEqual([0.6, 0.8, 0.1, -0.2, 1, 0.06, 2, 1.5, 10, 12, 3, 4]);
-    expect([...new Uint8Array(b.floats.buffer, 48, 4)]).toEqual([0, 0, 255, 255]);
-    expect(b.maxSegments).toBe(12);
-    expect(b.maxTriangles).toBe(4);
-    b.push(pose, 0, 1, 0, 1, { first: 0, count: 3 }, { first: 0, count: 0 }, 0);
-    expect(b.push(pose, 0, 1, 0, 1, { first: 0, count: 3 }, { first: 0, count: 0 }, 0)).toBe(false);
+    expect(b.push(pose, 0, 0.06, 2, 1.5, packRgba(0, 0, 1, 1), 0.5, 0.67, 0.25)).toBe(0);
+    const f = [...b.floats.subarray(0, INSTANCE_FLOATS)].map((x) => Math.round(x * 1e6) / 1e6);
+    expect(f).toEqual([0.6, 0.8, 0.1, -0.2, 1, 0.06, 2, 1.5, 0, 0, 1, 0.5, 0.67, 0.25, 0, 0]);
+    expect(b.push(pose, 0, 1, 0, 1, 0)).toBe(1);
+    expect(b.push(pose, 0, 1, 0, 1, 0)).toBe(-1);
     expect(b.count).toBe(2);
     b.clear();
-    expect([b.count, b.maxSegments]).toEqual([0, 0]);
+    expect(b.count).toBe(0);
   });
 
-  it('segments: ends, panel, width, colour', () => {
-    const s = new SegmentBuffer(1);
+  it('items: instance << 12 | piece, all or nothing', () => {
+    const it = new ItemBuffer(4);
+    expect(it.push(3, 100, 3)).toBe(true);
+    expect([...it.items.subarray(0, 3)]).toEqual([(3 << 12) | 100, (3 << 12) | 101, (3 << 12) | 102]);
+    expect(it.push(1, 0, 2)).toBe(false); // does not fit: nothing added
+    expect(it.count).toBe(3);
+    expect(it.push(1, MAX_PIECES - 1, 1)).toBe(true);
+    expect(it.push(1, MAX_PIECES, 1)).toBe(false);
+    // the largest instance still decodes
+    const big = new ItemBuffer(1);
+    big.push((1 << 20) - 1, 7, 1);
+    expect(big.items[0]! >>> 12).toBe((1 << 20) - 1);
+    expect(big.items[0]! & 4095).toBe(7);
+  });
+
+  it('free segments: ends, panel, width, joins, colour', () => {
+    const s = new SegmentBuffer(3);
     s.push(1, 2, 3, 4, 1, 2, packRgba(1, 1, 1, 1));
-    expect([...s.floats.subarray(0, 6)]).toEqual([1, 2, 3, 4, 1, 2]);
-    expect(new Uint32Array(s.floats.buffer, 8 * 4, 1)[0]).toBe(0xffffffff);
-    expect(s.floats.length).toBe(SEGMENT_INSTANCE_FLOATS);
+    expect([...s.floats.subarray(0, SEGMENT_INSTANCE_FLOATS)]).toEqual([1, 2, 3, 4, 1, 2, 0, 0, 1, 1, 1, 1]);
+    s.push(3, 4, 5, 6, 1, 2, 0, true);
+    // joined: the first's next and the second's previous neighbour
+    expect(s.floats[7]).toBe(1);
+    expect(s.floats[SEGMENT_INSTANCE_FLOATS + 6]).toBe(-1);
+    s.push(5, 6, 1, 2, 1, 2, 0, true);
+    s.closeLoop(0);
+    expect(s.floats[2 * SEGMENT_INSTANCE_FLOATS + 7]).toBe(-2);
+    expect(s.floats[6]).toBe(2);
+    expect(s.push(0, 0, 0, 0, 0, 1, 0)).toBe(false);
   });
 });

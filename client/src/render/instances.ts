@@ -1,17 +1,27 @@
 /**
- * Instance buffers: caller-owned typed arrays filled in place every frame (no allocation), then
- * uploaded with one `bufferSubData` each.
+ * The per-frame tables the shaders pull their vertices from (`shaders/tables.glsl`): caller-owned
+ * typed arrays filled in place every frame (no allocation), then uploaded with one
+ * `texSubImage2D` each.
  *
- * Body / tile instance (13 floats = 52 bytes), shaders' `a_pose a_misc a_shape a_color`:
- * `α.re α.im β.re β.im | parity scale panel width | outlineFirst outlineCount fillFirst fillCount | rgba8`.
- * Segment instance (9 floats = 36 bytes), `a_ends a_info a_color`:
- * `A.x A.y B.x B.y | panel width 0 0 | rgba8`.
+ * - **Instances** (16 floats = 4 RGBA32F texels): every body, ghost and tiled copy, and every tile
+ *   of the domain: `α.re α.im β.re β.im | parity scale panel width | r g b a |
+ *   fillShade fillWeight 0 0`.
+ * - **Items** (one uint32 each): the pieces drawn, `instance << 12 | piece`, the piece being the
+ *   index of a segment (one quad) or a fill triangle in the shape tables. A frame draws exactly
+ *   the pieces it lists, so tiles at different levels of detail and bodies with 4 or 11 segments
+ *   share one draw without padding.
+ * - **Free segments** (12 floats = 3 texels): `A.x A.y B.x B.y | panel width prev next | r g b a`,
+ *   `prev`/`next` the offset of the joined neighbour record (0: a capped end).
  */
 
 /** Floats per body/tile instance. */
-export const INSTANCE_FLOATS = 13;
-/** Floats per segment instance. */
-export const SEGMENT_INSTANCE_FLOATS = 9;
+export const INSTANCE_FLOATS = 16;
+/** Floats per free segment. */
+export const SEGMENT_INSTANCE_FLOATS = 12;
+/** Segments and triangles the shape tables may hold: an item keeps the piece in 12 bits. */
+export const MAX_PIECES = 4096;
+/** Instances a frame may have: an item keeps the instance in 20 bits. */
+export const MAX_INSTANCES = 1 << 20;
 
 /** `rgba` (0…1 each) as the little-endian uint32 of four normalised bytes. */
 export function packRgba(r: number, g: number, b: number, a: number): number {
@@ -30,29 +40,22 @@ export const NO_SHAPE: ShapeRange = { first: 0, count: 0 };
 /** Body and tile instances. */
 export class InstanceBuffer {
   readonly floats: Float32Array;
-  private readonly words: Uint32Array;
   /** Instances written this frame. */
   count = 0;
-  /** The largest outline segment count among them (vertices per instance = 6× this). */
-  maxSegments = 0;
-  /** The largest fill triangle count among them. */
-  maxTriangles = 0;
 
   constructor(readonly capacity: number) {
     this.floats = new Float32Array(capacity * INSTANCE_FLOATS);
-    this.words = new Uint32Array(this.floats.buffer);
   }
 
   clear(): void {
     this.count = 0;
-    this.maxSegments = 0;
-    this.maxTriangles = 0;
   }
 
   /**
    * Append an instance: the pose record `g[i..i+5]` (normalised for the panel's κ), the body's
-   * scale (metric radius; 1 for chart shapes), panel, line width factor, shapes and colour.
-   * Returns false when full (the instance is dropped).
+   * scale (metric radius; 1 for chart shapes), panel, line width factor, the colour (packed rgba)
+   * with its alpha multiplied by `alpha`, and the fill's shade and weight (tiles). Returns the
+   * instance's index, or −1 when full (the instance is dropped).
    */
   push(
     g: Float64Array,
@@ -60,12 +63,13 @@ export class InstanceBuffer {
     scale: number,
     panel: number,
     width: number,
-    outline: ShapeRange,
-    fill: ShapeRange,
     rgba: number,
-  ): boolean {
-    if (this.count >= this.capacity) {
-      return false;
+    alpha = 1,
+    fillShade = 0,
+    fillWeight = 0,
+  ): number {
+    if (this.count >= this.capacity || this.count >= MAX_INSTANCES) {
+      return -1;
     }
     const f = this.floats;
     const o = this.count * INSTANCE_FLOATS;
@@ -77,18 +81,43 @@ export class InstanceBuffer {
     f[o + 5] = scale;
     f[o + 6] = panel;
     f[o + 7] = width;
-    f[o + 8] = outline.first;
-    f[o + 9] = outline.count;
-    f[o + 10] = fill.first;
-    f[o + 11] = fill.count;
-    this.words[o + 12] = rgba;
-    this.count++;
-    if (outline.count > this.maxSegments) {
-      this.maxSegments = outline.count;
+    f[o + 8] = (rgba & 0xff) / 255;
+    f[o + 9] = ((rgba >>> 8) & 0xff) / 255;
+    f[o + 10] = ((rgba >>> 16) & 0xff) / 255;
+    f[o + 11] = (((rgba >>> 24) & 0xff) / 255) * alpha;
+    f[o + 12] = fillShade;
+    f[o + 13] = fillWeight;
+    f[o + 14] = 0;
+    f[o + 15] = 0;
+    return this.count++;
+  }
+}
+
+/** The pieces to draw: `instance << 12 | piece`. */
+export class ItemBuffer {
+  readonly items: Uint32Array;
+  count = 0;
+
+  constructor(readonly capacity: number) {
+    this.items = new Uint32Array(capacity);
+  }
+
+  clear(): void {
+    this.count = 0;
+  }
+
+  /** Pieces `first … first + count − 1` (table indices) of `instance`. False (nothing added) when they do not fit. */
+  push(instance: number, first: number, count: number): boolean {
+    if (instance < 0 || instance >= MAX_INSTANCES || first < 0 || this.count + count > this.capacity || first + count > MAX_PIECES) {
+      return false;
     }
-    if (fill.count > this.maxTriangles) {
-      this.maxTriangles = fill.count;
+    const it = this.items;
+    const base = (instance << 12) >>> 0;
+    let n = this.count;
+    for (let s = 0; s < count; s++) {
+      it[n++] = (base | (first + s)) >>> 0;
     }
+    this.count = n;
     return true;
   }
 }
@@ -96,19 +125,21 @@ export class InstanceBuffer {
 /** Free segments (chart coordinates of a panel). */
 export class SegmentBuffer {
   readonly floats: Float32Array;
-  private readonly words: Uint32Array;
   count = 0;
 
   constructor(readonly capacity: number) {
     this.floats = new Float32Array(capacity * SEGMENT_INSTANCE_FLOATS);
-    this.words = new Uint32Array(this.floats.buffer);
   }
 
   clear(): void {
     this.count = 0;
   }
 
-  push(ax: number, ay: number, bx: number, by: number, panel: number, width: number, rgba: number): boolean {
+  /**
+   * Append a segment; `join`: it starts where the previous one ends and continues it (the shared
+   * end is mitred on both). Returns false when full.
+   */
+  push(ax: number, ay: number, bx: number, by: number, panel: number, width: number, rgba: number, join = false): boolean {
     if (this.count >= this.capacity) {
       return false;
     }
@@ -122,8 +153,25 @@ export class SegmentBuffer {
     f[o + 5] = width;
     f[o + 6] = 0;
     f[o + 7] = 0;
-    this.words[o + 8] = rgba;
+    f[o + 8] = (rgba & 0xff) / 255;
+    f[o + 9] = ((rgba >>> 8) & 0xff) / 255;
+    f[o + 10] = ((rgba >>> 16) & 0xff) / 255;
+    f[o + 11] = ((rgba >>> 24) & 0xff) / 255;
+    if (join && this.count > 0) {
+      f[o - SEGMENT_INSTANCE_FLOATS + 7] = 1;
+      f[o + 6] = -1;
+    }
     this.count++;
     return true;
+  }
+
+  /** Join the last segment to segment `first` (a closed loop: its end meets `first`'s start). */
+  closeLoop(first: number): void {
+    const last = this.count - 1;
+    if (last <= first) {
+      return;
+    }
+    this.floats[last * SEGMENT_INSTANCE_FLOATS + 7] = first - last;
+    this.floats[first * SEGMENT_INSTANCE_FLOATS + 6] = last - first;
   }
 }

@@ -1,31 +1,46 @@
 /**
- * The WebGL2 renderer: four instanced draw calls per frame whatever the number of entities and
- * panels (tile fills, tile outlines, free segments, bodies), each instance carrying its pose
- * (α, β, ε), scale, panel and colour; the shapes live in two float tables read with
+ * The WebGL2 renderer: four draw calls per frame whatever the number of entities and panels
+ * (tile fills, tile outlines, free segments, bodies). The draws are plain indexed quads and
+ * triangles that pull their data from tables by `gl_VertexID` (`shaders/tables.glsl`): every
+ * drawn piece names its instance (pose (α, β, ε), scale, panel, colour) and its segment or
+ * triangle of the instance's shape. Instanced draws would be the textbook way, but SwiftShader —
+ * the software renderer of headless Chromium and of machines without a GPU — runs every instance
+ * as a separate internal draw (measured ~15 µs each: 15 ms a frame for the {8,8} follow view's
+ * thousand instances), while one indexed draw of the same vertices costs a fraction of that;
+ * vertex pulling costs a GPU nothing. The shapes live in two float tables read with
  * `texelFetch`. The context is rebuilt after a loss (`webglcontextrestored`).
  */
 
-import type { Surface } from '../geom/surface';
-import { GL, DataTexture, DynamicBuffer, Program, StateCache, instanceVao, assertNoGlError } from './gl';
-import { INSTANCE_FLOATS, SEGMENT_INSTANCE_FLOATS, type ShapeRange } from './instances';
-import { type CameraMode, fitDisplayRadius, panelRects, panelTransform } from './camera';
+import { GL, DataTexture, Program, QuadIndexBuffer, StateCache, assertNoGlError } from './gl';
+import { INSTANCE_FLOATS, SEGMENT_INSTANCE_FLOATS } from './instances';
+import { panelRects, panelTransform } from './camera';
 import type { PanelView, SceneBuilder, ShapeTable } from './scene';
-import { FILL_PROGRAM, OUTLINE_PROGRAM, SEGMENT_PROGRAM, SHADER_MODULES } from './shaders';
-import { FLAME, SEGMENT_FLOATS, SegmentList, bodySegments, domainGeometry, domainShape, type Outline } from './shapes';
-import { surfaceForKappa } from './viewmap';
+import { FILL_PROGRAM, OUTLINE_PROGRAM, type ProgramSource, SEGMENT_PROGRAM, SHADER_MODULES } from './shaders';
+import type { ShaderModule } from './shaderlib';
+import { SEGMENT_FLOATS, type Outline } from './shapes';
+import { BODY_SEGMENT_CAPACITY, SEG_ROWS, ShapeTables, TABLE_WIDTH, TRI_ROWS } from './shapetables';
 
-/** Texels per row of both tables (the shaders' SEG_TEX_WIDTH / TRI_TEX_WIDTH). */
-const TABLE_WIDTH = 256;
-/** Segment table: body shapes in rows 0–1, then 2 rows (256 segments) per panel. */
-const SEG_ROWS = 8;
-const BODY_SEGMENT_CAPACITY = 256;
-const PANEL_SEGMENT_CAPACITY = 256;
-/** Triangle table: 2 rows (170 triangles) per panel. */
-const TRI_ROWS = 6;
-const PANEL_TRIANGLE_CAPACITY = 170;
+/** Texels per row of the per-frame tables (INSTANCE_TEX_WIDTH, ITEM_TEX_WIDTH, FREE_TEX_WIDTH). */
+const FRAME_WIDTH = 1024;
+/** Per-frame capacities (the scene builder's buffers). */
+const INSTANCE_ROWS = (32768 * 4) / FRAME_WIDTH;
+const TILE_QUAD_ROWS = 32768 / FRAME_WIDTH;
+const BODY_QUAD_ROWS = 262144 / FRAME_WIDTH;
+const TRIANGLE_ITEM_ROWS = 32768 / FRAME_WIDTH;
+const FREE_ROWS = (8192 * 3) / FRAME_WIDTH;
+/** Body quads start here in the quad table (after the tiles' rows). */
+const BODY_QUAD_BASE = TILE_QUAD_ROWS * FRAME_WIDTH;
+
+/** Texture units. */
+const UNIT_SEGMENTS = 0;
+const UNIT_TRIANGLES = 1;
+const UNIT_INSTANCES = 2;
+const UNIT_TRIANGLE_ITEMS = 3;
+const UNIT_QUAD_ITEMS = 4;
+const UNIT_FREE = 5;
 
 /** Background and tile shades. */
-const CLEAR = [0.02, 0.025, 0.045] as const;
+export const CLEAR = [0.02, 0.025, 0.045] as const;
 const FILL = new Float32Array([0.1, 0.13, 0.22, 1]);
 
 /** Line width in CSS pixels (scaled by devicePixelRatio). */
@@ -33,7 +48,10 @@ const LINE_WIDTH_CSS = 1.6;
 
 export interface RenderStats {
   drawCalls: number;
+  /** Instances (tiles, bodies and their copies) and free segments drawn. */
   instances: number;
+  /** Quads and triangles drawn. */
+  pieces: number;
 }
 
 export class Renderer {
@@ -44,35 +62,29 @@ export class Renderer {
   private segment!: Program;
   private segTex!: DataTexture;
   private triTex!: DataTexture;
-  private tileBuf!: DynamicBuffer;
-  private bodyBuf!: DynamicBuffer;
-  private segBuf!: DynamicBuffer;
-  private tileVao!: WebGLVertexArrayObject;
-  private bodyVao!: WebGLVertexArrayObject;
-  private segVao!: WebGLVertexArrayObject;
-  private readonly segData = new Float32Array(TABLE_WIDTH * SEG_ROWS * 4);
-  private readonly triData = new Float32Array(TABLE_WIDTH * TRI_ROWS * 4);
+  private instTex!: DataTexture;
+  private quadItems!: DataTexture;
+  private triItems!: DataTexture;
+  private freeTex!: DataTexture;
+  private quads!: QuadIndexBuffer;
+  /** CPU copies of the shape tables and where each shape is in them. */
+  private readonly tables = new ShapeTables();
   private readonly kappas = new Float32Array(3);
   private readonly projs = new Float32Array(3);
   private readonly xforms = new Float32Array(12);
   private readonly rects = new Float32Array(12);
-  private bodyShapes: readonly Outline[] = [];
-  private readonly panelKeys: string[] = ['', '', ''];
-  /** The shape table the scene builder uses (body shapes, per-panel domains). */
-  shapes: ShapeTable;
+  private readonly clear3 = new Float32Array(CLEAR);
+  /** Shader modules used by `init` (replaceable for tests of the error path: `setShaderModules`). */
+  private modules: ReadonlyMap<string, ShaderModule> = SHADER_MODULES;
   /** Whether the context is usable (false between a loss and its restore). */
   ready = false;
-  /** Draw calls and instances of the last frame. */
-  readonly stats: RenderStats = { drawCalls: 0, instances: 0 };
+  /** Draw calls, instances and pieces of the last frame. */
+  readonly stats: RenderStats = { drawCalls: 0, instances: 0, pieces: 0 };
   /** Set when the context was restored (for the debug hook and tests). */
   restores = 0;
-  private readonly tileCapacity: number;
-  private readonly bodyCapacity: number;
-  private readonly segCapacity: number;
 
   constructor(
     readonly canvas: HTMLCanvasElement,
-    capacities: { tiles: number; bodies: number; segments: number },
     private readonly onError: (e: unknown) => void,
   ) {
     const gl = canvas.getContext('webgl2', { antialias: false, alpha: false, premultipliedAlpha: false, preserveDrawingBuffer: false });
@@ -80,11 +92,6 @@ export class Renderer {
       throw new Error('WebGL2 is not available in this browser');
     }
     this.gl = gl;
-    this.tileCapacity = capacities.tiles;
-    this.bodyCapacity = capacities.bodies;
-    this.segCapacity = capacities.segments;
-    const none: ShapeRange = { first: 0, count: 0 };
-    this.shapes = { ship: none, flame: none, rocks: [none, none, none], bullet: none, domainOutline: [none, none, none], domainFill: [none, none, none] };
     canvas.addEventListener('webglcontextlost', (ev) => {
       ev.preventDefault(); // we restore it ourselves
       this.ready = false;
@@ -103,100 +110,89 @@ export class Renderer {
   /** Create every GL object (at start and after a context restore). */
   private init(): void {
     const gl = this.gl;
+    this.ready = false;
     this.state = new StateCache(gl);
-    this.outline = new Program(gl, OUTLINE_PROGRAM, SHADER_MODULES);
-    this.fill = new Program(gl, FILL_PROGRAM, SHADER_MODULES);
-    this.segment = new Program(gl, SEGMENT_PROGRAM, SHADER_MODULES);
+    this.outline = new Program(gl, OUTLINE_PROGRAM, this.modules);
+    this.fill = new Program(gl, FILL_PROGRAM, this.modules);
+    this.segment = new Program(gl, SEGMENT_PROGRAM, this.modules);
     this.segTex = new DataTexture(gl, TABLE_WIDTH, SEG_ROWS);
     this.triTex = new DataTexture(gl, TABLE_WIDTH, TRI_ROWS);
-    this.tileBuf = new DynamicBuffer(gl, this.tileCapacity * INSTANCE_FLOATS * 4);
-    this.bodyBuf = new DynamicBuffer(gl, this.bodyCapacity * INSTANCE_FLOATS * 4);
-    this.segBuf = new DynamicBuffer(gl, this.segCapacity * SEGMENT_INSTANCE_FLOATS * 4);
-    const stride = INSTANCE_FLOATS * 4;
-    const layout = [
-      { location: 0, size: 4, offset: 0, type: GL.FLOAT },
-      { location: 1, size: 4, offset: 16, type: GL.FLOAT },
-      { location: 2, size: 4, offset: 32, type: GL.FLOAT },
-      { location: 3, size: 4, offset: 48, type: GL.UNSIGNED_BYTE },
-    ] as const;
-    this.tileVao = instanceVao(gl, this.tileBuf, stride, layout);
-    this.bodyVao = instanceVao(gl, this.bodyBuf, stride, layout);
-    this.segVao = instanceVao(gl, this.segBuf, SEGMENT_INSTANCE_FLOATS * 4, [
-      { location: 4, size: 4, offset: 0, type: GL.FLOAT },
-      { location: 5, size: 4, offset: 16, type: GL.FLOAT },
-      { location: 6, size: 4, offset: 32, type: GL.UNSIGNED_BYTE },
-    ]);
+    this.instTex = new DataTexture(gl, FRAME_WIDTH, INSTANCE_ROWS);
+    this.quadItems = new DataTexture(gl, FRAME_WIDTH, TILE_QUAD_ROWS + BODY_QUAD_ROWS, 'r32ui');
+    this.triItems = new DataTexture(gl, FRAME_WIDTH, TRIANGLE_ITEM_ROWS, 'r32ui');
+    this.freeTex = new DataTexture(gl, FRAME_WIDTH, FREE_ROWS);
+    this.quads = new QuadIndexBuffer(gl, 2 * BODY_QUAD_BASE);
     gl.disable(GL.DEPTH_TEST);
     gl.disable(GL.CULL_FACE);
     // the tables: re-upload what the CPU copies hold
-    this.segTex.uploadRows(0, this.segData);
-    this.triTex.uploadRows(0, this.triData);
+    this.segTex.uploadRows(0, this.tables.segData);
+    this.triTex.uploadRows(0, this.tables.triData);
+    // the samplers' units never change
+    for (const [prog, items] of [
+      [this.outline, UNIT_QUAD_ITEMS],
+      [this.fill, UNIT_TRIANGLE_ITEMS],
+      [this.segment, UNIT_QUAD_ITEMS],
+    ] as const) {
+      this.state.useProgram(prog);
+      prog.setSampler(gl, 'u_segments', UNIT_SEGMENTS);
+      prog.setSampler(gl, 'u_triangles', UNIT_TRIANGLES);
+      prog.setSampler(gl, 'u_instances', UNIT_INSTANCES);
+      prog.setSampler(gl, 'u_items', items);
+      prog.setSampler(gl, 'u_free', UNIT_FREE);
+    }
     assertNoGlError(gl, 'renderer init');
     this.ready = true;
   }
 
-  /** Body outlines in the order ship, rock small/medium/large, bullet (MatchView.shapes). */
-  setBodyShapes(shapes: readonly Outline[]): void {
-    if (shapes === this.bodyShapes) {
-      return;
+  /**
+   * Replace shader modules (by name) and rebuild every GL object, as after a context restore: the
+   * debug hook's way to exercise the compile-error path in a real browser. A failure goes to the
+   * error callback (the app prints the numbered listing); `null` restores the repository's modules.
+   */
+  setShaderModules(replacements: readonly ShaderModule[] | null): void {
+    const table = new Map(SHADER_MODULES);
+    for (const m of replacements ?? []) {
+      table.set(m.name, m);
     }
-    this.bodyShapes = shapes;
-    const list = new SegmentList();
-    const range = (outline: Outline | undefined, sub: number, open = false): ShapeRange => {
-      const first = list.count;
-      if (outline !== undefined && outline.length > 1) {
-        bodySegments(list, outline, sub, open);
-      }
-      return { first, count: list.count - first };
-    };
-    const ship = range(shapes[0], 3);
-    // rock edges are short (≤ 0.1 metric): one piece each is geodesic to well under a pixel
-    const rocks: [ShapeRange, ShapeRange, ShapeRange] = [range(shapes[1], 1), range(shapes[2], 1), range(shapes[3], 1)];
-    const bullet = range(shapes[4], 1);
-    const flame = range(FLAME, 1, true);
-    if (list.count > BODY_SEGMENT_CAPACITY) {
-      throw new Error(`body shapes need ${list.count} segments, the table holds ${BODY_SEGMENT_CAPACITY}`);
-    }
-    this.segData.fill(0, 0, BODY_SEGMENT_CAPACITY * SEGMENT_FLOATS);
-    this.segData.set(list.data, 0);
-    this.shapes = { ...this.shapes, ship, rocks, bullet, flame };
-    if (this.ready) {
-      this.segTex.uploadRows(0, this.segData.subarray(0, BODY_SEGMENT_CAPACITY * SEGMENT_FLOATS));
+    this.modules = table;
+    try {
+      this.init();
+    } catch (e) {
+      this.onError(e);
     }
   }
 
-  /** The domain drawn in panel p: the view surface of κ, edges as κ-geodesics. */
+  /**
+   * Compile and link a program from the current modules with `replacements` in place of theirs,
+   * without keeping it (tests of the error path). Throws what compiling throws.
+   */
+  compileProgram(src: ProgramSource, replacements: readonly ShaderModule[] = []): void {
+    const table = new Map(this.modules);
+    for (const m of replacements) {
+      table.set(m.name, m);
+    }
+    const p = new Program(this.gl, src, table);
+    this.gl.deleteProgram(p.handle);
+  }
+
+  /** Body outlines in the order ship, rock small/medium/large, bullet (MatchView.shapes). */
+  setBodyShapes(shapes: readonly Outline[]): void {
+    if (this.tables.setBodyShapes(shapes) && this.ready) {
+      this.segTex.uploadRows(0, this.tables.segData, BODY_SEGMENT_CAPACITY * SEGMENT_FLOATS);
+    }
+  }
+
+  /** The domains drawn in panel p (`ShapeTables.setPanelDomain`). */
   setPanelDomain(p: number, kappa: number): void {
-    const surf: Surface = surfaceForKappa(kappa);
-    const key = `${surf.name}:${kappa}`;
-    if (this.panelKeys[p] === key) {
-      return;
+    if (this.tables.setPanelDomain(p, kappa) && this.ready) {
+      this.segTex.uploadRows(0, this.tables.segData);
+      this.triTex.uploadRows(0, this.tables.triData);
     }
-    this.panelKeys[p] = key;
-    const { outline, fill } = domainGeometry(domainShape(surf), kappa);
-    const segFirst = BODY_SEGMENT_CAPACITY + p * PANEL_SEGMENT_CAPACITY;
-    const segCount = Math.min(outline.count, PANEL_SEGMENT_CAPACITY);
-    const s0 = segFirst * SEGMENT_FLOATS;
-    this.segData.fill(0, s0, s0 + PANEL_SEGMENT_CAPACITY * SEGMENT_FLOATS);
-    this.segData.set(outline.data.slice(0, segCount * SEGMENT_FLOATS), s0);
-    const triFirst = p * PANEL_TRIANGLE_CAPACITY;
-    const triCount = Math.min(fill.length / 6, PANEL_TRIANGLE_CAPACITY);
-    // the triangle table: one texel (x, y, 0, 0) per vertex
-    const t0 = triFirst * 3 * 4;
-    this.triData.fill(0, t0, t0 + PANEL_TRIANGLE_CAPACITY * 12);
-    for (let v = 0; v < triCount * 3; v++) {
-      this.triData[t0 + 4 * v] = fill[2 * v] as number;
-      this.triData[t0 + 4 * v + 1] = fill[2 * v + 1] as number;
-    }
-    const domainOutline = [...this.shapes.domainOutline];
-    const domainFill = [...this.shapes.domainFill];
-    domainOutline[p] = { first: segFirst, count: segCount };
-    domainFill[p] = { first: triFirst, count: triCount };
-    this.shapes = { ...this.shapes, domainOutline, domainFill };
-    if (this.ready) {
-      this.segTex.uploadRows(0, this.segData);
-      this.triTex.uploadRows(0, this.triData);
-    }
+  }
+
+  /** The shape table the scene builder uses (body shapes, per-panel domains). */
+  get shapes(): ShapeTable {
+    return this.tables.shapes;
   }
 
   /** Resize the drawing buffer to the canvas's CSS size × devicePixelRatio (capped). */
@@ -215,8 +211,8 @@ export class Renderer {
     return panelRects(this.canvas.width, this.canvas.height, split);
   }
 
-  /** Draw one frame of the scene (already built for `panels`). */
-  render(scene: SceneBuilder, panels: readonly PanelView[], cameraOverride?: CameraMode): void {
+  /** Draw one frame of the scene (already built for `panels`, with the panel sizes of `panelRects`). */
+  render(scene: SceneBuilder, panels: readonly PanelView[]): void {
     if (!this.ready || this.gl.isContextLost()) {
       return;
     }
@@ -230,16 +226,32 @@ export class Renderer {
       if (rect === undefined) {
         return;
       }
-      const surf = surfaceForKappa(panel.kappa);
-      const mode = cameraOverride ?? (scene.followed[p] !== undefined && (scene.followed[p] as number) >= 0 ? panel.camera : 'domain');
       this.kappas[p] = panel.kappa;
       this.projs[p] = panel.projection;
-      panelTransform(rect, W, H, fitDisplayRadius(mode, panel.kappa, panel.projection, surf.chartCircumradius), this.xforms, 4 * p);
+      panelTransform(rect, W, H, scene.displayRadius[p] ?? 1, this.xforms, 4 * p);
       this.rects[4 * p] = rect.x;
       this.rects[4 * p + 1] = rect.y;
       this.rects[4 * p + 2] = rect.x + rect.w;
       this.rects[4 * p + 3] = rect.y + rect.h;
     });
+    const nTri = scene.fillTriangles.count;
+    const nTile = scene.tileQuads.count;
+    const nBody = scene.bodyQuads.count;
+    const nFree = scene.segments.count;
+    this.quads.ensure(Math.max(BODY_QUAD_BASE + nBody, nFree));
+    // this frame's tables
+    this.instTex.uploadRows(0, scene.instances.floats, scene.instances.count * INSTANCE_FLOATS);
+    this.triItems.uploadRows(0, scene.fillTriangles.items, nTri);
+    this.quadItems.uploadRows(0, scene.tileQuads.items, nTile);
+    this.quadItems.uploadRows(TILE_QUAD_ROWS, scene.bodyQuads.items, nBody);
+    this.freeTex.uploadRows(0, scene.segments.floats, nFree * SEGMENT_INSTANCE_FLOATS);
+    this.segTex.bind(UNIT_SEGMENTS);
+    this.triTex.bind(UNIT_TRIANGLES);
+    this.instTex.bind(UNIT_INSTANCES);
+    this.triItems.bind(UNIT_TRIANGLE_ITEMS);
+    this.quadItems.bind(UNIT_QUAD_ITEMS);
+    this.freeTex.bind(UNIT_FREE);
+
     st.resetCounters();
     st.viewport(0, 0, W, H);
     gl.clearColor(CLEAR[0], CLEAR[1], CLEAR[2], 1);
@@ -254,34 +266,44 @@ export class Renderer {
       prog.setVec2(gl, 'u_resolution', W, H);
       prog.setFloat(gl, 'u_lineWidth', lineWidth);
     };
-    this.tileBuf.upload(scene.tiles.floats, scene.tiles.count * INSTANCE_FLOATS);
-    this.bodyBuf.upload(scene.bodies.floats, scene.bodies.count * INSTANCE_FLOATS);
-    this.segBuf.upload(scene.segments.floats, scene.segments.count * SEGMENT_INSTANCE_FLOATS);
-    // 1. tile fills (opaque: no blending, which SwiftShader's fill rate feels)
-    st.setBlend(false);
-    this.triTex.bind(1);
+    st.bindVertexArray(this.quads.vao);
+    // 1. tile fills: opaque (no blending, which SwiftShader's fill rate feels) unless two
+    //    domains cross-fade, then added: (fill − clear)·weight, exact where they overlap
+    st.setBlend(scene.fillAdditive ? 'add' : 'off');
     common(this.fill);
-    this.fill.setSampler(gl, 'u_triangles', 1);
     this.fill.setFloats(gl, 'u_fillColor', FILL);
-    st.bindVertexArray(this.tileVao);
-    st.drawArraysInstanced(GL.TRIANGLES, 3 * scene.tiles.maxTriangles, scene.tiles.count);
+    this.fill.setFloats(gl, 'u_clear', this.clear3);
+    this.fill.setFloat(gl, 'u_additive', scene.fillAdditive ? 1 : 0);
+    if (panels.length === 1) {
+      st.drawArrays(GL.TRIANGLES, 0, 3 * nTri, scene.tileCount);
+    } else {
+      // one draw per panel, clipped by the scissor (a discard in the shader would cost more)
+      let from = 0;
+      panels.forEach((_, p) => {
+        const rect = rects[p];
+        const to = scene.fillPanelEnd[p] ?? from;
+        if (rect !== undefined && to > from) {
+          st.setScissor(rect.x, rect.y, rect.w, rect.h);
+          st.drawArrays(GL.TRIANGLES, 3 * from, 3 * (to - from), p === 0 ? scene.tileCount : 0);
+        }
+        from = to;
+      });
+      st.setScissor(null);
+    }
     // 2. tile outlines with the glued-edge colours and arrows
-    st.setBlend(true);
-    this.segTex.bind(0);
+    st.setBlend('alpha');
     common(this.outline);
-    this.outline.setSampler(gl, 'u_segments', 0);
-    st.drawArraysInstanced(GL.TRIANGLES, 6 * scene.tiles.maxSegments, scene.tiles.count);
+    st.drawElements(GL.TRIANGLES, 6 * nTile, 0, 0);
     // 3. free segments: the ideal boundary, teaching overlays
     common(this.segment);
-    st.bindVertexArray(this.segVao);
-    st.drawArraysInstanced(GL.TRIANGLES, 6, scene.segments.count);
+    st.drawElements(GL.TRIANGLES, 6 * nFree, 0, nFree);
     // 4. every body and its ghosts / tiled copies, all shapes at once
     common(this.outline);
-    st.bindVertexArray(this.bodyVao);
-    st.drawArraysInstanced(GL.TRIANGLES, 6 * scene.bodies.maxSegments, scene.bodies.count);
+    st.drawElements(GL.TRIANGLES, 6 * nBody, 6 * BODY_QUAD_BASE, scene.bodyCount);
     st.bindVertexArray(null);
     this.stats.drawCalls = st.drawCalls;
     this.stats.instances = st.instances;
+    this.stats.pieces = nTri + nTile + nBody + nFree;
   }
 
   /**

@@ -1,25 +1,32 @@
 /**
- * The frame builder: reads a `MatchView` and fills the instance buffers for up to three panels
- * (pure: no GL, no DOM; `scene.test.ts` runs it on the demo view). Per panel:
+ * The frame builder: reads a `MatchView` and fills the per-frame tables (`instances.ts`) for up to
+ * three panels (pure: no GL, no DOM; `scene.test.ts` runs it on the demo view). Per panel and per
+ * layer of its κ (one surface, or two cross-fading ones between integer κ: `viewLayers`):
  *
  * 1. every entity's sim pose is mapped into the shown geometry (`viewmap.ts`, §8 (i)): rescaled,
- *    reduced on the view surface, expressed in the shown κ;
+ *    reduced on the layer's surface, expressed in the shown κ;
  * 2. domain camera: the body and its ghosts near glued edges (mirrored across RP²'s rim);
  *    follow camera: `C·g·P` for g ∈ {id} ∪ N with `C = R_{π/2}·P_ship⁻¹`, and the tiles `C·g·D`
- *    (the {8,8} tiling on the genus-2 surface, 3×3 squares on the torus, both hemispheres on RP²);
+ *    (the {8,8} tiling on the genus-2 surface, 3×3 squares on the torus, both hemispheres on RP²).
+ *    A tile is drawn only if its footprint on screen is in the panel and at least
+ *    {@link TILE_MIN_PX} across, at a level of detail chosen by that size; a body's image only if
+ *    its tile is drawn and the body is at least {@link BODY_MIN_PX} in radius, small ones with
+ *    fewer segments or as one-quad dots (a copy a pixel across costs SwiftShader as many
+ *    triangles as a near one); in a κ morph the copies fade out ({@link copyFade});
  * 3. overlays: the ideal boundary (κ < 0) and, when teaching overlays are on, the followed ship's
- *    heading geodesic (wrapped on the surface in the domain view) and a geodesic circle around it.
+ *    heading geodesic (wrapped on the surface in the domain view, pieces of about
+ *    {@link OVERLAY_STEP_PX}, mitred) and a geodesic circle around it.
  */
 
 import { geodesicCircle } from '../geom/constructions';
 import type { Surface } from '../geom/surface';
 import { surface as surfaceOf } from '../geom/surface';
-import { tanK } from '../geom/trig';
+import { arctanK, tanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
-import { type CameraMode, followCamera } from './camera';
-import { InstanceBuffer, NO_SHAPE, SegmentBuffer, type ShapeRange, packRgba } from './instances';
+import { type CameraMode, fitDisplayRadius, followCamera, pixelsPerUnit, project } from './camera';
+import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
 import { ISO, applyIso, composeIso, identityIso, originOf, rescaleIso, storeIso } from './iso';
-import { type ViewMapping, ghostImages, mapToViewSurface, viewMapping } from './viewmap';
+import { MORPH_BAND, type ViewMapping, ghostImages, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
 
 /** What one panel shows. */
 export interface PanelView {
@@ -28,6 +35,17 @@ export interface PanelView {
   /** Projection parameter u: 0 Klein/gnomonic, ½ Poincaré/stereographic, 1 Gans/hemisphere. */
   readonly projection: number;
   readonly camera: CameraMode;
+  /** The panel's size in framebuffer pixels (culling, levels of detail); 720 × 720 if left out. */
+  readonly widthPx?: number;
+  readonly heightPx?: number;
+}
+
+/** One level of detail of a drawn domain in the renderer's tables. */
+export interface DomainLod {
+  readonly outline: ShapeRange;
+  readonly fill: ShapeRange;
+  /** Side j's segments are `outline.first + [sides[j], sides[j+1])` (one entry per side and the end). */
+  readonly sides: readonly number[];
 }
 
 /** Where the shapes are in the renderer's tables. */
@@ -36,10 +54,16 @@ export interface ShapeTable {
   readonly flame: ShapeRange;
   /** By rock size 0 small, 1 medium, 2 large. */
   readonly rocks: readonly [ShapeRange, ShapeRange, ShapeRange];
+  /** The rocks with 6 and with 4 of their vertices, for rocks a few pixels across. */
+  readonly rocksMid: readonly [ShapeRange, ShapeRange, ShapeRange];
+  readonly rocksLod: readonly [ShapeRange, ShapeRange, ShapeRange];
   readonly bullet: ShapeRange;
-  /** Per panel: the domain outline (segments) and fill (triangles). */
-  readonly domainOutline: readonly ShapeRange[];
-  readonly domainFill: readonly ShapeRange[];
+  /** A bullet as one smooth square (drawn when it is under {@link DOT_MAX_PX} in radius). */
+  readonly bulletDot: ShapeRange;
+  /** Rocks as one smooth disc (tiled copies under {@link DOT_MAX_PX} in radius). */
+  readonly rockDots: readonly [ShapeRange, ShapeRange, ShapeRange];
+  /** Per panel, per layer of its κ (`viewLayers` order): the domain's levels of detail, finest first. */
+  readonly domains: readonly (readonly (readonly DomainLod[])[])[];
 }
 
 /** One entity as the debug hook reports it (sim chart). */
@@ -76,57 +100,153 @@ const HEADING_RGBA = packRgba(1.0, 1.0, 1.0, 0.55);
 const CIRCLE_RGBA = packRgba(0.55, 1.0, 0.75, 0.8);
 const TILE_OUTLINE_HOME = packRgba(1, 1, 1, 1);
 const TILE_OUTLINE_OTHER = packRgba(1, 1, 1, 0.4);
+/** Another tile's side drawn once where the two tiles that share it both drew it before (1 − 0.6²). */
+const TILE_OUTLINE_SHARED = packRgba(1, 1, 1, 0.64);
+/** Fill shades (times the renderer's fill colour): the home tile, the others. */
+const SHADE_HOME = 1;
+const SHADE_OTHER = 0.67;
 
 /** Radius of the teaching overlay's geodesic circle, metric units. */
 export const TEACHING_CIRCLE_RADIUS = 0.5;
 
+/** Tiles smaller than this on screen (diameter, px) are not drawn, nor the bodies in them. */
+export const TILE_MIN_PX = 4;
+/**
+ * Levels of detail of a tile by its footprint's diameter on screen (`DOMAIN_LODS`): at least
+ * LOD0_PX 16 pieces a side and the chevrons (2 px and more), at least LOD1_PX 6 a side, at
+ * least LOD2_PX 3, below that 2 (each piece's chord within ~0.4 px of the geodesic).
+ */
+export const LOD0_PX = 240;
+export const LOD1_PX = 100;
+export const LOD2_PX = 36;
+/** Tiled copies of bodies smaller than this (radius, px) are not drawn. */
+export const BODY_MIN_PX = 1.5;
+/** Tiled copies of rocks smaller than this (radius, px) are drawn with 6 segments, then 4. */
+export const ROCK_MID_PX = 8;
+export const ROCK_LOD_PX = 4;
+/**
+ * Bullets and tiled copies of rocks smaller than this (radius, px) are drawn as one smooth
+ * square (bullets) or disc (rocks): their outline's line already closes the hole there, so the
+ * dot is the same picture in one quad instead of four to eleven.
+ */
+export const DOT_MAX_PX = 2.2;
+/** Screen length of the heading geodesic's pieces, px. */
+export const OVERLAY_STEP_PX = 3;
+
 /** Most images of one body (itself and N: 49 on the octagon). */
 const MAX_IMAGES = 64;
+/** Most layers of a panel (a cross-fade of two surfaces). */
+const MAX_LAYERS = 2;
+
+const DEFAULT_PANEL_PX = 720;
+
+/**
+ * The opacity of the follow view's tiled copies of a surface of curvature κs shown in κ: 1 at
+ * κ = κs, 0 from |κ − κs| = MORPH_BAND on (smoothstep between).
+ */
+export function copyFade(kappa: number, kappaS: number): number {
+  const t = Math.min(1, Math.abs(kappa - kappaS) / MORPH_BAND);
+  return 1 - t * t * (3 - 2 * t);
+}
+
+/** Signed projected radius of the chart radius r (∞ behind the projection centre). */
+function projectedRadius(k: number, u: number, r: number, tmp: Float64Array): number {
+  project(k, u, r, 0, tmp);
+  return (tmp[2] as number) > 1e-9 ? (tmp[0] as number) : Infinity;
+}
 
 export class SceneBuilder {
-  readonly tiles = new InstanceBuffer(1024);
-  readonly bodies = new InstanceBuffer(24576);
+  /** Every body/tile instance of the frame. */
+  readonly instances = new InstanceBuffer(32768);
+  /** Outline quads of the tiles (drawn under the free segments), then of the bodies. */
+  readonly tileQuads = new ItemBuffer(32768);
+  readonly bodyQuads = new ItemBuffer(262144);
+  /** Fill triangles of the tiles, panel after panel. */
+  readonly fillTriangles = new ItemBuffer(32768);
+  /** Per panel: the end of its fill triangles in `fillTriangles` (the renderer scissors each panel). */
+  readonly fillPanelEnd = [0, 0, 0];
   readonly segments = new SegmentBuffer(8192);
   /** The entities of this frame (reused objects). */
   readonly entities: ViewEntity[] = [];
   entityCount = 0;
+  /** Tile and body instances of this frame. */
+  tileCount = 0;
+  bodyCount = 0;
+  /** Whether a panel cross-fades two domains this frame (the fills are added, not overwritten). */
+  fillAdditive = false;
   /** Per panel: instances of bodies drawn (ghosts and tiles included). */
   readonly panelBodies = [0, 0, 0];
   /** Per panel: the index of the entity the camera and overlays follow, −1 if none. */
   readonly followed = [-1, -1, -1];
-  private readonly mappings: (ViewMapping | null)[] = [null, null, null];
+  /** Per panel: the camera used (follow only with a followed ship) and the display radius. */
+  readonly modes: CameraMode[] = ['domain', 'domain', 'domain'];
+  readonly displayRadius = [1, 1, 1];
+  private readonly mappings: ViewMapping[][] = [[], [], []];
+  private readonly mappingKeys = ['', '', ''];
   private readonly sim = new Float64Array(ISO);
-  private readonly base = new Float64Array(ISO);
+  /** Per layer: the body reduced on the layer's surface. */
+  private readonly base = new Float64Array(ISO * MAX_LAYERS);
+  private readonly baseOk = [false, false];
   private readonly images = new Float64Array(ISO * MAX_IMAGES);
+  /** Which lift each image is (follow view), −1 for the body itself and its ghosts. */
+  private readonly imageLift = new Int32Array(MAX_IMAGES);
   private readonly rec = new Float64Array(ISO);
-  private readonly cam = new Float64Array(ISO);
-  private readonly target = new Float64Array(ISO);
-  private readonly pt = new Float64Array(2);
+  /** Per layer: the camera and the followed ship in the shown κ. */
+  private readonly cam = new Float64Array(ISO * MAX_LAYERS);
+  private readonly target = new Float64Array(ISO * MAX_LAYERS);
+  /** Per layer: the opacity of the follow view's tiled copies (`copyFade`). */
+  private readonly copyFade = [1, 1];
+  /** Per layer × lift: whether the tile is drawn (follow view). */
+  private readonly tileDrawn = new Uint8Array(MAX_LAYERS * MAX_IMAGES);
+  /** Per layer × lift: the most pixels per metric unit anywhere in the tile (follow view). */
+  private readonly tileScale = new Float64Array(MAX_LAYERS * MAX_IMAGES);
+  /** Per lift of the layer being built: level of detail, placed record. */
+  private readonly tileLod = new Int8Array(MAX_IMAGES);
+  private readonly tileInst = new Int32Array(MAX_IMAGES);
+  private readonly tileRec = new Float64Array(ISO * MAX_IMAGES);
+  /** The largest pixels per metric unit of the last `footprint`. */
+  private footprintScale = 0;
+  private readonly pt = new Float64Array(3);
+  private readonly tmp = new Float64Array(3);
+  private readonly placeA = new Float64Array(4);
+  private readonly placeB = new Float64Array(4);
+  /** Culling of the current panel: pixels per projected unit, half extents (projected units). */
+  private pxPerUnit = 1;
+  private halfX = 1;
+  private halfY = 1;
 
-  /** The mapping of panel `p` (cached while its κ and the sim surface stay the same). */
-  mapping(p: number, sim: Surface, kappa: number): ViewMapping {
-    const m = this.mappings[p];
-    if (m !== undefined && m !== null && m.kappa === kappa && m.simKappa === sim.kappa && m.scale === m.tables.surface.chartCircumradius / sim.chartCircumradius) {
-      return m;
+  /** The mappings of panel `p` onto the layers of κ (cached while κ and the sim surface stay). */
+  mappingsOf(p: number, sim: Surface, kappa: number): ViewMapping[] {
+    const key = `${sim.name}:${kappa}`;
+    if (this.mappingKeys[p] !== key) {
+      this.mappingKeys[p] = key;
+      this.mappings[p] = viewMappings(sim, kappa);
     }
-    const fresh = viewMapping(sim, kappa);
-    this.mappings[p] = fresh;
-    return fresh;
+    return this.mappings[p] as ViewMapping[];
   }
 
-  /** Fill every buffer for this frame. */
+  /** Fill every table for this frame. */
   build(view: MatchView, panels: readonly PanelView[], shapes: ShapeTable, overlays: boolean, nowMs: number): void {
-    this.tiles.clear();
-    this.bodies.clear();
+    this.instances.clear();
+    this.tileQuads.clear();
+    this.bodyQuads.clear();
+    this.fillTriangles.clear();
     this.segments.clear();
+    this.tileCount = 0;
+    this.bodyCount = 0;
+    this.fillAdditive = false;
     const n = view.entities(nowMs, this.entities);
     this.entityCount = n;
     const sim = surfaceOf(view.surface);
     const blinkOn = Math.floor(nowMs / 130) % 2 === 0;
     panels.forEach((panel, p) => {
-      const m = this.mapping(p, sim, panel.kappa);
+      const layers = this.mappingsOf(p, sim, panel.kappa);
+      const nl = layers.length;
+      if (nl > 1) {
+        this.fillAdditive = true;
+      }
       const kv = panel.kappa;
-      const tables = m.tables;
+      const u = panel.projection;
       // the followed ship: own, else the first ship
       let follow = -1;
       for (let i = 0; i < n; i++) {
@@ -138,86 +258,141 @@ export class SceneBuilder {
           }
         }
       }
-      this.followed[p] = follow;
-      let following = false;
+      let placed = follow >= 0;
       if (follow >= 0) {
         storeIso((this.entities[follow] as ViewEntity).pose, this.sim, 0);
-        if (mapToViewSurface(m, this.sim, 0, this.base, 0) && rescaleIso(kv, 1, this.base, 0, this.target, 0)) {
-          if (panel.camera === 'follow') {
-            followCamera(kv, this.target, 0, this.cam, 0);
-            following = true;
-          }
+        for (let l = 0; l < nl && placed; l++) {
+          placed =
+            mapToViewSurface(layers[l] as ViewMapping, this.sim, 0, this.base, ISO * l) &&
+            rescaleIso(kv, 1, this.base, ISO * l, this.target, ISO * l);
+        }
+      }
+      this.followed[p] = placed ? follow : -1;
+      const following = placed && panel.camera === 'follow';
+      for (let l = 0; l < nl; l++) {
+        if (following) {
+          followCamera(kv, this.target, ISO * l, this.cam, ISO * l);
         } else {
-          this.followed[p] = -1;
+          identityIso(this.cam, ISO * l);
         }
       }
-      if (!following) {
-        identityIso(this.cam, 0);
+      // the tiled copies of the follow view exist only at the surface's own κ (elsewhere the
+      // lifts neither tile nor cover the κ-plane: gaps and overlaps that grow with the distance):
+      // they fade out over MORPH_BAND from it, and a morph in between shows the home tile only
+      for (let l = 0; l < nl; l++) {
+        this.copyFade[l] = following ? copyFade(kv, (layers[l] as ViewMapping).tables.surface.kappa) : 1;
       }
-      // tiled copies this close to the ideal boundary are under a pixel: not drawn
-      const cullR2 = kv < 0 ? (0.995 * 0.995) / -kv : 9;
-      const bodyCullR2 = kv < 0 ? (0.9 * 0.9) / -kv : 9;
+      // both layers see the followed ship at the same place: their cameras agree
+      const sameCamera = nl < 2 || this.sameRecord(this.cam, 0, this.cam, ISO);
+      const mode: CameraMode = following ? 'follow' : 'domain';
+      const dispR = fitDisplayRadius(mode, kv, u, viewChartRadius(kv));
+      const w = panel.widthPx ?? DEFAULT_PANEL_PX;
+      const h = panel.heightPx ?? DEFAULT_PANEL_PX;
+      this.modes[p] = mode;
+      this.displayRadius[p] = dispR;
+      this.pxPerUnit = pixelsPerUnit(w, h, dispR);
+      this.halfX = w / 2 / this.pxPerUnit;
+      this.halfY = h / 2 / this.pxPerUnit;
+
       // tiles
-      const outline = shapes.domainOutline[p] as ShapeRange;
-      const fill = shapes.domainFill[p] as ShapeRange;
-      const tileCount = following ? tables.liftCount : 1;
-      for (let q = 0; q < tileCount; q++) {
-        if (!rescaleIso(kv, 1, tables.lifts, ISO * q, this.rec, 0)) {
-          continue;
-        }
-        composeIso(kv, this.cam, 0, this.rec, 0, this.rec, 0);
-        originOf(this.rec, 0, this.pt, 0);
-        const r2 = (this.pt[0] as number) ** 2 + (this.pt[1] as number) ** 2;
-        if (q > 0 && !(r2 < cullR2 * 1.2)) {
-          continue;
-        }
-        // a_color is the outline's tint; the fill shader derives the tile's shade from its alpha
-        this.tiles.push(this.rec, 0, 1, p, q === 0 ? 1.6 : 1.0, outline, fill, q === 0 ? TILE_OUTLINE_HOME : TILE_OUTLINE_OTHER);
+      for (let l = 0; l < nl; l++) {
+        this.tiles(p, l, layers[l] as ViewMapping, kv, u, following, shapes);
       }
+      this.fillPanelEnd[p] = this.fillTriangles.count;
+
       // bodies
       let drawn = 0;
       for (let i = 0; i < n; i++) {
         const e = this.entities[i] as ViewEntity;
         storeIso(e.pose, this.sim, 0);
-        if (!mapToViewSurface(m, this.sim, 0, this.base, 0)) {
-          continue;
+        for (let l = 0; l < nl; l++) {
+          this.baseOk[l] = mapToViewSurface(layers[l] as ViewMapping, this.sim, 0, this.base, ISO * l);
         }
-        let count: number;
-        if (following) {
-          count = Math.min(tables.liftCount, MAX_IMAGES);
-          for (let q = 0; q < count; q++) {
-            composeIso(tables.surface.kappa, tables.lifts, ISO * q, this.base, 0, this.images, ISO * q);
-          }
-        } else {
-          for (let c = 0; c < ISO; c++) {
-            this.images[c] = this.base[c] as number;
-          }
-          count = 1 + ghostImages(tables, this.base, 0, e.radius, this.images, ISO, MAX_IMAGES - 1);
-        }
+        // drawn once (at full opacity) where both layers put the body at the same place
+        const shared = nl === 2 && this.baseOk[0] === true && this.baseOk[1] === true && sameCamera && this.sameRecord(this.base, 0, this.base, ISO);
         const shape = e.kind === 'ship' ? shapes.ship : e.kind === 'bullet' ? shapes.bullet : (shapes.rocks[Math.min(2, Math.max(0, e.size))] as ShapeRange);
+        const size = Math.min(2, Math.max(0, e.size));
+        const small = e.kind === 'rock' ? (shapes.rocksLod[size] as ShapeRange) : e.kind === 'bullet' ? shapes.bulletDot : shape;
+        const mid = e.kind === 'rock' ? (shapes.rocksMid[size] as ShapeRange) : shape;
+        const dot = e.kind === 'rock' ? (shapes.rockDots[size] as ShapeRange) : shapes.bulletDot;
+        const dotted = e.kind === 'bullet';
         let rgba = ROCK_RGBA;
+        let alpha = 1;
         if (e.kind !== 'rock') {
           const c = slotColor(e.slot);
-          const alpha = e.kind === 'ship' && e.invulnerable && !blinkOn ? 0.3 : 1;
-          rgba = e.kind === 'bullet' ? packRgba(0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1], 0.5 + 0.5 * c[2], 1) : packRgba(c[0], c[1], c[2], alpha);
+          alpha = e.kind === 'ship' && e.invulnerable && !blinkOn ? 0.3 : 1;
+          rgba = e.kind === 'bullet' ? packRgba(0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1], 0.5 + 0.5 * c[2], 1) : packRgba(c[0], c[1], c[2], 1);
         }
         const width = e.kind === 'ship' ? 1.25 : e.kind === 'bullet' ? 1.6 : 1;
-        for (let q = 0; q < count; q++) {
-          if (!rescaleIso(kv, 1, this.images, ISO * q, this.rec, 0)) {
+        for (let l = 0; l < nl; l++) {
+          if (this.baseOk[l] !== true) {
             continue;
           }
+          const m = layers[l] as ViewMapping;
+          const tables = m.tables;
+          let count: number;
+          const fade = this.copyFade[l] as number;
           if (following) {
-            composeIso(kv, this.cam, 0, this.rec, 0, this.rec, 0);
-            originOf(this.rec, 0, this.pt, 0);
-            const r2 = (this.pt[0] as number) ** 2 + (this.pt[1] as number) ** 2;
-            if (!(r2 < bodyCullR2)) {
-              continue;
+            count = 0;
+            for (let q = 0; q < (fade > 0 ? tables.liftCount : 1) && count < MAX_IMAGES; q++) {
+              // a copy in tile q is drawn if the tile is, and might be BODY_MIN_PX in radius there
+              if (this.tileDrawn[l * MAX_IMAGES + q] === 1 && (q === 0 || e.radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= BODY_MIN_PX)) {
+                composeIso(tables.surface.kappa, tables.lifts, ISO * q, this.base, ISO * l, this.images, ISO * count);
+                this.imageLift[count] = q;
+                count++;
+              }
+            }
+          } else {
+            for (let c = 0; c < ISO; c++) {
+              this.images[c] = this.base[ISO * l + c] as number;
+            }
+            this.imageLift[0] = 0;
+            count = 1 + ghostImages(tables, this.base, ISO * l, e.radius, this.images, ISO, MAX_IMAGES - 1);
+            for (let q = 1; q < count; q++) {
+              this.imageLift[q] = -1;
             }
           }
-          this.bodies.push(this.rec, 0, e.radius, p, width, shape, NO_SHAPE, rgba);
-          drawn++;
-          if (e.kind === 'ship' && e.thrusting) {
-            this.bodies.push(this.rec, 0, e.radius, p, 1, shapes.flame, NO_SHAPE, FLAME_RGBA);
+          for (let q = 0; q < count; q++) {
+            const itself = this.imageLift[q] === 0;
+            // a shared body itself is drawn by the first layer; its ghosts and copies by both
+            if (shared && itself && l > 0) {
+              continue;
+            }
+            const a = alpha * (shared && itself ? 1 : m.weight) * (itself ? 1 : fade);
+            if (!rescaleIso(kv, 1, this.images, ISO * q, this.rec, 0)) {
+              continue;
+            }
+            let use = shape;
+            if (following) {
+              composeIso(kv, this.cam, ISO * l, this.rec, 0, this.rec, 0);
+            }
+            if (following && !itself) {
+              const rpx = this.bodyPixels(kv, u, e.radius);
+              if (!(rpx >= BODY_MIN_PX)) {
+                continue;
+              }
+              if (rpx < DOT_MAX_PX && e.kind !== 'ship') {
+                use = dot;
+              } else if (rpx < ROCK_LOD_PX) {
+                use = small;
+              } else if (rpx < ROCK_MID_PX) {
+                use = mid;
+              }
+            } else if (dotted && this.bodyPixels(kv, u, e.radius) < DOT_MAX_PX) {
+              use = dot;
+            }
+            const inst = this.instances.push(this.rec, 0, e.radius, p, width, rgba, a);
+            if (inst < 0 || !this.bodyQuads.push(inst, use.first, use.count)) {
+              continue;
+            }
+            this.bodyCount++;
+            drawn++;
+            if (e.kind === 'ship' && e.thrusting) {
+              const f = this.instances.push(this.rec, 0, e.radius, p, 1, FLAME_RGBA, a);
+              if (f >= 0 && this.bodyQuads.push(f, shapes.flame.first, shapes.flame.count)) {
+                this.bodyCount++;
+              }
+            }
           }
         }
       }
@@ -226,35 +401,243 @@ export class SceneBuilder {
       if (kv < -1e-3) {
         this.circle(p, 0, 0, 0.9995 / Math.sqrt(-kv), 128, 1.5, BOUNDARY_RGBA);
       }
-      if (overlays && this.followed[p] !== undefined && (this.followed[p] as number) >= 0) {
-        this.teaching(p, kv, m, following);
+      if (overlays && placed) {
+        this.teaching(p, kv, u, layers[0] as ViewMapping, following);
       }
     });
   }
 
-  /** A chart circle as segments. */
+  /**
+   * The tiles of layer l of panel p: the domain, and in the follow view its neighbours that are
+   * on screen and at least TILE_MIN_PX across, each at the level of detail of its size. A side
+   * shared by two drawn tiles is drawn once, by the finer (then the lower-numbered) of the two.
+   */
+  private tiles(p: number, l: number, m: ViewMapping, kv: number, u: number, following: boolean, shapes: ShapeTable): void {
+    const tables = m.tables;
+    const lods = shapes.domains[p]?.[l];
+    const fade = this.copyFade[l] as number;
+    const count = following && fade > 0 ? Math.min(tables.liftCount, MAX_IMAGES) : 1;
+    const drawn = this.tileDrawn;
+    const base = l * MAX_IMAGES;
+    drawn.fill(0, base, base + MAX_IMAGES);
+    // the drawn domain's metric circumradius in the shown κ (its vertices keep their chart places)
+    const R = 2 * arctanK(kv, tables.surface.chartCircumradius);
+    for (let q = 0; q < count; q++) {
+      if (!rescaleIso(kv, 1, tables.lifts, ISO * q, this.rec, 0)) {
+        continue;
+      }
+      composeIso(kv, this.cam, ISO * l, this.rec, 0, this.rec, 0);
+      let lod = 0;
+      if (following) {
+        const size = this.footprint(kv, u, R);
+        if (q > 0 && !(size >= TILE_MIN_PX)) {
+          continue;
+        }
+        lod = size >= LOD0_PX ? 0 : size >= LOD1_PX ? 1 : size >= LOD2_PX ? 2 : 3;
+      }
+      drawn[base + q] = 1;
+      this.tileScale[base + q] = following ? this.footprintScale : Infinity;
+      this.tileLod[q] = lod;
+      for (let c = 0; c < ISO; c++) {
+        this.tileRec[ISO * q + c] = this.rec[c] as number;
+      }
+    }
+    if (lods === undefined || lods.length === 0) {
+      return;
+    }
+    this.tileInst.fill(-1);
+    const sides = tables.sideCount;
+    const dedupe = tables.across.length > 0;
+    for (let q = 0; q < count; q++) {
+      if (drawn[base + q] !== 1) {
+        continue;
+      }
+      const lod = this.tileLod[q] as number;
+      const level = lods[Math.min(lod, lods.length - 1)] as DomainLod;
+      const home = q === 0;
+      const rgba = home ? TILE_OUTLINE_HOME : dedupe ? TILE_OUTLINE_SHARED : TILE_OUTLINE_OTHER;
+      const w = home ? m.weight : m.weight * fade;
+      const inst = this.instances.push(this.tileRec, ISO * q, 1, p, home ? 1.6 : 1.0, rgba, w, home ? SHADE_HOME : SHADE_OTHER, w);
+      if (inst < 0) {
+        continue;
+      }
+      this.tileCount++;
+      this.tileInst[q] = inst;
+      const ends = level.sides;
+      if (!dedupe || ends.length !== sides + 1) {
+        this.tileQuads.push(inst, level.outline.first, level.outline.count);
+        continue;
+      }
+      for (let j = 0; j < sides; j++) {
+        const r = tables.across[q * sides + j] as number;
+        if (r >= 0 && r < count && drawn[base + r] === 1) {
+          const lr = this.tileLod[r] as number;
+          if (lr < lod || (lr === lod && r < q)) {
+            continue; // the neighbour draws this side
+          }
+        }
+        const a = ends[j] as number;
+        const b = ends[j + 1] as number;
+        this.tileQuads.push(inst, level.outline.first + a, b - a);
+      }
+    }
+    // fills, the home tile last: where off-κ copies overlap it (a morph) it stays on top
+    for (let q = count - 1; q >= 0; q--) {
+      const inst = this.tileInst[q] as number;
+      if (inst >= 0) {
+        const level = lods[Math.min(this.tileLod[q] as number, lods.length - 1)] as DomainLod;
+        this.fillTriangles.push(inst, level.fill.first, level.fill.count);
+      }
+    }
+  }
+
+  /**
+   * The on-screen diameter (px) of the metric disk of radius R around the centre of the record in
+   * `rec` (curvature k, projection u), 0 if it is outside the panel, ∞ if it reaches past the
+   * projection's horizon. Exact for the conformal chart (a geodesic disk is a chart disk), a
+   * bound with a margin for the other projections.
+   */
+  private footprint(k: number, u: number, R: number): number {
+    originOf(this.rec, 0, this.pt, 0);
+    const cx = this.pt[0] as number;
+    const cy = this.pt[1] as number;
+    const rc = Math.hypot(cx, cy);
+    if (k < 0 && !(rc * Math.sqrt(-k) < 1)) {
+      return 0;
+    }
+    const d = 2 * arctanK(k, rc);
+    this.footprintScale = Infinity;
+    if (k > 0 && d + R >= (0.999 * Math.PI) / Math.sqrt(k)) {
+      return Infinity;
+    }
+    const pIn = projectedRadius(k, u, tanK(k, (d - R) / 2), this.tmp);
+    const pOut = projectedRadius(k, u, tanK(k, (d + R) / 2), this.tmp);
+    if (!Number.isFinite(pIn) || !Number.isFinite(pOut)) {
+      return Infinity;
+    }
+    // the most pixels per metric unit in the disk, at its nearest or farthest point from the
+    // projection centre (κ < 0: the nearest; κ > 0 the chart stretches outwards)
+    this.footprintScale = 1.05 * Math.max(this.pixelsPerMetric(k, u, d <= R ? 0 : tanK(k, (d - R) / 2)), this.pixelsPerMetric(k, u, tanK(k, (d + R) / 2)));
+    const mid = (pIn + pOut) / 2;
+    const rad = 0.6 * Math.abs(pOut - pIn);
+    const dx = rc > 0 ? cx / rc : 1;
+    const dy = rc > 0 ? cy / rc : 0;
+    if (Math.abs(mid * dx) - rad > this.halfX || Math.abs(mid * dy) - rad > this.halfY) {
+      return 0;
+    }
+    return Math.abs(pOut - pIn) * this.pxPerUnit;
+  }
+
+  /**
+   * The on-screen radius (px) of a body of metric radius r at the centre of `rec` (curvature k,
+   * projection u), the larger of the radial and tangential scales of the projection; 0 if it is
+   * outside the panel.
+   */
+  private bodyPixels(k: number, u: number, r: number): number {
+    originOf(this.rec, 0, this.pt, 0);
+    const cx = this.pt[0] as number;
+    const cy = this.pt[1] as number;
+    const r2 = cx * cx + cy * cy;
+    const w = 1 + k * r2;
+    if (!(w > 1e-6)) {
+      return 0;
+    }
+    const rc = Math.sqrt(r2);
+    const chart = (r * w) / 2; // metric length r at c, in chart units (1/λ = (1 + κ|c|²)/2)
+    const p0 = projectedRadius(k, u, rc, this.tmp);
+    if (!Number.isFinite(p0)) {
+      return 0;
+    }
+    const h = Math.max(1e-6, chart);
+    const p1 = projectedRadius(k, u, rc + h, this.tmp);
+    const radial = Number.isFinite(p1) ? Math.abs(p1 - p0) / h : 1;
+    const tangential = rc > 1e-9 ? p0 / rc : 1;
+    const rad = chart * Math.max(radial, tangential);
+    const dx = rc > 1e-9 ? cx / rc : 1;
+    const dy = rc > 1e-9 ? cy / rc : 0;
+    if (Math.abs(p0 * dx) - rad > this.halfX || Math.abs(p0 * dy) - rad > this.halfY) {
+      return 0;
+    }
+    return rad * this.pxPerUnit;
+  }
+
+  /**
+   * Pixels per metric unit at chart radius r: a metric unit is (1 + κr²)/2 chart units, times
+   * the projection's larger (radial, tangential) scale there.
+   */
+  private pixelsPerMetric(k: number, u: number, r: number): number {
+    const p0 = projectedRadius(k, u, r, this.tmp);
+    const h = 1e-4;
+    const p1 = projectedRadius(k, u, r + h, this.tmp);
+    if (!Number.isFinite(p0) || !Number.isFinite(p1)) {
+      return Infinity;
+    }
+    const radial = Math.abs(p1 - p0) / h;
+    const tangential = r > 1e-9 ? p0 / r : 1;
+    return ((1 + k * r * r) / 2) * Math.max(radial, tangential) * this.pxPerUnit;
+  }
+
+  /**
+   * Whether two records put a body at the same place: the same chart position `β/ᾱ`, heading
+   * `α/|α|` and parity (records normalised for different κ differ in |α| only).
+   */
+  private sameRecord(a: Float64Array, i: number, b: Float64Array, j: number): boolean {
+    if ((a[i + 4] as number) > 0.5 !== (b[j + 4] as number) > 0.5) {
+      return false;
+    }
+    const place = (g: Float64Array, o: number, out: Float64Array): void => {
+      const ar = g[o] as number;
+      const ai = g[o + 1] as number;
+      const br = g[o + 2] as number;
+      const bi = g[o + 3] as number;
+      const m2 = ar * ar + ai * ai;
+      const m = Math.sqrt(m2);
+      out[0] = (br * ar - bi * ai) / m2;
+      out[1] = (br * ai + bi * ar) / m2;
+      out[2] = ar / m;
+      out[3] = ai / m;
+    };
+    place(a, i, this.placeA);
+    place(b, j, this.placeB);
+    const pa = this.placeA;
+    const pb = this.placeB;
+    const dPos = Math.abs((pa[0] as number) - (pb[0] as number)) + Math.abs((pa[1] as number) - (pb[1] as number));
+    const dSame = Math.abs((pa[2] as number) - (pb[2] as number)) + Math.abs((pa[3] as number) - (pb[3] as number));
+    const dFlip = Math.abs((pa[2] as number) + (pb[2] as number)) + Math.abs((pa[3] as number) + (pb[3] as number));
+    return dPos < 1e-9 && Math.min(dSame, dFlip) < 1e-9;
+  }
+
+  /** A chart circle as one closed, mitred polyline. */
   private circle(p: number, cx: number, cy: number, r: number, steps: number, width: number, rgba: number): void {
+    const first = this.segments.count;
     let px = cx + r;
     let py = cy;
     for (let s = 1; s <= steps; s++) {
       const a = (2 * Math.PI * s) / steps;
-      const x = cx + r * Math.cos(a);
-      const y = cy + r * Math.sin(a);
-      this.segments.push(px, py, x, y, p, width, rgba);
+      const x = s === steps ? cx + r : cx + r * Math.cos(a);
+      const y = s === steps ? cy : cy + r * Math.sin(a);
+      this.segments.push(px, py, x, y, p, width, rgba, s > 1);
       px = x;
       py = y;
     }
+    this.segments.closeLoop(first);
   }
 
   /** The heading geodesic and a geodesic circle of the followed ship. */
-  private teaching(p: number, kv: number, m: ViewMapping, following: boolean): void {
+  private teaching(p: number, kv: number, u: number, m: ViewMapping, following: boolean): void {
     const surf = m.tables.surface;
-    // the body's forward geodesic: P(tan_κ(t/2)), t ∈ [0, L]
+    // the body's forward geodesic: P(tan_κ(t/2)), t ∈ [0, L], sampled finely and drawn in pieces
+    // of about OVERLAY_STEP_PX on screen (mitred, so the translucent line has no dots)
     const L = kv > 0.05 ? (0.985 * Math.PI) / Math.sqrt(kv) : 2.4 * surf.circumradius;
-    const steps = 160;
+    const steps = 640;
+    const step2 = (OVERLAY_STEP_PX / this.pxPerUnit) ** 2;
     let prevX = 0;
     let prevY = 0;
+    let prevPx = 0;
+    let prevPy = 0;
     let prevG = '';
+    let have = false;
+    let joined = false;
     for (let s = 0; s <= steps; s++) {
       const t = (L * s) / steps;
       applyIso(kv, this.target, 0, tanK(kv, t / 2), 0, this.pt, 0);
@@ -272,15 +655,37 @@ export class SceneBuilder {
           y = r.value.im;
           g = `${r.g.alpha.re.toFixed(5)},${r.g.alpha.im.toFixed(5)},${r.g.beta.re.toFixed(5)},${r.g.beta.im.toFixed(5)}`;
         } catch {
+          have = false;
           continue;
         }
       }
-      if (s > 0 && g === prevG && Number.isFinite(x) && Number.isFinite(prevX)) {
-        this.segments.push(prevX, prevY, x, y, p, 1.2, HEADING_RGBA);
+      if (!Number.isFinite(x) || !Number.isFinite(y)) {
+        have = false;
+        continue;
       }
+      project(kv, u, x, y, this.tmp);
+      const qx = this.tmp[0] as number;
+      const qy = this.tmp[1] as number;
+      if (!have || g !== prevG) {
+        // a new piece of the polyline (the start, or the geodesic re-entered through a glued side)
+        have = true;
+        joined = false;
+        prevX = x;
+        prevY = y;
+        prevPx = qx;
+        prevPy = qy;
+        prevG = g;
+        continue;
+      }
+      if (s < steps && (qx - prevPx) ** 2 + (qy - prevPy) ** 2 < step2) {
+        continue;
+      }
+      this.segments.push(prevX, prevY, x, y, p, 1.2, HEADING_RGBA, joined);
+      joined = true;
       prevX = x;
       prevY = y;
-      prevG = g;
+      prevPx = qx;
+      prevPy = qy;
     }
     // the geodesic circle of radius R around the ship (paper III.C)
     originOf(this.target, 0, this.pt, 0);

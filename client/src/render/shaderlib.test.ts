@@ -57,6 +57,6 @@ describe('shader modules', () => {
         expect(r.text).not.toContain('#pragma module');
       }
     }
-    expect(resolveShader('outline.vert', OUTLINE_PROGRAM.vertex.source, SHADER_MODULES).modules).toEqual(['kappa', 'panel']);
+    expect(resolveShader('outline.vert', OUTLINE_PROGRAM.vertex.source, SHADER_MODULES).modules).toEqual(['kappa', 'panel', 'tables', 'line']);
   });
 });

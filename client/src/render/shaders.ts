@@ -5,6 +5,8 @@
 
 import kappaGlsl from '../../../shaders/kappa.glsl?raw';
 import panelGlsl from '../../../shaders/panel.glsl?raw';
+import tablesGlsl from '../../../shaders/tables.glsl?raw';
+import lineGlsl from '../../../shaders/line.glsl?raw';
 import outlineVert from '../../../shaders/outline.vert?raw';
 import outlineFrag from '../../../shaders/outline.frag?raw';
 import fillVert from '../../../shaders/fill.vert?raw';
@@ -13,7 +15,7 @@ import segmentVert from '../../../shaders/segment.vert?raw';
 import { type ShaderModule, moduleTable } from './shaderlib';
 
 /** The chunks, by module name. */
-export const SHADER_MODULES: ReadonlyMap<string, ShaderModule> = moduleTable([kappaGlsl, panelGlsl]);
+export const SHADER_MODULES: ReadonlyMap<string, ShaderModule> = moduleTable([kappaGlsl, panelGlsl, tablesGlsl, lineGlsl]);
 
 /** A program's two stages, with the file names used in error listings. */
 export interface ProgramSource {

@@ -3,7 +3,24 @@ import { apply } from '../geom/isometry';
 import { geodesicThrough } from '../geom/metric';
 import { embed, dot3 } from '../geom/metric';
 import { ELLIPTIC, GENUS2, TORUS } from '../geom/surface';
-import { SegmentList, bodySegments, domainGeometry, domainShape, gaussBonnet, geodesicPoint } from './shapes';
+import {
+  DOMAIN_LODS,
+  SEG_DOT,
+  SEG_JOIN_NEXT,
+  SEG_JOIN_PREV,
+  SEG_METRIC,
+  SEG_ROUND,
+  SEGMENT_FLOATS,
+  SegmentList,
+  bodySegments,
+  domainGeometry,
+  domainLevels,
+  domainShape,
+  dotSegment,
+  gaussBonnet,
+  geodesicPoint,
+} from './shapes';
+import { SLOT_SEGMENT_CAPACITY, SLOT_TRIANGLE_CAPACITY } from './shapetables';
 
 describe('domain shapes', () => {
   it('the octagon has its vertices at chart radius 2^(−1/4), angle π/8 + jπ/4', () => {
@@ -71,16 +88,61 @@ describe('domain shapes', () => {
     }
   });
 
-  it('outline and fill fit the renderer tables', () => {
+  it('every level of detail fits a slot of the renderer tables', () => {
     for (const surf of [TORUS, ELLIPTIC, GENUS2]) {
-      const g = domainGeometry(domainShape(surf), surf.kappa);
-      expect(g.outline.count).toBeLessThanOrEqual(256);
-      expect(g.fill.length / 6).toBeLessThanOrEqual(170);
+      const g = domainLevels(domainShape(surf), surf.kappa);
+      expect(g.levels).toHaveLength(DOMAIN_LODS.length);
+      expect(g.outline.count).toBeLessThanOrEqual(SLOT_SEGMENT_CAPACITY);
+      expect(g.fill.length / 6).toBeLessThanOrEqual(SLOT_TRIANGLE_CAPACITY);
+      // coarser and coarser, each level one block, a side's pieces one block in it
+      for (let l = 1; l < g.levels.length; l++) {
+        expect(g.levels[l]!.outlineCount).toBeLessThan(g.levels[l - 1]!.outlineCount);
+        expect(g.levels[l]!.fillCount).toBeLessThanOrEqual(g.levels[l - 1]!.fillCount);
+        expect(g.levels[l]!.outlineFirst).toBe(g.levels[l - 1]!.outlineFirst + g.levels[l - 1]!.outlineCount);
+      }
+      for (const lv of g.levels) {
+        const n = surf.sides.length >= 3 ? surf.sides.length : 4;
+        expect(lv.sides).toHaveLength(n + 1);
+        expect(lv.sides[0]).toBe(lv.outlineFirst);
+        expect(lv.sides[n]).toBe(lv.outlineFirst + lv.outlineCount);
+      }
     }
     const body = new SegmentList();
     bodySegments(body, [[1, 0], [0, 1], [-1, 0]], 3);
     expect(body.count).toBe(9);
-    expect(body.data[7]).toBe(1); // metric model flag
+    expect(body.data[7]).toBe(SEG_METRIC); // metric model flag
+  });
+
+  it('the pieces of a side are joined (mitred), the chevrons and the ends of a side are not', () => {
+    const g = domainGeometry(domainShape(GENUS2), -1, 4, 6, true);
+    const flags = (i: number): number => g.outline.data[i * SEGMENT_FLOATS + 7]!;
+    const first = g.sides[0]!;
+    expect(flags(first) & SEG_JOIN_PREV).toBe(0);
+    expect(flags(first) & SEG_JOIN_NEXT).toBe(SEG_JOIN_NEXT);
+    expect(flags(first + 1)).toBe(SEG_JOIN_PREV | SEG_JOIN_NEXT);
+    expect(flags(first + 3) & SEG_JOIN_NEXT).toBe(0);
+    // a joined pair shares its end exactly (the shader computes the shared corner from it)
+    for (let i = 0; i + 1 < g.outline.count; i++) {
+      if (flags(i) & SEG_JOIN_NEXT) {
+        expect(g.outline.data[(i + 1) * SEGMENT_FLOATS]).toBe(g.outline.data[i * SEGMENT_FLOATS + 2]);
+        expect(g.outline.data[(i + 1) * SEGMENT_FLOATS + 1]).toBe(g.outline.data[i * SEGMENT_FLOATS + 3]);
+        expect(flags(i + 1) & SEG_JOIN_PREV).toBe(SEG_JOIN_PREV);
+      }
+    }
+    // chevrons: side 0 has 4 pieces, then (pair + 1) chevrons of 2 strokes, none joined
+    for (let i = first + 4; i < g.sides[1]!; i++) {
+      expect(flags(i) & (SEG_JOIN_PREV | SEG_JOIN_NEXT)).toBe(0);
+    }
+  });
+
+  it('dots: a bullet square between opposite side midpoints, a rock disc of its mean radius', () => {
+    const l = new SegmentList();
+    dotSegment(l, [[1, 0], [0, 1], [-1, 0], [0, -1]]);
+    expect(l.data.slice(0, 4)).toEqual([0.5, 0.5, -0.5, -0.5]);
+    expect(l.data[7]).toBe(SEG_METRIC | SEG_DOT);
+    dotSegment(l, [[2, 0], [0, 2], [-2, 0]], true);
+    expect(l.data.slice(8, 12)).toEqual([2, 0, -2, 0]);
+    expect(l.data[15]).toBe(SEG_METRIC | SEG_DOT | SEG_ROUND);
   });
 });
 

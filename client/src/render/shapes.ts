@@ -12,7 +12,11 @@
  *   a fan of triangles from the centre.
  * - **Gauss–Bonnet** numbers of the drawn domain: area, angle sum, and both sides of the formula.
  *
- * A segment record is 8 floats: `A.x, A.y, B.x, B.y, r, g, b, metric` (metric = 1: body model).
+ * A segment record is 8 floats: `A.x, A.y, B.x, B.y, r, g, b, flags`, flags a sum of
+ * {@link SEG_METRIC} (a body model, metric units), {@link SEG_JOIN_PREV} and {@link SEG_JOIN_NEXT}
+ * (the segment continues the previous record / is continued by the next one: the shader mitres
+ * the shared end instead of capping it, so that joined pieces of a translucent line neither
+ * overlap nor leave a gap).
  */
 
 import { apply } from '../geom/isometry';
@@ -21,6 +25,15 @@ import { arctanK, cosK, tanK } from '../geom/trig';
 
 /** Floats per segment record. */
 export const SEGMENT_FLOATS = 8;
+
+/** Segment flags (the record's 8th float). */
+export const SEG_METRIC = 1;
+export const SEG_JOIN_PREV = 2;
+export const SEG_JOIN_NEXT = 4;
+/** A body drawn as one smooth square (a bullet a few pixels across): A, B opposite side midpoints. */
+export const SEG_DOT = 8;
+/** With SEG_DOT: a disc (A, B opposite ends of a diameter) instead of a square. */
+export const SEG_ROUND = 16;
 
 /** RGB, 0…1. */
 export type Rgb = readonly [number, number, number];
@@ -39,8 +52,18 @@ export class SegmentList {
   get count(): number {
     return this.data.length / SEGMENT_FLOATS;
   }
-  push(ax: number, ay: number, bx: number, by: number, c: Rgb, metric: boolean): void {
-    this.data.push(ax, ay, bx, by, c[0], c[1], c[2], metric ? 1 : 0);
+  /**
+   * Append a segment. `join`: it starts where the previous record ends and continues it (both
+   * records get their join flag).
+   */
+  push(ax: number, ay: number, bx: number, by: number, c: Rgb, metric: boolean, join = false, extraFlags = 0): void {
+    let flags = (metric ? SEG_METRIC : 0) | extraFlags;
+    if (join && this.count > 0) {
+      const prev = this.data.length - 1;
+      this.data[prev] = (this.data[prev] as number) | SEG_JOIN_NEXT;
+      flags |= SEG_JOIN_PREV;
+    }
+    this.data.push(ax, ay, bx, by, c[0], c[1], c[2], flags);
   }
 }
 
@@ -104,6 +127,34 @@ export function bodySegments(out: SegmentList, outline: Outline, sub: number, op
       );
     }
   }
+}
+
+/**
+ * Append the "dot" of a small body: one segment between the midpoints of two opposite edges of
+ * its outline (edges 0 and n/2 of an even polygon: the bullet's diamond), drawn as the square
+ * that covers the outline and its line width; `round`: a diameter of its mean radius, drawn as
+ * a disc.
+ */
+export function dotSegment(out: SegmentList, outline: Outline, round = false): void {
+  if (round) {
+    // the mean vertex radius: a disc of the rock's size
+    let r = 0;
+    for (const [x, y] of outline) {
+      r += Math.hypot(x, y);
+    }
+    r /= Math.max(1, outline.length);
+    out.push(r, 0, -r, 0, [1, 1, 1], true, false, SEG_DOT | SEG_ROUND);
+    return;
+  }
+  const n = outline.length;
+  const mid = (e: number): [number, number] => {
+    const a = outline[e % n] as readonly [number, number];
+    const b = outline[(e + 1) % n] as readonly [number, number];
+    return [(a[0] + b[0]) / 2, (a[1] + b[1]) / 2];
+  };
+  const a = mid(0);
+  const b = mid(Math.floor(n / 2));
+  out.push(a[0], a[1], b[0], b[1], [1, 1, 1], true, false, SEG_DOT);
 }
 
 /** A side of the drawn domain: its ends and how it is glued. */
@@ -188,9 +239,36 @@ export function domainShape(s: Surface): DomainShape {
   };
 }
 
-/** Segments per domain side, and per RP² rim arc. */
+/** Segments per domain side, and per RP² rim arc (the finest level of detail). */
 export const SIDE_SUBDIVISION = 16;
 export const ARC_SUBDIVISION = 24;
+
+/**
+ * Levels of detail of a drawn domain, finest first: segments per side (polygon) and per rim arc
+ * (RP²), and whether the glued-pair chevrons are drawn. The scene picks a level by the tile's
+ * size on screen (`scene.ts` LOD*_PX): a far tile of the {8,8} tiling a few dozen pixels wide
+ * needs two segments per side (the chord of a piece strays < 0.4 px from the geodesic), not
+ * sixteen and forty chevron strokes.
+ */
+export const DOMAIN_LODS: readonly DomainLodSpec[] = [
+  { side: SIDE_SUBDIVISION, arc: ARC_SUBDIVISION, chevrons: true, fillSide: 8, fillArc: 12 },
+  { side: 6, arc: 9, chevrons: false, fillSide: 4, fillArc: 6 },
+  { side: 3, arc: 5, chevrons: false, fillSide: 2, fillArc: 3 },
+  { side: 2, arc: 3, chevrons: false, fillSide: 1, fillArc: 2 },
+];
+
+/**
+ * A level of detail: outline pieces per side / rim arc, chevrons, and fill pieces per side / arc
+ * (the fill's edge hides under the outline, which is at least 2.6 px wide: a coarser fan is
+ * within a fraction of a pixel of the curved side — fewer, fatter triangles).
+ */
+export interface DomainLodSpec {
+  readonly side: number;
+  readonly arc: number;
+  readonly chevrons: boolean;
+  readonly fillSide: number;
+  readonly fillArc: number;
+}
 
 /** Chevrons of a glued pair along a chart polyline direction at point (x, y), tangent (dx, dy). */
 function chevrons(out: SegmentList, x: number, y: number, dx: number, dy: number, count: number, size: number, c: Rgb): void {
@@ -209,52 +287,110 @@ function chevrons(out: SegmentList, x: number, y: number, dx: number, dy: number
 }
 
 /**
- * The outline of the domain drawn in curvature κ (segments in chart coordinates) and its fill
- * triangles (6 floats each: three chart points), from the centre.
+ * The outline of the domain drawn in curvature κ (segments in chart coordinates; the pieces of
+ * one side or rim arc joined) and its fill triangles (6 floats each: three chart points), a fan
+ * from the centre. `side`/`arc` pieces per side/arc, chevrons on or off (a level of
+ * {@link DOMAIN_LODS}; the finest by default).
  */
-export function domainGeometry(shape: DomainShape, kappa: number): { outline: SegmentList; fill: number[] } {
-  const outline = new SegmentList();
+export function domainGeometry(
+  shape: DomainShape,
+  kappa: number,
+  side = SIDE_SUBDIVISION,
+  arc = ARC_SUBDIVISION,
+  withChevrons = true,
+  outline: SegmentList = new SegmentList(),
+  fillSide = side,
+  fillArc = arc,
+): { outline: SegmentList; fill: number[]; sides: number[] } {
   const fill: number[] = [];
   const arrow = 0.045 * shape.radius;
   const boundary: [number, number][] = [];
+  // where each side's (rim arc's) pieces and chevrons start in `outline`, and the end
+  const sides: number[] = [];
   if (shape.kind === 'circle') {
     const r = shape.radius;
-    for (let arc = 0; arc < 4; arc++) {
-      const c = PAIR_COLORS[arc % 2] as Rgb;
-      for (let s = 0; s < ARC_SUBDIVISION; s++) {
-        const a0 = ((arc + s / ARC_SUBDIVISION) * Math.PI) / 2;
-        const a1 = ((arc + (s + 1) / ARC_SUBDIVISION) * Math.PI) / 2;
-        outline.push(r * Math.cos(a0), r * Math.sin(a0), r * Math.cos(a1), r * Math.sin(a1), c, false);
+    for (let a = 0; a < 4; a++) {
+      sides.push(outline.count);
+      const c = PAIR_COLORS[a % 2] as Rgb;
+      for (let s = 0; s < arc; s++) {
+        const a0 = ((a + s / arc) * Math.PI) / 2;
+        const a1 = ((a + (s + 1) / arc) * Math.PI) / 2;
+        outline.push(r * Math.cos(a0), r * Math.sin(a0), r * Math.cos(a1), r * Math.sin(a1), c, false, s > 0);
+      }
+      for (let s = 0; s < fillArc; s++) {
+        const a0 = ((a + s / fillArc) * Math.PI) / 2;
         boundary.push([r * Math.cos(a0), r * Math.sin(a0)]);
       }
-      const am = ((arc + 0.5) * Math.PI) / 2;
-      // z ↦ −z maps arc i onto arc i+2 keeping the rotation sense: both arrows counter-clockwise.
-      chevrons(outline, r * Math.cos(am), r * Math.sin(am), -Math.sin(am), Math.cos(am), (arc % 2) + 1, arrow, c);
+      if (withChevrons) {
+        const am = ((a + 0.5) * Math.PI) / 2;
+        // z ↦ −z maps arc i onto arc i+2 keeping the rotation sense: both arrows counter-clockwise.
+        chevrons(outline, r * Math.cos(am), r * Math.sin(am), -Math.sin(am), Math.cos(am), (a % 2) + 1, arrow, c);
+      }
     }
   } else {
-    for (const side of shape.sides) {
-      const c = PAIR_COLORS[side.pair % PAIR_COLORS.length] as Rgb;
-      const [ax, ay] = side.start;
-      const [bx, by] = side.end;
+    for (const sd of shape.sides) {
+      sides.push(outline.count);
+      const c = PAIR_COLORS[sd.pair % PAIR_COLORS.length] as Rgb;
+      const [ax, ay] = sd.start;
+      const [bx, by] = sd.end;
       let prev = geodesicPoint(kappa, ax, ay, bx, by, 0);
-      for (let s = 1; s <= SIDE_SUBDIVISION; s++) {
-        const p = geodesicPoint(kappa, ax, ay, bx, by, s / SIDE_SUBDIVISION);
-        outline.push(prev[0], prev[1], p[0], p[1], c, false);
-        boundary.push(prev);
+      for (let s = 1; s <= side; s++) {
+        const p = geodesicPoint(kappa, ax, ay, bx, by, s / side);
+        outline.push(prev[0], prev[1], p[0], p[1], c, false, s > 1);
         prev = p;
       }
-      const m = geodesicPoint(kappa, ax, ay, bx, by, 0.5);
-      const m1 = geodesicPoint(kappa, ax, ay, bx, by, 0.52);
-      const sign = side.forward ? 1 : -1;
-      chevrons(outline, m[0], m[1], sign * (m1[0] - m[0]), sign * (m1[1] - m[1]), side.pair + 1, arrow, c);
+      for (let s = 0; s < fillSide; s++) {
+        boundary.push(geodesicPoint(kappa, ax, ay, bx, by, s / fillSide));
+      }
+      if (withChevrons) {
+        const m = geodesicPoint(kappa, ax, ay, bx, by, 0.5);
+        const m1 = geodesicPoint(kappa, ax, ay, bx, by, 0.52);
+        const sign = sd.forward ? 1 : -1;
+        chevrons(outline, m[0], m[1], sign * (m1[0] - m[0]), sign * (m1[1] - m[1]), sd.pair + 1, arrow, c);
+      }
     }
   }
+  sides.push(outline.count);
   for (let i = 0; i < boundary.length; i++) {
     const a = boundary[i] as [number, number];
     const b = boundary[(i + 1) % boundary.length] as [number, number];
     fill.push(0, 0, a[0], a[1], b[0], b[1]);
   }
-  return { outline, fill };
+  return { outline, fill, sides };
+}
+
+/** One level of detail of a domain in the tables: its outline segments and fill triangles. */
+export interface DomainLevel {
+  /** First segment and count, relative to the start of the domain's outline. */
+  readonly outlineFirst: number;
+  readonly outlineCount: number;
+  /**
+   * Side j's pieces and chevrons (rim arc j's, for RP²) are `[sides[j], sides[j+1])`, relative
+   * to the start of the domain's outline: a tile draws only the sides no better-drawn neighbour
+   * tile draws too.
+   */
+  readonly sides: readonly number[];
+  /** First triangle and count, relative to the start of the domain's fill. */
+  readonly fillFirst: number;
+  readonly fillCount: number;
+}
+
+/**
+ * Every level of {@link DOMAIN_LODS} of the domain drawn in κ, concatenated: one outline list, one
+ * fill array (6 floats per triangle), and where each level sits in them.
+ */
+export function domainLevels(shape: DomainShape, kappa: number): { outline: SegmentList; fill: number[]; levels: DomainLevel[] } {
+  const outline = new SegmentList();
+  const fill: number[] = [];
+  const levels: DomainLevel[] = [];
+  for (const lod of DOMAIN_LODS) {
+    const outlineFirst = outline.count;
+    const fillFirst = fill.length / 6;
+    const g = domainGeometry(shape, kappa, lod.side, lod.arc, lod.chevrons, outline, lod.fillSide, lod.fillArc);
+    fill.push(...g.fill);
+    levels.push({ outlineFirst, outlineCount: outline.count - outlineFirst, sides: g.sides, fillFirst, fillCount: fill.length / 6 - fillFirst });
+  }
+  return { outline, fill, levels };
 }
 
 /** The Gauss–Bonnet numbers of the domain as drawn in curvature κ. */

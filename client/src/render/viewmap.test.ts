@@ -4,7 +4,9 @@ import { isometryGap, type Isometry, isometry } from '../geom/isometry';
 import { isometryToPose, poseToIsometry } from '../geom/pose';
 import { ELLIPTIC, GENUS2, TORUS, type Surface } from '../geom/surface';
 import { ISO, composeIso, inverseIso, rescaleIso, storeIso } from './iso';
-import { ghostImages, mapToViewSurface, reduceIso, surfaceForKappa, tablesOf, viewMapping } from './viewmap';
+import { apply } from '../geom/isometry';
+import { domainShape, geodesicPoint } from './shapes';
+import { MORPH_BAND, ghostImages, mapToViewSurface, reduceIso, surfaceForKappa, tablesOf, viewChartRadius, viewLayers, viewMapping, viewMappings } from './viewmap';
 
 const SURFACES: readonly Surface[] = [TORUS, ELLIPTIC, GENUS2];
 
@@ -158,5 +160,71 @@ describe('GEOMETRY.md §8 (i): positions × ρ_view/ρ_sim, headings and parity 
     expect((out[0] as number) ** 2 + (out[1] as number) ** 2 - 0.4 * ((out[2] as number) ** 2 + (out[3] as number) ** 2)).toBeCloseTo(1, 12);
     // outside the chart of κ = −1: refused
     expect(rescaleIso(-1, 1, rec(poseToIsometry(0, { a: { re: 1.2, im: 0 }, theta: 0, parity: 0 })), 0, out, 0)).toBe(false);
+  });
+});
+
+describe('the continuous κ morph', () => {
+  it('one surface near an integer κ, two cross-fading around κ = ±½, weights summing to 1', () => {
+    for (const k of [-1, -0.9, -0.76, -0.24, 0, 0.2, 0.76, 1]) {
+      const l = viewLayers(k);
+      expect(l).toHaveLength(1);
+      expect(l[0]!.surface).toBe(surfaceForKappa(k));
+      expect(l[0]!.weight).toBe(1);
+    }
+    for (const k of [-0.7, -0.5, -0.3, 0.3, 0.5, 0.7]) {
+      const l = viewLayers(k);
+      expect(l).toHaveLength(2);
+      expect(l[0]!.weight + l[1]!.weight).toBeCloseTo(1, 12);
+      expect(l[0]!.weight).toBeGreaterThanOrEqual(0.5); // the nearer first
+    }
+    expect(viewLayers(-0.5).map((l) => l.surface)).toEqual(expect.arrayContaining([GENUS2, TORUS]));
+    expect(viewLayers(0.5).map((l) => l.surface)).toEqual(expect.arrayContaining([TORUS, ELLIPTIC]));
+    expect(MORPH_BAND).toBeGreaterThan(0);
+  });
+
+  it('weights and ρ_view are continuous in κ (no jump at ±½)', () => {
+    const weightOf = (k: number, s: Surface): number => viewLayers(k).find((l) => l.surface === s)?.weight ?? 0;
+    for (let k = -1; k < 1; k += 0.001) {
+      for (const s of SURFACES) {
+        expect(Math.abs(weightOf(k + 0.001, s) - weightOf(k, s))).toBeLessThan(0.01);
+      }
+      expect(Math.abs(viewChartRadius(k + 0.001) - viewChartRadius(k))).toBeLessThan(1e-3);
+    }
+    // §8 (i) exactly at the integers
+    expect(viewMapping(TORUS, 1).scale).toBeCloseTo(1 / 2 ** -0.25, 12);
+    const m = viewMappings(TORUS, 0.5);
+    expect(m).toHaveLength(2);
+    expect(m[0]!.scale).toBe(m[1]!.scale);
+  });
+});
+
+describe('tile adjacency (a shared side is drawn once)', () => {
+  it.each([
+    ['torus', TORUS],
+    ['genus2', GENUS2],
+  ] as const)('on %s the tile across side j of lift q shares that side', (_, s) => {
+    const t = tablesOf(s);
+    const shape = domainShape(s);
+    const k = s.kappa;
+    let found = 0;
+    for (let q = 0; q < t.liftCount; q++) {
+      for (let j = 0; j < t.sideCount; j++) {
+        const r = t.across[q * t.sideCount + j]!;
+        if (r < 0) continue;
+        found++;
+        // the midpoint of side j of tile q is the midpoint of some side of tile r
+        const sd = shape.sides[j]!;
+        const m = geodesicPoint(k, sd.start[0], sd.start[1], sd.end[0], sd.end[1], 0.5);
+        const mq = apply(k, s.lifts[q]!, { re: m[0], im: m[1] });
+        const hit = shape.sides.some((o) => {
+          const mo = geodesicPoint(k, o.start[0], o.start[1], o.end[0], o.end[1], 0.5);
+          const mr = apply(k, s.lifts[r]!, { re: mo[0], im: mo[1] });
+          return Math.hypot(mr.re - mq.re, mr.im - mq.im) < 1e-9;
+        });
+        expect(hit).toBe(true);
+      }
+    }
+    expect(found).toBeGreaterThanOrEqual(2 * t.sideCount);
+    expect(tablesOf(ELLIPTIC).across).toHaveLength(0);
   });
 });

@@ -8,8 +8,11 @@
  * `a' = a·ρ_view/ρ_sim` (ρ = chart circumradius of the surfaces), heading and parity kept, reduced
  * on the view surface (which may flip ε on RP²), and then expressed in the shown κ (same chart
  * position and heading), where shapes are drawn intrinsically. At κ ∈ {−1, 0, 1} this is exactly
- * §8 (i); between them it morphs the metric continuously while the wrapping follows the nearest
- * surface.
+ * §8 (i); between them it morphs the metric continuously (shapes and edges are drawn in the κ
+ * shown) and, so that nothing jumps, the wrapping cross-fades between the two integer surfaces
+ * around the mid-point ({@link viewLayers}): ρ_view is interpolated, every body is reduced on
+ * both surfaces, drawn once where the two agree and in both places (faded by the weights) where
+ * they do not, and both domains are drawn with the weights as opacity.
  *
  * Everything works on isometry records (`iso.ts`) and allocates nothing per call.
  */
@@ -25,6 +28,54 @@ export function surfaceForKappa(kappa: number): Surface {
     return GENUS2;
   }
   return kappa >= 0.5 ? ELLIPTIC : TORUS;
+}
+
+/**
+ * Half-width of the cross-fade band around κ = ±½ (in κ): within ±0.25 of an integer κ only the
+ * nearest surface is drawn, exactly as at that integer; across [k + 0.25, k + 0.75] the weight
+ * moves from one surface to the next (smoothstep).
+ */
+export const MORPH_BAND = 0.25;
+
+/** One of the (one or two) surfaces a view of κ draws, with its weight (opacity). */
+export interface ViewLayer {
+  readonly surface: Surface;
+  readonly weight: number;
+}
+
+/**
+ * The surfaces a view of curvature κ wraps on, with weights summing to 1: the nearest integer
+ * surface alone outside the cross-fade band, both neighbours inside it (the nearer first).
+ */
+export function viewLayers(kappa: number): ViewLayer[] {
+  const k = Math.max(-1, Math.min(1, kappa));
+  const k0 = Math.floor(k);
+  const w = k - k0;
+  if (k0 >= 1 || w <= 0.5 - MORPH_BAND || w >= 0.5 + MORPH_BAND) {
+    return [{ surface: surfaceForKappa(k), weight: 1 }];
+  }
+  const t = (w - (0.5 - MORPH_BAND)) / (2 * MORPH_BAND);
+  const wb = t * t * (3 - 2 * t);
+  const a = surfaceForKappa(k0);
+  const b = surfaceForKappa(k0 + 1);
+  return wb < 0.5
+    ? [
+        { surface: a, weight: 1 - wb },
+        { surface: b, weight: wb },
+      ]
+    : [
+        { surface: b, weight: wb },
+        { surface: a, weight: 1 - wb },
+      ];
+}
+
+/** ρ_view of curvature κ: the layers' chart circumradii, weighted (continuous in κ). */
+export function viewChartRadius(kappa: number): number {
+  let r = 0;
+  for (const l of viewLayers(kappa)) {
+    r += l.weight * l.surface.chartCircumradius;
+  }
+  return r;
 }
 
 /** The surface of a geometry name used in URLs and the UI. */
@@ -48,6 +99,25 @@ export interface SurfaceTables {
   readonly sideCount: number;
   /** Chart radius² inside which a point is certainly in D. */
   readonly safeRadius2: number;
+  /**
+   * `across[q·sideCount + j]`: the lift q' whose tile is across side j of lift q's tile
+   * (`lifts[q'] = lifts[q]·pairing_j`), −1 if that tile is not a lift. Empty for RP² (one side).
+   */
+  readonly across: Int16Array;
+}
+
+/** Whether two records are the same isometry (α, β and −α, −β are). */
+function sameIso(a: Float64Array, i: number, b: Float64Array, j: number, tol: number): boolean {
+  if ((a[i + 4] as number) > 0.5 !== (b[j + 4] as number) > 0.5) {
+    return false;
+  }
+  let dp = 0;
+  let dm = 0;
+  for (let c = 0; c < 4; c++) {
+    dp += Math.abs((a[i + c] as number) - (b[j + c] as number));
+    dm += Math.abs((a[i + c] as number) + (b[j + c] as number));
+  }
+  return Math.min(dp, dm) < tol;
 }
 
 const TABLES = new Map<Surface, SurfaceTables>();
@@ -67,6 +137,25 @@ export function tablesOf(s: Surface): SurfaceTables {
     storeIso(side.pairingInverse, sideInverses, ISO * j);
   });
   const rin = chartRadius(s.kappa, s.inradius);
+  const n = s.lifts.length;
+  const sidesN = s.sides.length;
+  const across = new Int16Array(sidesN >= 3 ? n * sidesN : 0).fill(-1);
+  if (sidesN >= 3) {
+    const pairings = new Float64Array(ISO * sidesN);
+    s.sides.forEach((side, j) => storeIso(side.pairing, pairings, ISO * j));
+    const g = new Float64Array(ISO);
+    for (let q = 0; q < n; q++) {
+      for (let j = 0; j < sidesN; j++) {
+        composeIso(s.kappa, lifts, ISO * q, pairings, ISO * j, g, 0);
+        for (let r = 0; r < n; r++) {
+          if (sameIso(g, 0, lifts, ISO * r, 1e-9)) {
+            across[q * sidesN + j] = r;
+            break;
+          }
+        }
+      }
+    }
+  }
   const t: SurfaceTables = {
     surface: s,
     lifts,
@@ -75,12 +164,13 @@ export function tablesOf(s: Surface): SurfaceTables {
     sideInverses,
     sideCount: s.sides.length,
     safeRadius2: 0.999 * 0.999 * rin * rin,
+    across,
   };
   TABLES.set(s, t);
   return t;
 }
 
-/** How one view maps a simulated match. */
+/** How one view maps a simulated match onto one of its layers. */
 export interface ViewMapping {
   /** The curvature the match is simulated in. */
   readonly simKappa: number;
@@ -88,19 +178,21 @@ export interface ViewMapping {
   readonly kappa: number;
   /** The view surface (wrapping) and its tables. */
   readonly tables: SurfaceTables;
-  /** `ρ_view/ρ_sim`. */
+  /** `ρ_view/ρ_sim`, ρ_view from {@link viewChartRadius} (the same for every layer of κ). */
   readonly scale: number;
+  /** The layer's weight (1 unless κ is in a cross-fade band). */
+  readonly weight: number;
 }
 
-/** The mapping of a match on `sim` shown in curvature `kappa`. */
+/** The mapping of a match on `sim` shown in curvature `kappa` onto its first (nearest) layer. */
 export function viewMapping(sim: Surface, kappa: number): ViewMapping {
-  const view = surfaceForKappa(kappa);
-  return {
-    simKappa: sim.kappa,
-    kappa,
-    tables: tablesOf(view),
-    scale: view.chartCircumradius / sim.chartCircumradius,
-  };
+  return viewMappings(sim, kappa)[0] as ViewMapping;
+}
+
+/** The mappings onto every layer of `kappa` ({@link viewLayers}), nearest first. */
+export function viewMappings(sim: Surface, kappa: number): ViewMapping[] {
+  const scale = viewChartRadius(kappa) / sim.chartCircumradius;
+  return viewLayers(kappa).map((l) => ({ simKappa: sim.kappa, kappa, tables: tablesOf(l.surface), scale, weight: l.weight }));
 }
 
 /**

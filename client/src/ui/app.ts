@@ -74,13 +74,16 @@ export class App {
   /** Buttons for the demo's own ship (offline play). */
   private demoSteer: ((bits: number) => void) | null = null;
 
+  private readonly root: HTMLElement;
+
   constructor(root: HTMLElement, view: MatchView, url: UrlState) {
+    this.root = root;
     this.view = view;
     this.url = url;
     this.canvas = el('canvas', 'stage');
     this.canvas.id = 'stage';
     root.append(this.canvas);
-    this.renderer = new Renderer(this.canvas, { tiles: 1024, bodies: 24576, segments: 8192 }, (e) => this.fatal(e));
+    this.renderer = new Renderer(this.canvas, (e) => this.fatal(e));
     this.settings = { split: false, kappa: kappaOfSurface(view.surface), projection: 0.5, camera: 'domain', overlays: false };
     this.hud = el('div', 'hud hidden');
     this.hud.id = 'hud';
@@ -107,9 +110,43 @@ export class App {
     requestAnimationFrame((t) => this.frame(t));
   }
 
+  /**
+   * The connection line: nothing while live; after a drop "Connection lost (why) — rejoining in
+   * N s (attempt k)" with the network layer's reason and retry timer, "Rejoining…" while the
+   * rejoin is on the wire, and why the session ended when it gave up. `#status[data-state]`
+   * carries the state for tests.
+   */
+  private connectionStatus(v: MatchView): void {
+    const c = v.connection?.(performance.now());
+    const state = c?.state ?? (v.live ? 'live' : 'connecting');
+    this.status.dataset['state'] = state;
+    if (v.live && state === 'live') {
+      this.wasLive = true;
+      this.showStatus(null);
+      return;
+    }
+    const why = c !== undefined && c.problem !== null ? ` (${c.problem.text || c.problem.name})` : '';
+    if (state === 'closed') {
+      this.showStatus(`Disconnected${why}. Reload the page to rejoin.`);
+    } else if (state === 'reconnecting') {
+      const secs = c !== undefined && c.retryInMs !== null ? Math.ceil(c.retryInMs / 1000) : 0;
+      const attempt = c !== undefined && c.attempt > 0 ? `, attempt ${c.attempt}` : '';
+      this.showStatus(`Connection lost${why} — rejoining ${secs > 0 ? `in ${secs} s` : 'now'}${attempt}…`);
+    } else if (this.wasLive) {
+      this.showStatus(state === 'live' ? 'Rejoined — waiting for the next snapshot…' : 'Connection lost — rejoining…');
+    } else {
+      this.showStatus('Connecting…');
+    }
+  }
+
+  /** Set while the status line shows a rendering failure (cleared once the renderer is back). */
+  private renderFailed = false;
+
   private fatal(e: unknown): void {
     const msg = e instanceof ShaderError ? e.listing : e instanceof Error ? e.message : String(e);
     console.error(msg);
+    this.renderFailed = true;
+    this.status.dataset['state'] = 'render-error';
     this.showStatus(`Rendering failed: ${e instanceof Error ? e.message : String(e)}`);
   }
 
@@ -128,6 +165,7 @@ export class App {
     this.wasLive = false;
     this.lastButtons = -1;
     this.settings = { ...this.settings, ...settings };
+    this.root.classList.toggle('split', this.settings.split);
     this.hud.classList.toggle('hidden', !inMatch);
     this.controls.classList.toggle('hidden', !inMatch);
     this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
@@ -138,10 +176,15 @@ export class App {
   /** The panels of the current settings. */
   private panelViews(): PanelView[] {
     const s = this.settings;
-    if (s.split) {
-      return SPLIT_KAPPAS.map((kappa) => ({ kappa, projection: s.projection, camera: s.camera }));
-    }
-    return [{ kappa: s.kappa, projection: s.projection, camera: s.camera }];
+    const rects = this.renderer.panelRects(s.split);
+    const kappas = s.split ? SPLIT_KAPPAS : [s.kappa];
+    return kappas.map((kappa, i) => ({
+      kappa,
+      projection: s.projection,
+      camera: s.camera,
+      widthPx: rects[i]?.w ?? this.canvas.width,
+      heightPx: rects[i]?.h ?? this.canvas.height,
+    }));
   }
 
   private frame(t: number): void {
@@ -160,6 +203,11 @@ export class App {
       this.lastButtons = buttons;
     }
     this.drawNow(performance.now());
+    if (this.renderFailed && this.renderer.ready) {
+      this.renderFailed = false;
+      delete this.status.dataset['state'];
+      this.showStatus(null);
+    }
     if (t - this.lastHud > 250) {
       this.lastHud = t;
       this.updateHud();
@@ -198,13 +246,8 @@ export class App {
       }),
     );
     this.chirality.classList.toggle('hidden', !(v.mySlot !== null && v.mirrored()));
-    if (this.inMatch && this.connection !== null) {
-      if (v.live) {
-        this.wasLive = true;
-        this.showStatus(null);
-      } else {
-        this.showStatus(this.wasLive ? 'Connection lost — rejoining…' : 'Connecting…');
-      }
+    if (this.inMatch && this.connection !== null && !this.renderFailed) {
+      this.connectionStatus(v);
     }
     // panel labels (split view)
     const rects = this.renderer.panelRects(this.settings.split);
@@ -233,7 +276,10 @@ export class App {
             : `2π − ∮k_g = ${f(gb.boundaryTerm)}`;
         return `κ = ${kk.toFixed(2)}: area A = ${f(gb.area)}, κ·A = ${f(gb.curvatureIntegral)}; ${boundary}; glued (${s.name}, χ = ${s.chi}): 2πχ = ${f(gb.twoPiChi)}`;
       });
-      this.teach.textContent = `Gauss–Bonnet: ${lines.join(' | ')} · white: heading geodesic · green: geodesic circle r = 0.5`;
+      this.teach.replaceChildren(
+        el('div', 'teach-title', 'Gauss–Bonnet · white: heading geodesic · green: geodesic circle r = 0.5'),
+        ...lines.map((line) => el('div', 'teach-line', line)),
+      );
     } else {
       this.teach.classList.add('hidden');
     }
@@ -338,6 +384,7 @@ export class App {
   }
 
   private changed(): void {
+    this.root.classList.toggle('split', this.settings.split);
     this.syncControls();
     this.lastHud = 0;
     if (this.inMatch) {

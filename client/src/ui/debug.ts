@@ -1,16 +1,23 @@
 /**
- * The read-only debug hook for tests: `window.__kappa`. Nothing here changes the game; the
- * methods read the current frame (and `pixels()` draws one more to read it back).
+ * The debug hook for tests: `window.__kappa`. Nothing here changes the game; the methods read the
+ * current frame (and `pixels()` draws one more to read it back). Two test hooks touch the
+ * renderer only: `loseContext()` and `injectShaderModule()` exercise the recovery and the
+ * compile-error paths in a real browser.
  */
 
 import type { App } from './app';
+import { ShaderError } from '../render/gl';
 import type { DebugEntity } from '../render/scene';
+import { FILL_PROGRAM, OUTLINE_PROGRAM, SEGMENT_PROGRAM, SHADER_MODULES } from '../render/shaders';
+import { parseModule } from '../render/shaderlib';
 
 export interface KappaDebug {
   /** The entities of the last frame, in the simulated surface's chart. */
   entities(): DebugEntity[];
   readonly drawCalls: number;
   readonly instances: number;
+  /** Quads and triangles drawn in the last frame. */
+  readonly pieces: number;
   readonly fps: number;
   /** Smoothed CPU milliseconds per frame: scene build, GL submission. */
   readonly cpuMs: { build: number; render: number };
@@ -27,6 +34,20 @@ export interface KappaDebug {
   readonly contextRestores: number;
   /** Lose and restore the GL context (tests the recovery path). */
   loseContext(): boolean;
+  /** The source of a shader module (`kappa`, `panel`, `tables`, `line`). */
+  shaderModule(name: string): string | null;
+  /**
+   * Compile every program with `source` (a module with its `// @module NAME` header) in place of
+   * the module of that name, in this page's WebGL2 context: the first error's message and its
+   * numbered listing, or null if all compile. Nothing drawn changes.
+   */
+  compileWithModule(source: string): { message: string; listing: string } | null;
+  /**
+   * Rebuild the renderer with `source` in place of its module (null: the repository's modules
+   * again). A failure goes the way a real one does: the numbered listing to the console, the
+   * message to the status line.
+   */
+  injectShaderModule(source: string | null): void;
 }
 
 export function installDebugHook(app: App): void {
@@ -37,6 +58,9 @@ export function installDebugHook(app: App): void {
     },
     get instances() {
       return app.renderer.stats.instances;
+    },
+    get pieces() {
+      return app.renderer.stats.pieces;
     },
     get fps() {
       return app.fps;
@@ -70,6 +94,22 @@ export function installDebugHook(app: App): void {
       return app.renderer.restores;
     },
     loseContext: () => app.renderer.simulateContextLoss(),
+    shaderModule: (name) => SHADER_MODULES.get(name)?.source ?? null,
+    compileWithModule: (source) => {
+      const m = parseModule(source);
+      for (const prog of [OUTLINE_PROGRAM, FILL_PROGRAM, SEGMENT_PROGRAM]) {
+        try {
+          app.renderer.compileProgram(prog, [m]);
+        } catch (e) {
+          if (e instanceof ShaderError) {
+            return { message: e.message, listing: e.listing };
+          }
+          return { message: e instanceof Error ? e.message : String(e), listing: '' };
+        }
+      }
+      return null;
+    },
+    injectShaderModule: (source) => app.renderer.setShaderModules(source === null ? null : [parseModule(source)]),
   };
   Object.defineProperty(window, '__kappa', { value: Object.freeze(hook), configurable: true });
 }

@@ -7,6 +7,7 @@
 import { isSurfaceName } from '../geom/surface';
 import type { SurfaceName } from '../geom/surface';
 import type { CameraMode } from '../render/camera';
+import { type ViewLayer, viewLayers } from '../render/viewmap';
 
 export type Role = 'player' | 'spectator';
 export type ViewChoice = SurfaceName | 'split';
@@ -133,6 +134,11 @@ export function geometryLabel(kappa: number): string {
     return 'elliptic κ = +1 (RP²)';
   }
   const s = k < 0 ? `−${Math.abs(k).toFixed(2)}` : `+${k.toFixed(2)}`;
-  const wrap = k <= -0.5 ? 'genus-2' : k >= 0.5 ? 'RP²' : 'torus';
-  return `κ = ${s} (morph, wraps as the ${wrap})`;
+  const name = (n: string): string => (n === 'genus2' ? 'genus-2' : n === 'elliptic' ? 'RP²' : 'torus');
+  const layers = viewLayers(kappa);
+  if (layers.length === 1) {
+    return `κ = ${s} (morph, wraps as the ${name((layers[0] as ViewLayer).surface.name)})`;
+  }
+  const [a, b] = layers as [ViewLayer, ViewLayer];
+  return `κ = ${s} (morph, wrapping cross-fades: ${name(a.surface.name)} ${Math.round(100 * a.weight)} %, ${name(b.surface.name)} ${Math.round(100 * b.weight)} %)`;
 }
