@@ -16,7 +16,7 @@ export interface Twist {
 }
 
 /** `|x|` below which `C` and `Ŝ` use their series (§5). */
-const EXP_SERIES_THRESHOLD = 1e-6;
+export const EXP_SERIES_THRESHOLD = 1e-6;
 
 /** `C(x) = cos √x` (x > 0), `cosh √−x` (x < 0), entire in x. */
 function cFun(x: number): number {
@@ -60,7 +60,7 @@ export function exp(kappa: number, xi: Twist, t = 1): Isometry {
 }
 
 /** `|σ²|` at or below which `log` uses `s = 1 − σ²/6` (§5). */
-const LOG_SERIES_THRESHOLD = 1e-12;
+export const LOG_SERIES_THRESHOLD = 1e-12;
 
 /**
  * The twist ξ with `exp(ξ) = ±g` (§5): if Re α < 0 negate both; `σ² = (Im α)² + κ|β|²`;
@@ -70,6 +70,23 @@ const LOG_SERIES_THRESHOLD = 1e-12;
  * Precondition: g is normalised and orientation preserving (its parity is ignored).
  */
 export function log(kappa: number, g: Isometry): Twist {
+  const t = logInto(kappa, g, newTwist());
+  return { omega: t.omega, v: { re: t.vr, im: t.vi } };
+}
+
+/** A twist as three mutable numbers, for allocation-free per-frame code. */
+export interface MutTwist {
+  omega: number;
+  vr: number;
+  vi: number;
+}
+
+export function newTwist(): MutTwist {
+  return { omega: 0, vr: 0, vi: 0 };
+}
+
+/** The twist ξ with `exp(ξ) = ±g` (g normalised; its parity is ignored). */
+export function logInto(k: number, g: Isometry, out: MutTwist): MutTwist {
   let ar = g.alpha.re;
   let ai = g.alpha.im;
   let br = g.beta.re;
@@ -80,7 +97,7 @@ export function log(kappa: number, g: Isometry): Twist {
     br = -br;
     bi = -bi;
   }
-  const sigma2 = ai * ai + kappa * (br * br + bi * bi);
+  const sigma2 = ai * ai + k * (br * br + bi * bi);
   let s: number;
   if (sigma2 > LOG_SERIES_THRESHOLD) {
     const sg = Math.sqrt(sigma2);
@@ -91,5 +108,10 @@ export function log(kappa: number, g: Isometry): Twist {
   } else {
     s = 1 - sigma2 / 6;
   }
-  return { omega: (2 * ai) / s, v: { re: (2 * br) / s, im: (2 * bi) / s } };
+  out.omega = (2 * ai) / s;
+  out.vr = (2 * br) / s;
+  out.vi = (2 * bi) / s;
+  return out;
 }
+
+/** `exp(t·ξ)` (orientation preserving). */

@@ -7,51 +7,11 @@
 
 import type { Isometry } from '../geom/isometry';
 import { type MutIsometry, composeInto, newIsometry, setIsometry } from './exact';
+import { EXP_SERIES_THRESHOLD, type MutTwist, logInto, newTwist } from '../geom/motion';
+
+export { type MutTwist, logInto, newTwist };
 
 /** A mutable twist `(ω, v)`. */
-export interface MutTwist {
-  omega: number;
-  vr: number;
-  vi: number;
-}
-
-export function newTwist(): MutTwist {
-  return { omega: 0, vr: 0, vi: 0 };
-}
-
-const EXP_SERIES_THRESHOLD = 1e-6;
-const LOG_SERIES_THRESHOLD = 1e-12;
-
-/** The twist ξ with `exp(ξ) = ±g` (g normalised; its parity is ignored). */
-export function logInto(k: number, g: Isometry, out: MutTwist): MutTwist {
-  let ar = g.alpha.re;
-  let ai = g.alpha.im;
-  let br = g.beta.re;
-  let bi = g.beta.im;
-  if (ar < 0) {
-    ar = -ar;
-    ai = -ai;
-    br = -br;
-    bi = -bi;
-  }
-  const sigma2 = ai * ai + k * (br * br + bi * bi);
-  let s: number;
-  if (sigma2 > LOG_SERIES_THRESHOLD) {
-    const sg = Math.sqrt(sigma2);
-    s = sg / Math.atan2(sg, ar);
-  } else if (sigma2 < -LOG_SERIES_THRESHOLD) {
-    const sg = Math.sqrt(-sigma2);
-    s = sg / Math.asinh(sg);
-  } else {
-    s = 1 - sigma2 / 6;
-  }
-  out.omega = (2 * ai) / s;
-  out.vr = (2 * br) / s;
-  out.vi = (2 * bi) / s;
-  return out;
-}
-
-/** `exp(t·ξ)` (orientation preserving). */
 export function expInto(k: number, xi: MutTwist, t: number, out: MutIsometry): MutIsometry {
   const delta = (xi.omega * xi.omega + k * (xi.vr * xi.vr + xi.vi * xi.vi)) / 4;
   const x = delta * t * t;
