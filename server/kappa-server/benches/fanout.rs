@@ -3,7 +3,8 @@
 //!
 //! Run with `make bench-fanout` (= `cargo bench -p kappa-server --bench fanout`; optional levels:
 //! `-- 1000 2000 4000 8000`). The server runs on a single-threaded runtime in its own thread
-//! (one core); the spectators are raw WebSocket readers on the main thread (the other core). The
+//! (one core); the spectators are raw WebSocket readers on the main thread (the other core) that
+//! acknowledge every snapshot as the browser does. The
 //! match has 8 house bots and waves of rocks. For each level it adds spectators, lets them settle
 //! for 2 s, then counts the complete snapshots each one receives in 5 s, and reads the server's
 //! tick rate, tick overruns (ticks started more than one period late, then caught up) and dropped
@@ -19,7 +20,7 @@ use kappa_geom::SurfaceKind;
 use kappa_proto::msg::{ClientMsg, Role};
 use kappa_server::config::ServerConfig;
 use kappa_sim::MatchConfig;
-use tokio::io::AsyncReadExt;
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_tungstenite::MaybeTlsStream;
 use tokio_tungstenite::tungstenite::Message;
 
@@ -110,11 +111,13 @@ fn main() {
                 let b = bytes.clone();
                 // Read the raw TCP stream and count frames by their headers: the harness must
                 // cost far less than the server it measures.
-                let MaybeTlsStream::Plain(mut tcp) = ws.into_inner() else {
+                let MaybeTlsStream::Plain(tcp) = ws.into_inner() else {
                     unreachable!("ws:// is plain TCP")
                 };
+                let (mut tcp, mut tx) = tcp.into_split();
                 tokio::spawn(async move {
                     let mut buf = vec![0u8; 64 * 1024];
+                    let mut acks: Vec<[u8; 11]> = Vec::new();
                     let mut have = 0usize;
                     while let Ok(r) = tcp.read(&mut buf[have..]).await {
                         if r == 0 {
@@ -149,6 +152,11 @@ fn main() {
                         }
                         buf.copy_within(at..have, 0);
                         have -= at;
+                        for ack in acks.drain(..) {
+                            if tx.write_all(&ack).await.is_err() {
+                                return;
+                            }
+                        }
                     }
                 });
                 if counters.len().is_multiple_of(250) {
