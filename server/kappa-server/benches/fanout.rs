@@ -171,6 +171,20 @@ fn main() {
             let tick0 = tick();
             tokio::time::sleep(MEASURE).await;
             let tick_rate = (tick() - tick0) as f64 / MEASURE.as_secs_f64();
+            let starved: Vec<usize> = counters
+                .iter()
+                .zip(&before)
+                .enumerate()
+                .filter(|(_, (c, b))| c.load(Ordering::Relaxed) == **b)
+                .map(|(i, _)| i)
+                .collect();
+            if !starved.is_empty() {
+                println!(
+                    "            {} spectators received nothing; first indices {:?}",
+                    starved.len(),
+                    &starved[..starved.len().min(8)]
+                );
+            }
             let mut rates: Vec<f64> = counters
                 .iter()
                 .zip(&before)

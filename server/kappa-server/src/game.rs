@@ -102,6 +102,12 @@ pub struct ClientLink {
     /// WebSocket runs over TCP, which delivers in order: a snapshot encoded after this one
     /// arrives after it, so it is a valid delta baseline without waiting for the client's Ack.
     pub sent: Arc<std::sync::atomic::AtomicU64>,
+    /// The newest snapshot tick the client acknowledged (0: none yet), written by the session
+    /// directly: acknowledgements arrive 30 times a second per client and need no trip through
+    /// the match's command queue.
+    pub acked: Arc<std::sync::atomic::AtomicU64>,
+    /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
+    pub wants_keyframe: Arc<std::sync::atomic::AtomicBool>,
     /// The `seq` of the newest snapshot the writer took from `snapshots` (0: none yet). An
     /// offer replaced before the writer took it is a dropped snapshot: counted here, by the
     /// match, so that a client that stopped reading (its writer stuck in a send) shows up in
@@ -158,13 +164,6 @@ pub enum Command {
         /// Buttons, oldest first (validated: bits 4–7 zero).
         buttons: Vec<u8>,
     },
-    /// A client received the snapshot of `tick` (0: send a keyframe).
-    Ack {
-        /// From.
-        conn: ConnId,
-        /// Snapshot tick.
-        tick: u32,
-    },
     /// A connection ended.
     Leave {
         /// Which.
@@ -200,10 +199,6 @@ struct Client {
     role: Role,
     slot: Option<u8>,
     link: ClientLink,
-    /// The newest snapshot tick the client acknowledged.
-    acked: Option<u64>,
-    /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
-    wants_keyframe: bool,
     /// Sequence number of the next snapshot offered.
     seq: u64,
 }
@@ -366,15 +361,6 @@ impl Game {
                 tick,
                 buttons,
             } => self.input(conn, tick, &buttons),
-            Command::Ack { conn, tick } => {
-                if let Some(c) = self.clients.get_mut(&conn) {
-                    if tick == 0 {
-                        c.wants_keyframe = true;
-                    } else {
-                        c.acked = Some(u64::from(tick)).max(c.acked);
-                    }
-                }
-            }
             Command::Leave { conn } => self.leave(conn),
             Command::Shutdown => {}
         }
@@ -394,8 +380,6 @@ impl Game {
                         role: req.role,
                         slot,
                         link: req.link,
-                        acked: None,
-                        wants_keyframe: false,
                         seq: 0,
                     },
                 );
@@ -649,11 +633,15 @@ impl Game {
             // last one handed to TCP, or the last acknowledged; a keyframe when it asked for one
             // or the baseline left the history.
             let sent = c.link.sent.load(std::sync::atomic::Ordering::Acquire);
-            let known = c.acked.max((sent != 0).then_some(sent));
-            let baseline = known.filter(|b| {
-                !c.wants_keyframe && Some(*b) != latest && self.publisher.table_at(*b).is_some()
+            let acked = c.link.acked.load(std::sync::atomic::Ordering::Acquire);
+            let known = sent.max(acked);
+            let wants_keyframe = c
+                .link
+                .wants_keyframe
+                .swap(false, std::sync::atomic::Ordering::AcqRel);
+            let baseline = (known != 0).then_some(known).filter(|b| {
+                !wants_keyframe && Some(*b) != latest && self.publisher.table_at(*b).is_some()
             });
-            c.wants_keyframe = false;
             let parts = cache.entry((baseline, input_ack)).or_insert_with(|| {
                 match self.publisher.encode(baseline, hash, input_ack) {
                     Ok(parts) => Arc::new(parts.into_iter().map(Bytes::from).collect()),

@@ -118,7 +118,11 @@ pub async fn run(
     let closer = Closer::default();
     let sent = Arc::new(AtomicU64::new(0));
     let taken = Arc::new(AtomicU64::new(0));
+    let acked = Arc::new(AtomicU64::new(0));
+    let wants_keyframe = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let link = ClientLink {
+        acked: acked.clone(),
+        wants_keyframe: wants_keyframe.clone(),
         snapshots: snap_tx,
         control: ctl_tx.clone(),
         closer: closer.clone(),
@@ -176,6 +180,10 @@ pub async fn run(
             taken,
         ));
         machine.admitted(role);
+        let link = Acks {
+            acked,
+            wants_keyframe,
+        };
         let end = read_loop(
             &mut stream,
             &mut machine,
@@ -184,6 +192,7 @@ pub async fn run(
             conn,
             &ctl_tx,
             &closer,
+            &link,
         )
         .await;
         if let Err(v) = &end {
@@ -313,6 +322,16 @@ fn close_frame(code: u16) -> CloseFrame {
     }
 }
 
+/// Where the reader records acknowledgements for the match to read (see [`ClientLink::acked`]).
+struct Acks {
+    acked: Arc<AtomicU64>,
+    wants_keyframe: Arc<std::sync::atomic::AtomicBool>,
+}
+
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the session's parts, passed down once"
+)]
 async fn read_loop(
     stream: &mut SplitStream<WebSocket>,
     machine: &mut ServerSession,
@@ -321,6 +340,7 @@ async fn read_loop(
     conn: ConnId,
     ctl: &mpsc::Sender<Bytes>,
     closer: &Closer,
+    link: &Acks,
 ) -> Result<(), Violation> {
     let idle = Duration::from_secs(u64::from(IDLE_TIMEOUT_SECONDS));
     loop {
@@ -352,7 +372,14 @@ async fn read_loop(
                 tick,
                 buttons: buttons.to_vec(),
             },
-            Ok(Action::Ack { tick }) => Command::Ack { conn, tick },
+            Ok(Action::Ack { tick }) => {
+                if tick == 0 {
+                    link.wants_keyframe.store(true, Ordering::Release);
+                } else {
+                    link.acked.fetch_max(u64::from(tick), Ordering::AcqRel);
+                }
+                continue;
+            }
             Ok(Action::Ping { nonce }) => {
                 let tick = entry
                     .occupancy
