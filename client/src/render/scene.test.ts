@@ -119,6 +119,23 @@ describe('the frame builder', () => {
     const torus = build('torus', panels);
     expect(torus.tileCount).toBe(9);
     expect(BODY_MIN_PX).toBeGreaterThan(1);
+    // the torus's copies are as large as the home tile's bodies: bullets (a pixel or two) included
+    const panelsT = single(0, 'follow');
+    const shapesT = tables(panelsT);
+    const t = new SceneBuilder();
+    t.build(demo('torus'), panelsT, shapesT, false, 1000);
+    const bulletDots = items(t.bodyQuads).filter(([, p]) => inRange(p, shapesT.bulletDot)).length;
+    expect(bulletDots).toBeGreaterThan(3 * 128);
+    // RP²'s far hemisphere (its tile is around the point at infinity, not drawn) still shows its bodies
+    const e = build('elliptic', single(1, 'follow'));
+    expect(e.tileCount).toBe(1);
+    let outside = 0;
+    for (let i = e.tileCount; i < e.instances.count; i++) {
+      const f = inst(e, i);
+      const d = f[0]! ** 2 + f[1]! ** 2;
+      if (Math.hypot(f[2]! * f[0]! - f[3]! * f[1]!, f[2]! * f[1]! + f[3]! * f[0]!) / d > 1.05) outside++;
+    }
+    expect(outside).toBeGreaterThan(20);
   });
 
   it('split view: three panels in one set of tables, fills grouped by panel', () => {

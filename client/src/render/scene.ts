@@ -119,8 +119,12 @@ export const TILE_MIN_PX = 4;
 export const LOD0_PX = 240;
 export const LOD1_PX = 100;
 export const LOD2_PX = 36;
-/** Tiled copies of bodies smaller than this (radius, px) are not drawn. */
+/**
+ * Tiled copies of bodies smaller than this (radius, px) are not drawn; bullets, a pixel or two
+ * at home, down to BULLET_MIN_PX (as dots).
+ */
 export const BODY_MIN_PX = 1.5;
+export const BULLET_MIN_PX = 0.6;
 /** Tiled copies of rocks smaller than this (radius, px) are drawn with 6 segments, then 4. */
 export const ROCK_MID_PX = 8;
 export const ROCK_LOD_PX = 4;
@@ -316,6 +320,7 @@ export class SceneBuilder {
         const mid = e.kind === 'rock' ? (shapes.rocksMid[size] as ShapeRange) : shape;
         const dot = e.kind === 'rock' ? (shapes.rockDots[size] as ShapeRange) : shapes.bulletDot;
         const dotted = e.kind === 'bullet';
+        const minPx = dotted ? BULLET_MIN_PX : BODY_MIN_PX;
         let rgba = ROCK_RGBA;
         let alpha = 1;
         if (e.kind !== 'rock') {
@@ -336,7 +341,7 @@ export class SceneBuilder {
             count = 0;
             for (let q = 0; q < (fade > 0 ? tables.liftCount : 1) && count < MAX_IMAGES; q++) {
               // a copy in tile q is drawn if the tile is, and might be BODY_MIN_PX in radius there
-              if (this.tileDrawn[l * MAX_IMAGES + q] === 1 && (q === 0 || e.radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= BODY_MIN_PX)) {
+              if (this.tileDrawn[l * MAX_IMAGES + q] !== 0 && (q === 0 || e.radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= minPx)) {
                 composeIso(tables.surface.kappa, tables.lifts, ISO * q, this.base, ISO * l, this.images, ISO * count);
                 this.imageLift[count] = q;
                 count++;
@@ -368,7 +373,7 @@ export class SceneBuilder {
             }
             if (following && !itself) {
               const rpx = this.bodyPixels(kv, u, e.radius);
-              if (!(rpx >= BODY_MIN_PX)) {
+              if (!(rpx >= minPx)) {
                 continue;
               }
               if (rpx < DOT_MAX_PX && e.kind !== 'ship') {
@@ -423,7 +428,14 @@ export class SceneBuilder {
     // the drawn domain's metric circumradius in the shown κ (its vertices keep their chart places)
     const R = 2 * arctanK(kv, tables.surface.chartCircumradius);
     for (let q = 0; q < count; q++) {
+      this.tileInst[q] = -1;
       if (!rescaleIso(kv, 1, tables.lifts, ISO * q, this.rec, 0)) {
+        // a tile around the point at infinity (RP²'s far hemisphere in the follow view): not
+        // drawn itself, but the bodies on it are
+        if (following) {
+          drawn[base + q] = 2;
+          this.tileScale[base + q] = Infinity;
+        }
         continue;
       }
       composeIso(kv, this.cam, ISO * l, this.rec, 0, this.rec, 0);
@@ -445,7 +457,6 @@ export class SceneBuilder {
     if (lods === undefined || lods.length === 0) {
       return;
     }
-    this.tileInst.fill(-1);
     const sides = tables.sideCount;
     const dedupe = tables.across.length > 0;
     for (let q = 0; q < count; q++) {
