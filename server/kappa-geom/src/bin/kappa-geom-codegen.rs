@@ -11,7 +11,11 @@ use std::process::ExitCode;
 
 fn main() -> ExitCode {
     let check = std::env::args().any(|a| a == "--check");
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    // `cargo run` sets CARGO_MANIFEST_DIR at run time; the compile-time value is only a
+    // fallback (a binary reused from another checkout would otherwise write there).
+    let manifest = std::env::var("CARGO_MANIFEST_DIR")
+        .unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").to_owned());
+    let root = Path::new(&manifest).join("../..");
     let files = [(
         root.join("client/src/geom/surfaces.generated.ts"),
         kappa_geom::generated::surfaces_ts(),

@@ -14,9 +14,10 @@ use kappa_proto::consts::{TS_CONSTS_PATH, consts_ts};
 
 fn main() -> ExitCode {
     let check = std::env::args().any(|a| a == "--check");
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../..")
-        .join(TS_CONSTS_PATH);
+    // `cargo run` sets CARGO_MANIFEST_DIR at run time; the compile-time value is a fallback.
+    let manifest = std::env::var("CARGO_MANIFEST_DIR")
+        .unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").to_owned());
+    let path = Path::new(&manifest).join("../..").join(TS_CONSTS_PATH);
     let content = consts_ts();
     if check {
         match std::fs::read_to_string(&path) {
