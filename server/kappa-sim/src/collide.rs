@@ -10,12 +10,20 @@
 //!    lines: one side test per side gives a bit mask, and a table built once per surface lists
 //!    the candidates for each mask (a body near one octagon side has ~5 of the 48, most have 0).
 //! 2. Each target image goes into a uniform grid over D's chart bounding box, in every cell its
-//!    **chart footprint** (the geodesic disk of radius `r_b + PROBE_MAX_RADIUS`, an exact chart
-//!    circle, §4) overlaps. The cell size is the largest such footprint radius over D.
-//! 3. Each **probe** (bullet or ship) looks at the one cell it lies in; a chart-circle test (4
-//!    flops) rejects almost every entry; the rest get the exact distance, computed by the same
-//!    function as the baseline's (`Kappa::distance` for the identity, `distance_to_image`
-//!    otherwise), so both find bit-identical hit sets.
+//!    **chart footprint** (the geodesic disk of radius `r_b + BULLET_RADIUS`, an exact chart
+//!    circle, §4) overlaps. A cell is as wide as the largest footprint over D, so a footprint
+//!    meets at most 2 × 2 cells and goes in with four branch-free inserts; a cell holds
+//!    [`LANES`] images as columns (more spill to a short overflow list).
+//! 3. Each **bullet** tests the whole cell it lies in with one fixed loop of chart-circle tests
+//!    (a bit mask, no branch per entry); each **ship** scans the cells its own disk meets. The
+//!    few survivors get the exact distance, computed by the same function as the baseline's
+//!    (`Kappa::distance` for the identity, `distance_to_image` otherwise), so both find
+//!    bit-identical hit sets.
+//!
+//! The standard match is small (≈ 80 target images, 128 bullets), so the branch predictor, not
+//! arithmetic, sets the pace: the grid is built and probed without data-dependent branches
+//! where it can be (`cargo bench -p kappa-sim --bench tick`; the `tick_runs` example gives
+//! quick A/B figures).
 
 use std::sync::LazyLock;
 
@@ -78,9 +86,12 @@ pub(crate) struct Tables {
     /// Candidate neighbour indices for each side mask: `cand[cand_start[m]..cand_start[m+1]]`.
     cand_start: Vec<u16>,
     cand: Vec<u8>,
-    /// Per neighbour g and side i, the normal `m` with `n_i·X(g·z) = m·X(z)`: the side tests of
-    /// an image, straight from the body's own model point.
-    /// Flat: `image_normals[g·sides + i]`.
+    /// Per neighbour g, for each side i of D whose line the tile gD crosses, the normal `m`
+    /// with `n_i·X(g·z) = m·X(z)`: the side tests of an image, straight from the body's own
+    /// model point. A side whose line has all of gD on D's side is left out: an image in gD
+    /// passes its test anyway. Flat: g's normals are
+    /// `image_normals[image_start[g]..image_start[g+1]]`.
+    image_start: Vec<u16>,
     image_normals: Vec<[f64; 3]>,
     /// The side normals of D, contiguous.
     pub(crate) normals: Vec<[f64; 3]>,
@@ -226,8 +237,17 @@ impl Tables {
         ];
         let xb: Vec<[f64; 3]> = basis.iter().map(|z| k.embed(*z)).collect();
         let mut image_normals = Vec::with_capacity(s.neighbours.len() * s.sides.len());
+        let mut image_start = Vec::with_capacity(s.neighbours.len() + 1);
         for g in &s.neighbours {
+            image_start.push(u16::try_from(image_normals.len()).expect("≤ 48 × 8 normals"));
+            // gD's vertices: n·X has the sign of a linear function on the Klein polygon, so
+            // they decide on which side of a line the whole tile lies (RP²'s disk has none:
+            // keep its side).
+            let tile: Vec<[f64; 3]> = verts.iter().map(|v| k.embed(g.apply(k, *v))).collect();
             for side in &s.sides {
+                if !tile.is_empty() && tile.iter().all(|x| dot3(side.normal, *x) <= 1e-9) {
+                    continue;
+                }
                 let rhs: [f64; 3] = core::array::from_fn(|a| {
                     // Through the pose g·M_z: fine where g(z) = ∞ (RP²'s J(0)).
                     let image = g.compose(k, Isometry::translation_to(k, basis[a]));
@@ -236,6 +256,7 @@ impl Tables {
                 image_normals.push(solve3([xb[0], xb[1], xb[2]], rhs));
             }
         }
+        image_start.push(u16::try_from(image_normals.len()).expect("≤ 48 × 8 normals"));
         let masks = 1usize << s.sides.len();
         let mut cand_start = Vec::with_capacity(masks + 1);
         let mut cand = Vec::new();
@@ -274,7 +295,9 @@ impl Tables {
             .iter()
             .filter_map(|z| chart_circle(k.value(), p_max, *z).map(|(_, r)| r))
             .fold(0.0_f64, f64::max);
-        let cells = (2.0 * grid_half / (rho * 1.5)).ceil();
+        // Cells at least a footprint's diameter wide: a footprint meets at most 2 × 2 cells,
+        // which the grid fills without a branch (a larger one, if any, takes a slow path).
+        let cells = (2.0 * grid_half / (2.0 * rho * (1.0 + SLACK))).floor();
         let grid_n = if (1.0..=64.0).contains(&cells) {
             cells as usize
         } else {
@@ -283,6 +306,7 @@ impl Tables {
         Self {
             cand_start,
             cand,
+            image_start,
             image_normals,
             normals: s.sides.iter().map(|side| side.normal).collect(),
             classes,
@@ -322,31 +346,42 @@ struct Target {
     class: u8,
     /// 0 = identity, i + 1 = `neighbours[i]`.
     deck: u8,
-    /// The footprint circle against ship probes (also the grid footprint).
+    /// The footprint circle against ship probes.
     centre_ship: Complex,
     rho2_ship: f64,
-    /// The footprint circle against bullet probes.
+    /// The footprint circle against bullet probes (also the grid footprint).
     centre_bullet: Complex,
     rho2_bullet: f64,
     /// Cell range, inclusive.
     cells: [u16; 4],
 }
 
-/// A grid entry: a target image with its bullet footprint inline, so that the bullets' scan of
-/// a cell reads one contiguous run of memory.
+/// Target images a grid cell holds inline; more go to [`Scratch::overflow`] (rare: a cell is a
+/// footprint's diameter wide).
+const LANES: usize = 8;
+
+/// A grid cell: up to [`LANES`] target images with their bullet footprints, as columns, so a
+/// bullet tests a whole cell with one fixed, branch-free loop. Lanes at or past the cell's
+/// count hold stale data and are masked off.
 #[derive(Clone, Copy, Debug, Default)]
-struct CellItem {
-    centre_bullet: Complex,
-    rho2_bullet: f64,
-    target: u32,
+#[repr(align(64))]
+struct Cell {
+    re: [f64; LANES],
+    im: [f64; LANES],
+    rho2: [f64; LANES],
+    target: [u32; LANES],
 }
 
 /// Reused buffers of the broad phase (derived per step; not part of the state).
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     targets: Vec<Target>,
-    cell_start: Vec<u32>,
-    cell_items: Vec<CellItem>,
+    /// `n² + 1` cells: the last one takes the grid's discarded inserts.
+    cells: Vec<Cell>,
+    /// Target images per cell (saturating; above [`LANES`] the rest are in `overflow`).
+    counts: Vec<u8>,
+    /// `(cell, target)` of the images that did not fit their cell.
+    overflow: Vec<(u32, u32)>,
     /// Per target: the last ship probe that tested it.
     seen: Vec<u32>,
     pub(crate) hits: Vec<Hit>,
@@ -358,8 +393,9 @@ impl Clone for Scratch {
     fn clone(&self) -> Self {
         Self {
             targets: Vec::with_capacity(self.targets.capacity()),
-            cell_start: Vec::with_capacity(self.cell_start.capacity()),
-            cell_items: Vec::with_capacity(self.cell_items.capacity()),
+            cells: Vec::with_capacity(self.cells.capacity()),
+            counts: Vec::with_capacity(self.counts.capacity()),
+            overflow: Vec::with_capacity(self.overflow.capacity()),
             seen: Vec::with_capacity(self.seen.capacity()),
             hits: Vec::with_capacity(self.hits.capacity()),
         }
@@ -399,8 +435,9 @@ impl Scratch {
             for &g in t.candidates(mask) {
                 // Only images within R of every side's half-plane can reach a probe in D (the
                 // test of `Surface::ghosts`), evaluated on X(c) through the pulled-back normals.
-                let ns = t.normals.len();
-                let normals = &t.image_normals[usize::from(g) * ns..(usize::from(g) + 1) * ns];
+                let g0 = usize::from(t.image_start[usize::from(g)]);
+                let g1 = usize::from(t.image_start[usize::from(g) + 1]);
+                let normals = &t.image_normals[g0..g1];
                 // One branch on the largest test (fewer mispredictions than a short circuit).
                 let worst = normals
                     .iter()
@@ -440,47 +477,82 @@ impl Scratch {
         });
     }
 
-    /// Build the grid over this step's targets (counting sort into cells).
+    /// Put target `ti` into cell `c` if `keep`; otherwise into the discard cell, whose count
+    /// stays 0 (a select, not a branch; only a full cell branches).
+    #[inline]
+    fn insert(&mut self, c: usize, ti: u32, centre: Complex, rho2: f64, keep: bool) {
+        let discard = self.cells.len() - 1;
+        // Bit arithmetic, so the compiler cannot make a branch of it.
+        let c = discard ^ ((c ^ discard) & usize::from(keep).wrapping_neg());
+        let k = usize::from(self.counts[c]);
+        if k < LANES {
+            let cell = &mut self.cells[c];
+            cell.re[k] = centre.re;
+            cell.im[k] = centre.im;
+            cell.rho2[k] = rho2;
+            cell.target[k] = ti;
+        } else {
+            self.overflow.push((c as u32, ti));
+        }
+        self.counts[c] = self.counts[c].saturating_add(u8::from(keep));
+    }
+
+    /// Build the grid over this step's targets: each image goes into every cell its bullet
+    /// footprint's bounding box meets.
     fn build_grid(&mut self, t: &Tables) {
         let n = t.grid_n;
-        self.cell_start.clear();
-        self.cell_start.resize(n * n + 1, 0);
-        for tg in &self.targets {
-            let [x0, x1, y0, y1] = tg.cells;
-            for iy in y0..=y1 {
-                for ix in x0..=x1 {
-                    self.cell_start[usize::from(iy) * n + usize::from(ix) + 1] += 1;
+        let len = n * n + 1;
+        if self.cells.len() != len {
+            self.cells.clear();
+            self.cells.resize(len, Cell::default());
+        }
+        self.counts.clear();
+        self.counts.resize(len, 0);
+        self.overflow.clear();
+        for ti in 0..self.targets.len() {
+            let tg = self.targets[ti];
+            let [x0, x1, y0, y1] = tg.cells.map(usize::from);
+            let (cb, rb) = (tg.centre_bullet, tg.rho2_bullet);
+            let ti = ti as u32;
+            if x1 - x0 <= 1 && y1 - y0 <= 1 {
+                // At most 2 × 2 cells: four inserts, the missing ones masked.
+                let (dx, dy) = (x1 > x0, y1 > y0);
+                let c = y0 * n + x0;
+                self.insert(c, ti, cb, rb, true);
+                self.insert(c + 1, ti, cb, rb, dx);
+                self.insert(c + n, ti, cb, rb, dy);
+                self.insert(c + n + 1, ti, cb, rb, dx & dy);
+            } else {
+                for iy in y0..=y1 {
+                    for ix in x0..=x1 {
+                        self.insert(iy * n + ix, ti, cb, rb, true);
+                    }
                 }
             }
         }
-        let mut sum = 0;
-        for c in &mut self.cell_start {
-            sum += *c;
-            *c = sum;
+    }
+
+    /// The target images of cell `c` whose bullet footprint contains `z`, as a bit mask over
+    /// the cell's lanes (the overflow, if the cell has one, is not included).
+    #[inline]
+    fn cell_hits(&self, c: usize, z: Complex) -> u32 {
+        let cell = &self.cells[c];
+        let mut m = 0u32;
+        for i in 0..LANES {
+            let (dx, dy) = (z.re - cell.re[i], z.im - cell.im[i]);
+            m |= u32::from(dx * dx + dy * dy < cell.rho2[i]) << i;
         }
-        let total = self.cell_start[n * n] as usize;
-        self.cell_items.clear();
-        self.cell_items.resize(total, CellItem::default());
-        // Fill, using cell_start[c] as the cursor and restoring it afterwards.
-        for (ti, tg) in self.targets.iter().enumerate() {
-            let [x0, x1, y0, y1] = tg.cells;
-            for iy in y0..=y1 {
-                for ix in x0..=x1 {
-                    let c = usize::from(iy) * n + usize::from(ix);
-                    let slot = self.cell_start[c] as usize;
-                    self.cell_items[slot] = CellItem {
-                        centre_bullet: tg.centre_bullet,
-                        rho2_bullet: tg.rho2_bullet,
-                        target: ti as u32,
-                    };
-                    self.cell_start[c] += 1;
-                }
+        m & ((1u32 << usize::from(self.counts[c]).min(LANES)) - 1)
+    }
+
+    /// The overflow images of cell `c` whose bullet footprint contains `z`.
+    fn overflow_hits(&self, c: usize, z: Complex, out: &mut Vec<u32>) {
+        for &(oc, ti) in &self.overflow {
+            let tg = &self.targets[ti as usize];
+            if oc as usize == c && (z - tg.centre_bullet).norm_sqr() < tg.rho2_bullet {
+                out.push(ti);
             }
         }
-        for c in (1..=n * n).rev() {
-            self.cell_start[c] = self.cell_start[c - 1];
-        }
-        self.cell_start[0] = 0;
     }
 
     /// Find every contact of this step into `self.hits`, sorted and without duplicates.
@@ -513,18 +585,29 @@ impl Scratch {
                 bodies.rocks[tg.index as usize].pose.position()
             }
         };
+        let mut extra: Vec<u32> = Vec::new();
         for (bi, b) in bodies.bullets.iter().enumerate() {
             let zf = fast_position(b.pose);
-            let cell = t.cell_of(zf);
-            let (a, e) = (
-                self.cell_start[cell] as usize,
-                self.cell_start[cell + 1] as usize,
-            );
-            for item in &self.cell_items[a..e] {
-                if (zf - item.centre_bullet).norm_sqr() >= item.rho2_bullet {
-                    continue;
+            let c = t.cell_of(zf);
+            let mut m = self.cell_hits(c, zf);
+            if usize::from(self.counts[c]) > LANES {
+                self.overflow_hits(c, zf, &mut extra);
+            }
+            if m == 0 && extra.is_empty() {
+                continue;
+            }
+            let cell = &self.cells[c];
+            let candidates = core::iter::from_fn(|| {
+                if m != 0 {
+                    let lane = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    Some(cell.target[lane])
+                } else {
+                    extra.pop()
                 }
-                let tg = &self.targets[item.target as usize];
+            });
+            for ti in candidates {
+                let tg = &self.targets[ti as usize];
                 let is_ship = usize::from(tg.class) == SHIP_CLASS;
                 let rt = class_radius(usize::from(tg.class));
                 let (zp, zt) = (b.pose.position(), target_position(tg));
@@ -558,13 +641,16 @@ impl Scratch {
             let cl = |v: f64| t.cell_coord(v).clamp(0, n - 1) as usize;
             for iy in cl(qc.im - qr)..=cl(qc.im + qr) {
                 for ix in cl(qc.re - qr)..=cl(qc.re + qr) {
-                    let cell = iy * t.grid_n + ix;
-                    let (a, e) = (
-                        self.cell_start[cell] as usize,
-                        self.cell_start[cell + 1] as usize,
-                    );
-                    for item in &self.cell_items[a..e] {
-                        let ti = item.target as usize;
+                    let c = iy * t.grid_n + ix;
+                    let count = usize::from(self.counts[c]);
+                    let inline = self.cells[c].target.into_iter().take(count.min(LANES));
+                    let spilled: &[(u32, u32)] = if count > LANES { &self.overflow } else { &[] };
+                    let spilled = spilled
+                        .iter()
+                        .filter(|&&(oc, _)| oc as usize == c)
+                        .map(|&(_, ti)| ti);
+                    for ti in inline.chain(spilled) {
+                        let ti = ti as usize;
                         if self.seen[ti] == si as u32 {
                             continue;
                         }
@@ -743,6 +829,77 @@ mod tests {
             assert!(
                 total > 500,
                 "{kind}: only {total} contacts: the test is too sparse"
+            );
+        }
+    }
+
+    /// Crowds: dozens of rocks and ships piled into one spot near a side, so that cells
+    /// overflow their lanes; the broad phase still finds exactly the naive hit set.
+    #[test]
+    fn crowded_cells_equal_naive() {
+        let mut rng = Rng(11);
+        let id = |i: usize| EntityId(i as u32 + 1);
+        let owner = PlayerId::new(0).expect("0 < MAX_PLAYERS");
+        for kind in SurfaceKind::ALL {
+            let s = kind.surface();
+            let k = s.kappa;
+            let mut total = 0;
+            let mut overflowed = 0;
+            for _ in 0..40 {
+                let centre = pose_near_edge(s, &mut rng);
+                let mut near = |spread: f64, rng: &mut Rng| {
+                    let d = c(spread * (rng.unit() - 0.5), spread * (rng.unit() - 0.5));
+                    let p = centre.compose(k, Isometry::translation_to(k, d));
+                    s.try_reduce_pose(p).map_or(centre, |r| r.value)
+                };
+                let rocks: Vec<Rock> = (0..40)
+                    .map(|i| Rock {
+                        id: id(i),
+                        size: RockSize::ALL[i % 3],
+                        pose: near(0.3, &mut rng),
+                        vel: Complex::ZERO,
+                        step: Isometry::IDENTITY,
+                    })
+                    .collect();
+                let ships: Vec<Ship> = (0..8)
+                    .map(|i| Ship {
+                        id: id(100 + i),
+                        owner,
+                        pose: near(0.4, &mut rng),
+                        vel: Complex::ZERO,
+                        turn_rate: 0.0,
+                        cooldown: 0,
+                        invulnerable: 0,
+                    })
+                    .collect();
+                let bullets: Vec<Bullet> = (0..64)
+                    .map(|i| Bullet {
+                        id: id(200 + i),
+                        owner,
+                        pose: near(0.6, &mut rng),
+                        vel: Complex::ZERO,
+                        range_left: 1.0,
+                        step: Isometry::IDENTITY,
+                        step_len: 0.0,
+                    })
+                    .collect();
+                let bodies = Bodies {
+                    ships: &ships,
+                    rocks: &rocks,
+                    bullets: &bullets,
+                };
+                let mut a = Scratch::default();
+                let mut b = Scratch::default();
+                a.detect(CollisionMode::BroadPhase, s, &bodies);
+                b.detect(CollisionMode::Naive, s, &bodies);
+                assert_eq!(a.hits, b.hits, "{kind}");
+                total += a.hits.len();
+                overflowed += a.overflow.len();
+            }
+            assert!(total > 500, "{kind}: only {total} contacts");
+            assert!(
+                overflowed > 100,
+                "{kind}: only {overflowed} overflowing images"
             );
         }
     }
