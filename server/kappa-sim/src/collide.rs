@@ -847,7 +847,7 @@ mod tests {
             let mut overflowed = 0;
             for _ in 0..40 {
                 let centre = pose_near_edge(s, &mut rng);
-                let mut near = |spread: f64, rng: &mut Rng| {
+                let near = |spread: f64, rng: &mut Rng| {
                     let d = c(spread * (rng.unit() - 0.5), spread * (rng.unit() - 0.5));
                     let p = centre.compose(k, Isometry::translation_to(k, d));
                     s.try_reduce_pose(p).map_or(centre, |r| r.value)
