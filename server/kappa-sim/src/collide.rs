@@ -188,19 +188,28 @@ fn solve3(rows: [[f64; 3]; 3], rhs: [f64; 3]) -> [f64; 3] {
     })
 }
 
-/// [`chart_circle`] for two radii at once, with one division.
+/// [`chart_circle`] for two radii at once around the position `P(0) = βα/|α|²` of a pose,
+/// with one division for both and none for the position: in terms of `A = |α|²`, `B = |β|²`,
+/// the centre is `βα(1+κp²)/Dₚ` and the radius `p(A+κB)/Dₚ` with `Dₚ = A − κ²p²B`.
 #[inline]
-fn chart_circles(k: f64, p1: f64, p2: f64, c: Complex) -> Option<((Complex, f64), (Complex, f64))> {
-    let c2 = c.norm_sqr();
-    let k2c2 = k * k * c2;
-    let d1 = 1.0 - k2c2 * p1 * p1;
-    let d2 = 1.0 - k2c2 * p2 * p2;
+fn pose_chart_circles(
+    k: f64,
+    p1: f64,
+    p2: f64,
+    pose: Isometry,
+) -> Option<((Complex, f64), (Complex, f64))> {
+    let a = pose.alpha.norm_sqr();
+    let b = pose.beta.norm_sqr();
+    let k2b = k * k * b;
+    let d1 = a - k2b * p1 * p1;
+    let d2 = a - k2b * p2 * p2;
     if !(d1 > 0.0 && d2 > 0.0) {
-        return None;
+        return None; // κ > 0 and the disk contains ∞ (or α = 0: the position is ∞)
     }
     let inv = 1.0 / (d1 * d2);
     let (i1, i2) = (d2 * inv, d1 * inv);
-    let w = 1.0 + k * c2;
+    let w = a + k * b;
+    let c = pose.beta * pose.alpha;
     Some((
         (c.scale((1.0 + k * p1 * p1) * i1), p1 * w * i1),
         (c.scale((1.0 + k * p2 * p2) * i2), p2 * w * i2),
@@ -372,10 +381,20 @@ struct Cell {
     target: [u32; LANES],
 }
 
+/// A body near a side of D (its images through neighbours may reach D).
+#[derive(Clone, Copy, Debug)]
+struct Near {
+    index: u32,
+    class: u8,
+    /// The sides it is near, one bit each.
+    mask: u16,
+}
+
 /// Reused buffers of the broad phase (derived per step; not part of the state).
 #[derive(Debug, Default)]
 pub(crate) struct Scratch {
     targets: Vec<Target>,
+    near: Vec<Near>,
     /// `n² + 1` cells: the last one takes the grid's discarded inserts.
     cells: Vec<Cell>,
     /// Target images per cell (saturating; above [`LANES`] the rest are in `overflow`).
@@ -393,6 +412,7 @@ impl Clone for Scratch {
     fn clone(&self) -> Self {
         Self {
             targets: Vec::with_capacity(self.targets.capacity()),
+            near: Vec::with_capacity(self.near.capacity()),
             cells: Vec::with_capacity(self.cells.capacity()),
             counts: Vec::with_capacity(self.counts.capacity()),
             overflow: Vec::with_capacity(self.overflow.capacity()),
@@ -421,17 +441,33 @@ pub(crate) struct Bodies<'a> {
 }
 
 impl Scratch {
-    fn push_target(&mut self, t: &Tables, s: &Surface, index: u32, class: usize, pose: Isometry) {
-        let k = s.kappa;
+    /// Push body `index`'s own image; if it is near a side of D, note it for
+    /// [`Scratch::push_ghosts`] (a list, not a branch: near or not is a coin toss).
+    #[inline]
+    fn push_target(&mut self, t: &Tables, k: Kappa, index: u32, class: usize, pose: Isometry) {
         let cd = t.classes[class];
-        let z = fast_position(pose);
         let x = pose.embed_position(k);
         let mut mask = 0usize;
         for (j, n) in t.normals.iter().enumerate() {
             mask |= usize::from(dot3(*n, x) > cd.near_threshold) << j;
         }
-        self.push_image(t, k, index, class, 0, z);
-        if mask != 0 {
+        self.push_image(t, k, index, class, 0, pose);
+        self.near.push(Near {
+            index,
+            class: class as u8,
+            mask: mask as u16,
+        });
+        // Keep the entry only if some side is near.
+        self.near.truncate(self.near.len() - usize::from(mask == 0));
+    }
+
+    /// Push the images through the neighbours of one near body.
+    fn push_ghosts(&mut self, t: &Tables, s: &Surface, near: Near, pose: Isometry) {
+        let k = s.kappa;
+        let (index, class, mask) = (near.index, usize::from(near.class), usize::from(near.mask));
+        let cd = t.classes[class];
+        let x = pose.embed_position(k);
+        {
             for &g in t.candidates(mask) {
                 // Only images within R of every side's half-plane can reach a probe in D (the
                 // test of `Surface::ghosts`), evaluated on X(c) through the pulled-back normals.
@@ -444,16 +480,26 @@ impl Scratch {
                     .fold(f64::NEG_INFINITY, |w, m| w.max(dot3(*m, x)));
                 if worst <= cd.far_threshold {
                     let q = s.neighbours[usize::from(g)].mul_raw(k, pose);
-                    self.push_image(t, k, index, class, g + 1, fast_position(q));
+                    self.push_image(t, k, index, class, g + 1, q);
                 }
             }
         }
     }
 
     #[inline]
-    fn push_image(&mut self, t: &Tables, k: Kappa, index: u32, class: usize, deck: u8, z: Complex) {
+    fn push_image(
+        &mut self,
+        t: &Tables,
+        k: Kappa,
+        index: u32,
+        class: usize,
+        deck: u8,
+        pose: Isometry,
+    ) {
         let cd = t.classes[class];
-        let Some(((cs, rs), (cb, rb))) = chart_circles(k.value(), cd.p_ship, cd.p_bullet, z) else {
+        let Some(((cs, rs), (cb, rb))) =
+            pose_chart_circles(k.value(), cd.p_ship, cd.p_bullet, pose)
+        else {
             return;
         };
         let n = t.grid_n as isize;
@@ -570,11 +616,21 @@ impl Scratch {
         let t = tables(s.kind);
         let k = s.kappa;
         self.targets.clear();
+        self.near.clear();
         for (i, r) in bodies.rocks.iter().enumerate() {
-            self.push_target(t, s, i as u32, r.size.index(), r.pose);
+            self.push_target(t, k, i as u32, r.size.index(), r.pose);
         }
         for (i, sh) in bodies.ships.iter().enumerate() {
-            self.push_target(t, s, i as u32, SHIP_CLASS, sh.pose);
+            self.push_target(t, k, i as u32, SHIP_CLASS, sh.pose);
+        }
+        for ni in 0..self.near.len() {
+            let near = self.near[ni];
+            let pose = if usize::from(near.class) == SHIP_CLASS {
+                bodies.ships[near.index as usize].pose
+            } else {
+                bodies.rocks[near.index as usize].pose
+            };
+            self.push_ghosts(t, s, near, pose);
         }
         self.build_grid(t);
         // Exact positions, as the baseline computes them, only for the exact tests.

@@ -99,6 +99,8 @@ struct StepScratch {
     dead_rocks: Vec<bool>,
     dead_bullets: Vec<bool>,
     new_rocks: Vec<Rock>,
+    /// [`exact_flow`]'s bits: which moved bodies may have left the inscribed circle of D.
+    outer: Vec<u64>,
 }
 
 /// A match: the complete deterministic state and its step.
@@ -509,10 +511,7 @@ impl World {
     fn move_rocks(&mut self) {
         let (s, integ, inner) = (self.surface, self.config.free_motion, self.derived.inner_sq);
         if integ == Integrator::Exact {
-            for r in &mut self.rocks {
-                let moved = renormalize(s.kappa, r.pose.mul_raw(s.kappa, r.step));
-                r.pose = reduce_on(s, inner, moved, r.pose);
-            }
+            exact_flow(s, inner, &mut self.rocks, &mut self.scratch.outer);
             return;
         }
         for r in &mut self.rocks {
@@ -525,9 +524,8 @@ impl World {
     fn move_bullets(&mut self) {
         let (s, integ, inner) = (self.surface, self.config.free_motion, self.derived.inner_sq);
         if integ == Integrator::Exact {
+            exact_flow(s, inner, &mut self.bullets, &mut self.scratch.outer);
             for b in &mut self.bullets {
-                let moved = renormalize(s.kappa, b.pose.mul_raw(s.kappa, b.step));
-                b.pose = reduce_on(s, inner, moved, b.pose);
                 b.range_left -= b.step_len;
             }
         } else {
@@ -1027,9 +1025,77 @@ impl StateHasher {
 /// is, exactly what `try_reduce_pose` returns for it, without the call.
 #[inline]
 fn reduce_on(s: &Surface, inner_sq: f64, pose: Isometry, previous: Isometry) -> Isometry {
-    if pose.beta.norm_sqr() < inner_sq * pose.alpha.norm_sqr() {
+    if inside_inner(inner_sq, pose) {
         return pose;
     }
+    reduce_outer(s, pose, || previous)
+}
+
+/// Whether `pose` is strictly inside the circle [`inner_chart_radius_sq`].
+#[inline]
+fn inside_inner(inner_sq: f64, pose: Isometry) -> bool {
+    pose.beta.norm_sqr() < inner_sq * pose.alpha.norm_sqr()
+}
+
+/// A body on the exact geodesic flow: its pose advances by its cached step element.
+trait FreeBody {
+    fn pose_mut(&mut self) -> &mut Isometry;
+    fn step(&self) -> Isometry;
+}
+
+impl FreeBody for Rock {
+    fn pose_mut(&mut self) -> &mut Isometry {
+        &mut self.pose
+    }
+    fn step(&self) -> Isometry {
+        self.step
+    }
+}
+
+impl FreeBody for Bullet {
+    fn pose_mut(&mut self) -> &mut Isometry {
+        &mut self.pose
+    }
+    fn step(&self) -> Isometry {
+        self.step
+    }
+}
+
+/// One exact-flow step of every body, renormalised and reduced: the same poses as
+/// [`reduce_on`] body by body, in two passes so that "near the rim?" (a coin toss for the branch
+/// predictor, ~30 % on the octagon) is a bit in a word, not a branch: move all, then reduce the
+/// flagged.
+fn exact_flow<T: FreeBody>(s: &Surface, inner_sq: f64, bodies: &mut [T], bits: &mut Vec<u64>) {
+    let k = s.kappa;
+    bits.clear();
+    for chunk in bodies.chunks_mut(64) {
+        let mut word = 0u64;
+        for (i, b) in chunk.iter_mut().enumerate() {
+            let step = b.step();
+            let pose = b.pose_mut();
+            let moved = renormalize(k, pose.mul_raw(k, step));
+            word |= u64::from(!inside_inner(inner_sq, moved)) << i;
+            *pose = moved;
+        }
+        bits.push(word);
+    }
+    for (w, &word) in bits.iter().enumerate() {
+        let mut m = word;
+        while m != 0 {
+            let b = &mut bodies[w * 64 + m.trailing_zeros() as usize];
+            m &= m - 1;
+            let step = b.step();
+            let pose = b.pose_mut();
+            let moved = *pose;
+            // The pose before the move, for the (impossible) failure: recomputed, not stored.
+            *pose = reduce_outer(s, moved, || moved.mul_raw(k, step.inverse()));
+        }
+    }
+}
+
+/// [`reduce_on`] past its inner-circle test; `previous` is called only if the reduction fails.
+#[inline]
+fn reduce_outer(s: &Surface, pose: Isometry, previous: impl FnOnce() -> Isometry) -> Isometry {
     // `try_reduce_pose`'s own first test, same arithmetic in the same order: inside every
     // side (up to its tolerance), the pose is returned as it is.
     // (The largest test, as `worst_side` finds it: NaN tests are skipped by both.)
@@ -1047,7 +1113,7 @@ fn reduce_on(s: &Surface, inner_sq: f64, pose: Isometry, previous: Isometry) -> 
         Ok(r) => r.value,
         Err(e) => {
             debug_assert!(false, "reduction failed ({e}) for {pose:?}");
-            previous
+            previous()
         }
     }
 }
