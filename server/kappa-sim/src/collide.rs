@@ -57,6 +57,12 @@ pub(crate) enum Hit {
 /// below any distance that matters.
 const SLACK: f64 = 1e-9;
 
+/// The most sides a fundamental domain has (the octagon's 8).
+const MAX_SIDES: usize = 8;
+/// Sides tested per block of [`Tables::sides_above`] (one block for the torus and RP², two
+/// for the octagon).
+const SIDE_LANES: usize = 4;
+
 /// The radius classes of targets: three rock sizes and the ship.
 const CLASSES: usize = 4;
 const SHIP_CLASS: usize = 3;
@@ -93,8 +99,12 @@ pub(crate) struct Tables {
     /// `image_normals[image_start[g]..image_start[g+1]]`.
     image_start: Vec<u16>,
     image_normals: Vec<[f64; 3]>,
-    /// The side normals of D, contiguous.
-    pub(crate) normals: Vec<[f64; 3]>,
+    /// The side normals of D as columns in blocks of [`SIDE_LANES`]
+    /// (`side_cols[b][a][l]` = component a of side `b·SIDE_LANES + l`), the last block padded;
+    /// `side_mask` masks the padding off.
+    side_cols: [[[f64; SIDE_LANES]; 3]; MAX_SIDES / SIDE_LANES],
+    side_blocks: usize,
+    side_mask: u32,
     classes: [ClassData; CLASSES],
     grid_half: f64,
     grid_n: usize,
@@ -218,6 +228,11 @@ fn pose_chart_circles(
 
 impl Tables {
     fn build(s: &Surface) -> Self {
+        assert!(
+            s.sides.len() <= MAX_SIDES,
+            "{} sides: raise MAX_SIDES",
+            s.sides.len()
+        );
         let k = s.kappa;
         let verts = vertices(s);
         // Sides whose lines separate D from g⁻¹D (all of g⁻¹D's vertices and centre beyond).
@@ -317,13 +332,38 @@ impl Tables {
             cand,
             image_start,
             image_normals,
-            normals: s.sides.iter().map(|side| side.normal).collect(),
+            side_cols: core::array::from_fn(|b| {
+                core::array::from_fn(|a| {
+                    core::array::from_fn(|l| {
+                        s.sides
+                            .get(b * SIDE_LANES + l)
+                            .map_or(0.0, |side| side.normal[a])
+                    })
+                })
+            }),
+            side_blocks: s.sides.len().div_ceil(SIDE_LANES),
+            side_mask: (1u32 << s.sides.len()) - 1,
             classes,
             grid_half,
             grid_n,
             p_ship_query: k.chart_radius(SHIP_RADIUS - BULLET_RADIUS) * (1.0 + SLACK),
             inv_cell: grid_n as f64 / (2.0 * grid_half),
         }
+    }
+
+    /// The sides j of D with `n_j·x > threshold`, one bit each: every side in one fixed,
+    /// branch-free loop. Each test is `n₀x₀ + n₁x₁ + n₂x₂` in that order (as
+    /// `Surface::try_reduce_pose` computes it); a NaN test is false.
+    #[inline]
+    pub(crate) fn sides_above(&self, x: [f64; 3], threshold: f64) -> u32 {
+        let mut m = 0u32;
+        for (b, c) in self.side_cols[..self.side_blocks].iter().enumerate() {
+            for l in 0..SIDE_LANES {
+                let d = c[0][l] * x[0] + c[1][l] * x[1] + c[2][l] * x[2];
+                m |= u32::from(d > threshold) << (b * SIDE_LANES + l);
+            }
+        }
+        m & self.side_mask
     }
 
     #[inline]
@@ -447,10 +487,7 @@ impl Scratch {
     fn push_target(&mut self, t: &Tables, k: Kappa, index: u32, class: usize, pose: Isometry) {
         let cd = t.classes[class];
         let x = pose.embed_position(k);
-        let mut mask = 0usize;
-        for (j, n) in t.normals.iter().enumerate() {
-            mask |= usize::from(dot3(*n, x) > cd.near_threshold) << j;
-        }
+        let mask = t.sides_above(x, cd.near_threshold);
         self.push_image(t, k, index, class, 0, pose);
         self.near.push(Near {
             index,

@@ -1098,15 +1098,10 @@ fn exact_flow<T: FreeBody>(s: &Surface, inner_sq: f64, bodies: &mut [T], bits: &
 fn reduce_outer(s: &Surface, pose: Isometry, previous: impl FnOnce() -> Isometry) -> Isometry {
     // `try_reduce_pose`'s own first test, same arithmetic in the same order: inside every
     // side (up to its tolerance), the pose is returned as it is.
-    // (The largest test, as `worst_side` finds it: NaN tests are skipped by both.)
+    // (No side above the tolerance: its largest test, as `worst_side` finds it, is not
+    // either; NaN tests are skipped by both.)
     let x = pose.embed_position(s.kappa);
-    let worst = crate::collide::tables(s.kind)
-        .normals
-        .iter()
-        .fold(f64::NEG_INFINITY, |w, n| {
-            w.max(n[0] * x[0] + n[1] * x[1] + n[2] * x[2])
-        });
-    if worst <= REDUCE_TOLERANCE {
+    if crate::collide::tables(s.kind).sides_above(x, REDUCE_TOLERANCE) == 0 {
         return pose;
     }
     match s.try_reduce_pose(pose) {
