@@ -358,8 +358,8 @@ impl Tables {
     pub(crate) fn sides_above(&self, x: [f64; 3], threshold: f64) -> u32 {
         let mut m = 0u32;
         for (b, c) in self.side_cols[..self.side_blocks].iter().enumerate() {
-            for l in 0..SIDE_LANES {
-                let d = c[0][l] * x[0] + c[1][l] * x[1] + c[2][l] * x[2];
+            for (l, ((n0, n1), n2)) in c[0].iter().zip(&c[1]).zip(&c[2]).enumerate() {
+                let d = n0 * x[0] + n1 * x[1] + n2 * x[2];
                 m |= u32::from(d > threshold) << (b * SIDE_LANES + l);
             }
         }
