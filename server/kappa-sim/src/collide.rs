@@ -59,6 +59,8 @@ const SLACK: f64 = 1e-9;
 
 /// The most sides a fundamental domain has (the octagon's 8).
 const MAX_SIDES: usize = 8;
+/// The most neighbours (tiles around D) a surface has (the octagon's 48).
+const MAX_NEIGHBOURS: usize = 64;
 /// Sides tested per block of [`Tables::sides_above`] (one block for the torus and RP², two
 /// for the octagon).
 const SIDE_LANES: usize = 4;
@@ -232,6 +234,11 @@ impl Tables {
             s.sides.len() <= MAX_SIDES,
             "{} sides: raise MAX_SIDES",
             s.sides.len()
+        );
+        assert!(
+            s.neighbours.len() <= MAX_NEIGHBOURS,
+            "{} neighbours: raise MAX_NEIGHBOURS",
+            s.neighbours.len()
         );
         let k = s.kappa;
         let verts = vertices(s);
@@ -504,22 +511,23 @@ impl Scratch {
         let (index, class, mask) = (near.index, usize::from(near.class), usize::from(near.mask));
         let cd = t.classes[class];
         let x = pose.embed_position(k);
-        {
-            for &g in t.candidates(mask) {
-                // Only images within R of every side's half-plane can reach a probe in D (the
-                // test of `Surface::ghosts`), evaluated on X(c) through the pulled-back normals.
-                let g0 = usize::from(t.image_start[usize::from(g)]);
-                let g1 = usize::from(t.image_start[usize::from(g) + 1]);
-                let normals = &t.image_normals[g0..g1];
-                // One branch on the largest test (fewer mispredictions than a short circuit).
-                let worst = normals
-                    .iter()
-                    .fold(f64::NEG_INFINITY, |w, m| w.max(dot3(*m, x)));
-                if worst <= cd.far_threshold {
-                    let q = s.neighbours[usize::from(g)].mul_raw(k, pose);
-                    self.push_image(t, k, index, class, g + 1, q);
-                }
-            }
+        // Only images within R of every side's half-plane can reach a probe in D (the test of
+        // `Surface::ghosts`), evaluated on X(c) through the pulled-back normals. The passing
+        // neighbours are listed first (no branch on the test), then pushed.
+        let mut pass = [0u8; MAX_NEIGHBOURS];
+        let mut n = 0;
+        for &g in t.candidates(mask) {
+            let g0 = usize::from(t.image_start[usize::from(g)]);
+            let g1 = usize::from(t.image_start[usize::from(g) + 1]);
+            let worst = t.image_normals[g0..g1]
+                .iter()
+                .fold(f64::NEG_INFINITY, |w, m| w.max(dot3(*m, x)));
+            pass[n] = g;
+            n += usize::from(worst <= cd.far_threshold);
+        }
+        for &g in &pass[..n] {
+            let q = s.neighbours[usize::from(g)].mul_raw(k, pose);
+            self.push_image(t, k, index, class, g + 1, q);
         }
     }
 
