@@ -872,60 +872,85 @@ mod tests {
         }
     }
 
+    /// Bodies with the given poses: rocks of every size in turn, ships and bullets.
+    fn bodies(
+        rocks: impl Iterator<Item = Isometry>,
+        ships: impl Iterator<Item = Isometry>,
+        bullets: impl Iterator<Item = Isometry>,
+    ) -> (Vec<Rock>, Vec<Ship>, Vec<Bullet>) {
+        let id = |i: usize| EntityId(i as u32 + 1);
+        let owner = PlayerId::new(0).expect("0 < MAX_PLAYERS");
+        let rocks = rocks
+            .enumerate()
+            .map(|(i, pose)| Rock {
+                id: id(i),
+                size: RockSize::ALL[i % 3],
+                pose,
+                vel: Complex::ZERO,
+                step: Isometry::IDENTITY,
+            })
+            .collect();
+        let ships = ships
+            .enumerate()
+            .map(|(i, pose)| Ship {
+                id: id(100 + i),
+                owner,
+                pose,
+                vel: Complex::ZERO,
+                turn_rate: 0.0,
+                cooldown: 0,
+                invulnerable: 0,
+            })
+            .collect();
+        let bullets = bullets
+            .enumerate()
+            .map(|(i, pose)| Bullet {
+                id: id(200 + i),
+                owner,
+                pose,
+                vel: Complex::ZERO,
+                range_left: 1.0,
+                step: Isometry::IDENTITY,
+                step_len: 0.0,
+            })
+            .collect();
+        (rocks, ships, bullets)
+    }
+
+    /// Detect with both methods, assert the same hits; return (hits, overflowing images).
+    fn same_hits(
+        s: &Surface,
+        (rocks, ships, bullets): &(Vec<Rock>, Vec<Ship>, Vec<Bullet>),
+    ) -> (usize, usize) {
+        let bodies = Bodies {
+            ships,
+            rocks,
+            bullets,
+        };
+        let mut a = Scratch::default();
+        let mut b = Scratch::default();
+        a.detect(CollisionMode::BroadPhase, s, &bodies);
+        b.detect(CollisionMode::Naive, s, &bodies);
+        assert_eq!(a.hits, b.hits, "{}", s.kind);
+        (a.hits.len(), a.overflow.len())
+    }
+
     /// The broad phase finds exactly the naive hit set for random bodies near edges and
     /// corners, on every surface (the grid, the candidate tables and the chart-circle tests
     /// never drop a contact).
     #[test]
     fn broad_equals_naive_near_edges() {
         let mut rng = Rng(7);
-        let id = |i: usize| EntityId(i as u32 + 1);
-        let owner = PlayerId::new(0).expect("0 < MAX_PLAYERS");
         for kind in SurfaceKind::ALL {
             let s = kind.surface();
             let mut total = 0;
             for _ in 0..150 {
-                let rocks: Vec<Rock> = (0..24)
-                    .map(|i| Rock {
-                        id: id(i),
-                        size: RockSize::ALL[i % 3],
-                        pose: pose_near_edge(s, &mut rng),
-                        vel: Complex::ZERO,
-                        step: Isometry::IDENTITY,
-                    })
-                    .collect();
-                let ships: Vec<Ship> = (0..8)
-                    .map(|i| Ship {
-                        id: id(100 + i),
-                        owner,
-                        pose: pose_near_edge(s, &mut rng),
-                        vel: Complex::ZERO,
-                        turn_rate: 0.0,
-                        cooldown: 0,
-                        invulnerable: 0,
-                    })
-                    .collect();
-                let bullets: Vec<Bullet> = (0..64)
-                    .map(|i| Bullet {
-                        id: id(200 + i),
-                        owner,
-                        pose: pose_near_edge(s, &mut rng),
-                        vel: Complex::ZERO,
-                        range_left: 1.0,
-                        step: Isometry::IDENTITY,
-                        step_len: 0.0,
-                    })
-                    .collect();
-                let bodies = Bodies {
-                    ships: &ships,
-                    rocks: &rocks,
-                    bullets: &bullets,
-                };
-                let mut a = Scratch::default();
-                let mut b = Scratch::default();
-                a.detect(CollisionMode::BroadPhase, s, &bodies);
-                b.detect(CollisionMode::Naive, s, &bodies);
-                assert_eq!(a.hits, b.hits, "{kind}");
-                total += a.hits.len();
+                let mut pose = || pose_near_edge(s, &mut rng);
+                let rocks: Vec<_> = (0..24).map(|_| pose()).collect();
+                let ships: Vec<_> = (0..8).map(|_| pose()).collect();
+                let bullets: Vec<_> = (0..64).map(|_| pose()).collect();
+                let set = bodies(rocks.into_iter(), ships.into_iter(), bullets.into_iter());
+                total += same_hits(s, &set).0;
             }
             assert!(
                 total > 500,
@@ -939,63 +964,24 @@ mod tests {
     #[test]
     fn crowded_cells_equal_naive() {
         let mut rng = Rng(11);
-        let id = |i: usize| EntityId(i as u32 + 1);
-        let owner = PlayerId::new(0).expect("0 < MAX_PLAYERS");
         for kind in SurfaceKind::ALL {
             let s = kind.surface();
             let k = s.kappa;
-            let mut total = 0;
-            let mut overflowed = 0;
+            let (mut total, mut overflowed) = (0, 0);
             for _ in 0..40 {
                 let centre = pose_near_edge(s, &mut rng);
-                let near = |spread: f64, rng: &mut Rng| {
+                let mut near = |spread: f64| {
                     let d = c(spread * (rng.unit() - 0.5), spread * (rng.unit() - 0.5));
                     let p = centre.compose(k, Isometry::translation_to(k, d));
                     s.try_reduce_pose(p).map_or(centre, |r| r.value)
                 };
-                let rocks: Vec<Rock> = (0..40)
-                    .map(|i| Rock {
-                        id: id(i),
-                        size: RockSize::ALL[i % 3],
-                        pose: near(0.3, &mut rng),
-                        vel: Complex::ZERO,
-                        step: Isometry::IDENTITY,
-                    })
-                    .collect();
-                let ships: Vec<Ship> = (0..8)
-                    .map(|i| Ship {
-                        id: id(100 + i),
-                        owner,
-                        pose: near(0.4, &mut rng),
-                        vel: Complex::ZERO,
-                        turn_rate: 0.0,
-                        cooldown: 0,
-                        invulnerable: 0,
-                    })
-                    .collect();
-                let bullets: Vec<Bullet> = (0..64)
-                    .map(|i| Bullet {
-                        id: id(200 + i),
-                        owner,
-                        pose: near(0.6, &mut rng),
-                        vel: Complex::ZERO,
-                        range_left: 1.0,
-                        step: Isometry::IDENTITY,
-                        step_len: 0.0,
-                    })
-                    .collect();
-                let bodies = Bodies {
-                    ships: &ships,
-                    rocks: &rocks,
-                    bullets: &bullets,
-                };
-                let mut a = Scratch::default();
-                let mut b = Scratch::default();
-                a.detect(CollisionMode::BroadPhase, s, &bodies);
-                b.detect(CollisionMode::Naive, s, &bodies);
-                assert_eq!(a.hits, b.hits, "{kind}");
-                total += a.hits.len();
-                overflowed += a.overflow.len();
+                let rocks: Vec<_> = (0..40).map(|_| near(0.3)).collect();
+                let ships: Vec<_> = (0..8).map(|_| near(0.4)).collect();
+                let bullets: Vec<_> = (0..64).map(|_| near(0.6)).collect();
+                let set = bodies(rocks.into_iter(), ships.into_iter(), bullets.into_iter());
+                let (hits, over) = same_hits(s, &set);
+                total += hits;
+                overflowed += over;
             }
             assert!(total > 500, "{kind}: only {total} contacts");
             assert!(
