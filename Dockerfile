@@ -20,12 +20,19 @@ COPY shaders shaders
 RUN npm run build -w client
 
 # --- 2. The server and the soak tool (Rust) -----------------------------------------------------
+# `--build-arg FEATURES=agones` builds the Agones image (deploy/agones/README.md): the same server
+# plus the SDK client, whose gRPC code generation needs protoc.
 FROM rust:1.90-bookworm AS server
+ARG FEATURES=""
 WORKDIR /src
+RUN if [ -n "$FEATURES" ]; then \
+      apt-get update && apt-get install -y --no-install-recommends protobuf-compiler \
+      && rm -rf /var/lib/apt/lists/*; \
+    fi
 COPY Cargo.toml Cargo.lock ./
 COPY server server
 COPY shared-proto shared-proto
-RUN cargo build --release --locked -p kappa-server \
+RUN cargo build --release --locked -p kappa-server ${FEATURES:+--features "$FEATURES"} \
  && cargo build --release --locked -p kappa-bot --bin kappa-soak
 
 # --- 3. The runtime: small, non-root ------------------------------------------------------------
