@@ -3,32 +3,187 @@
 //!
 //! Run with `make bench-fanout` (= `cargo bench -p kappa-server --bench fanout`; optional levels:
 //! `-- 1000 2000 4000 8000`). The server runs on a single-threaded runtime in its own thread
-//! (one core); the spectators are raw WebSocket readers on the main thread (the other core) that
-//! acknowledge every snapshot as the browser does. The
-//! match has 8 house bots and waves of rocks. For each level it adds spectators, lets them settle
+//! (one core), with the listening socket set up as `kappa-server` sets it up (64 KiB send
+//! buffer); the spectators are raw WebSocket clients on the main thread (the other core) that
+//! behave as the browser does: they read every byte and split it into frames, acknowledge every
+//! complete snapshot (`Ack`) and ping once a second. The match has 8 house bots and waves of
+//! rocks. For each level it adds spectators (64 handshakes in flight at a time), lets them settle
 //! for 2 s, then counts the complete snapshots each one receives in 5 s, and reads the server's
-//! tick rate, tick overruns (ticks started more than one period late, then caught up) and dropped
-//! snapshots. A level is "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz
-//! and the match keeps its 60 ticks per second.
+//! tick rate, tick overruns (ticks started more than one period late, then caught up), dropped
+//! snapshots, keyframes, the CPU time of the server's and the spectators' threads (and the
+//! server thread's run-queue wait: time another process held its core), and the server CPU time
+//! per delivered snapshot. A level is
+//! "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the match keeps
+//! its 60 ticks per second. A spectator that gets a `Kick` or an `Error` is counted and named.
+//!
+//! Server logs go to stderr with `RUST_LOG` (e.g. `RUST_LOG=kappa_server=info`).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use futures_util::SinkExt;
 use kappa_geom::SurfaceKind;
+use kappa_proto::consts::{MSG_ERROR, MSG_KICK, MSG_SNAPSHOT};
 use kappa_proto::msg::{ClientMsg, Role};
-use kappa_server::config::ServerConfig;
+use kappa_server::config::{DEFAULT_SOCKET_SEND_BUFFER_BYTES, ServerConfig};
+use kappa_server::metrics::thread_cpu_seconds;
 use kappa_sim::MatchConfig;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio::sync::{Semaphore, mpsc};
 use tokio_tungstenite::MaybeTlsStream;
 use tokio_tungstenite::tungstenite::Message;
 
 const SETTLE: Duration = Duration::from_secs(2);
-const MEASURE: Duration = Duration::from_secs(5);
+/// The measurement window (`FANOUT_MEASURE_SECS` overrides it, e.g. to profile one level).
+fn measure() -> Duration {
+    let secs = std::env::var("FANOUT_MEASURE_SECS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
+    Duration::from_secs(secs)
+}
 const RATE: f64 = 30.0;
+/// WebSocket handshakes in flight at once while a level connects.
+const CONNECTING: usize = 64;
+/// The browser client pings once a second.
+const PING_EVERY: Duration = Duration::from_secs(1);
+/// Any fixed mask: the server unmasks whatever key it is given.
+const MASK: [u8; 4] = [0x5a, 0xc3, 0x19, 0x7e];
+
+/// What every spectator adds to.
+#[derive(Default)]
+struct Totals {
+    bytes: AtomicU64,
+    keyframes: AtomicU64,
+    /// Kicks and errors received (the spectator's session ended).
+    ended: AtomicU64,
+    /// The last kick/error code received (0: none).
+    last_code: AtomicU64,
+}
+
+/// A masked client frame holding one client message (≤ 125 bytes).
+fn client_frame(out: &mut Vec<u8>, msg: &[u8]) {
+    out.push(0x82);
+    out.push(0x80 | msg.len() as u8);
+    out.extend_from_slice(&MASK);
+    out.extend(msg.iter().enumerate().map(|(i, b)| b ^ MASK[i % 4]));
+}
+
+/// A thread's CPU time and run-queue wait, seconds, readable from another thread: the thread
+/// stores its readings here every 50 ms (f64 bits). The wait (time runnable but not running,
+/// from `/proc/thread-self/schedstat`) shows when other processes take the core.
+#[derive(Default)]
+struct Probe {
+    cpu: AtomicU64,
+    wait: AtomicU64,
+}
+
+impl Probe {
+    fn read(&self) -> (f64, f64) {
+        (
+            f64::from_bits(self.cpu.load(Ordering::Relaxed)),
+            f64::from_bits(self.wait.load(Ordering::Relaxed)),
+        )
+    }
+
+    async fn run(self: Arc<Self>) {
+        loop {
+            if let Some(s) = thread_cpu_seconds() {
+                self.cpu.store(s.to_bits(), Ordering::Relaxed);
+            }
+            let wait = std::fs::read_to_string("/proc/thread-self/schedstat")
+                .ok()
+                .and_then(|t| t.split_whitespace().nth(1)?.parse::<u64>().ok());
+            if let Some(ns) = wait {
+                self.wait
+                    .store((ns as f64 * 1e-9).to_bits(), Ordering::Relaxed);
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+    }
+}
+
+/// One spectator after its handshake: read every byte, split it into frames, count complete
+/// snapshots, acknowledge each one and ping once a second, as the browser does.
+async fn spectate(tcp: tokio::net::TcpStream, snaps: Arc<AtomicU64>, totals: Arc<Totals>) {
+    let (mut rx, mut tx) = tcp.into_split();
+    let mut buf = vec![0u8; 64 * 1024];
+    let mut out: Vec<u8> = Vec::with_capacity(256);
+    let mut have = 0usize;
+    let mut nonce = 0u32;
+    let mut next_ping = Instant::now();
+    while let Ok(r) = rx.read(&mut buf[have..]).await {
+        if r == 0 {
+            break;
+        }
+        have += r;
+        totals.bytes.fetch_add(r as u64, Ordering::Relaxed);
+        let mut at = 0;
+        // Server frames are unmasked: [FIN|op] [len] ([ext len]) payload.
+        while have - at >= 2 {
+            let opcode = buf[at] & 0x0f;
+            let len7 = usize::from(buf[at + 1] & 0x7f);
+            let (hdr, len) = match len7 {
+                126 if have - at >= 4 => (
+                    4,
+                    usize::from(u16::from_be_bytes([buf[at + 2], buf[at + 3]])),
+                ),
+                126 => break,
+                127 => (10, usize::MAX),
+                n => (2, n),
+            };
+            if len == usize::MAX || have - at < hdr + len {
+                break;
+            }
+            let payload = &buf[at + hdr..at + hdr + len];
+            match (opcode, payload.first().copied()) {
+                // A snapshot's last part: flags bit 1 ("more parts") clear.
+                (2, Some(MSG_SNAPSHOT)) if payload.len() >= 10 && payload[9] & 2 == 0 => {
+                    snaps.fetch_add(1, Ordering::Relaxed);
+                    if payload[5..9] == [0xff; 4] {
+                        totals.keyframes.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let mut ack = [kappa_proto::consts::MSG_ACK, 0, 0, 0, 0];
+                    ack[1..5].copy_from_slice(&payload[1..5]);
+                    client_frame(&mut out, &ack);
+                }
+                (2, Some(MSG_KICK | MSG_ERROR)) if payload.len() >= 3 => {
+                    totals.ended.fetch_add(1, Ordering::Relaxed);
+                    let code = u16::from_le_bytes([payload[1], payload[2]]);
+                    totals.last_code.store(u64::from(code), Ordering::Relaxed);
+                }
+                _ => {}
+            }
+            at += hdr + len;
+        }
+        buf.copy_within(at..have, 0);
+        have -= at;
+        if !out.is_empty() {
+            let now = Instant::now();
+            if now >= next_ping {
+                next_ping = now + PING_EVERY;
+                nonce = nonce.wrapping_add(1);
+                let mut ping = [kappa_proto::consts::MSG_PING, 0, 0, 0, 0];
+                ping[1..5].copy_from_slice(&nonce.to_le_bytes());
+                client_frame(&mut out, &ping);
+            }
+            // Everything this read completed in one write, as a browser's socket coalesces.
+            if tx.write_all(&out).await.is_err() {
+                return;
+            }
+            out.clear();
+        }
+    }
+}
 
 fn main() {
+    if std::env::var_os("RUST_LOG").is_some() {
+        tracing_subscriber::fmt()
+            .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+            .with_writer(std::io::stderr)
+            .init();
+    }
     let levels: Vec<usize> = {
         let args: Vec<usize> = std::env::args().filter_map(|a| a.parse().ok()).collect();
         if args.is_empty() {
@@ -37,36 +192,56 @@ fn main() {
             args
         }
     };
+    let server_probe = Arc::new(Probe::default());
+    let client_probe = Arc::new(Probe::default());
     let (tx, rx) = std::sync::mpsc::channel();
-    std::thread::spawn(move || {
-        let rt = tokio::runtime::Builder::new_current_thread()
-            .enable_all()
-            .build()
-            .expect("runtime");
-        rt.block_on(async move {
-            let listener = tokio::net::TcpListener::bind("127.0.0.1:0")
-                .await
-                .expect("bind");
-            let addr = listener.local_addr().expect("addr");
-            let config = ServerConfig {
-                data_dir: std::env::temp_dir().join(format!("kappa-fanout-{}", std::process::id())),
-                max_connections: 16_384,
-                ..ServerConfig::default()
-            };
-            let state = kappa_server::Shared::new(config);
-            let entry =
-                kappa_server::spawn_match(&state, MatchConfig::new(SurfaceKind::Torus), 8, 7, 8)
-                    .expect("match");
-            tx.send((
-                addr,
-                entry.id.clone(),
-                state.clone(),
-                entry.occupancy.clone(),
-            ))
-            .expect("main thread waits");
-            let _ = kappa_server::run(listener, state, std::future::pending()).await;
-        });
-    });
+    let probe = server_probe.clone();
+    // Named, so that `perf report --comm server` shows the server's core alone.
+    let server = std::thread::Builder::new().name("server".into());
+    server
+        .spawn(move || {
+            let rt = tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+                .expect("runtime");
+            rt.block_on(async move {
+                // As kappa-server's `listen`: the send buffer is inherited by every accepted socket.
+                let socket = tokio::net::TcpSocket::new_v4().expect("socket");
+                socket
+                    .set_send_buffer_size(DEFAULT_SOCKET_SEND_BUFFER_BYTES)
+                    .expect("SO_SNDBUF");
+                socket
+                    .bind(std::net::SocketAddr::from(([127, 0, 0, 1], 0)))
+                    .expect("bind");
+                let listener = socket.listen(1024).expect("listen");
+                let addr = listener.local_addr().expect("addr");
+                let config = ServerConfig {
+                    data_dir: std::env::temp_dir()
+                        .join(format!("kappa-fanout-{}", std::process::id())),
+                    max_connections: 16_384,
+                    ..ServerConfig::default()
+                };
+                let state = kappa_server::Shared::new(config);
+                let entry = kappa_server::spawn_match(
+                    &state,
+                    MatchConfig::new(SurfaceKind::Torus),
+                    8,
+                    7,
+                    8,
+                )
+                .expect("match");
+                tokio::spawn(probe.run());
+                tx.send((
+                    addr,
+                    entry.id.clone(),
+                    state.clone(),
+                    entry.occupancy.clone(),
+                ))
+                .expect("main thread waits");
+                let _ = kappa_server::run(listener, state, std::future::pending()).await;
+            });
+        })
+        .expect("server thread");
     let (addr, id, state, occupancy) = rx.recv().expect("server started");
     let tick = move || occupancy.lock().map(|o| o.tick).unwrap_or(0);
     let rt = tokio::runtime::Builder::new_current_thread()
@@ -74,6 +249,7 @@ fn main() {
         .build()
         .expect("runtime");
     rt.block_on(async move {
+        tokio::spawn(client_probe.clone().run());
         let join = ClientMsg::Join {
             version: kappa_proto::consts::PROTOCOL_VERSION,
             role: Role::Spectator,
@@ -82,95 +258,85 @@ fn main() {
         }
         .encode_vec()
         .expect("encodes");
+        let url = format!("ws://{addr}/ws/{id}");
         let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
-        let bytes = Arc::new(AtomicU64::new(0));
+        let totals = Arc::new(Totals::default());
+        let connecting = Arc::new(Semaphore::new(CONNECTING));
         println!(
-            "{:>11} {:>14} {:>14} {:>14} {:>9} {:>10} {:>10} {:>12}",
+            "{:>10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>7} {:>9} {:>6} {:>7} {:>7} {:>8} {:>7} {:>7}",
             "spectators",
-            "median snap/s",
-            "p1 snap/s",
-            "min snap/s",
+            "median/s",
+            "p1/s",
+            "min/s",
             "ticks/s",
             "overruns",
             "dropped",
-            "MB/s out"
+            "keyframes",
+            "kicked",
+            "MB/s",
+            "srv CPU",
+            "srv wait",
+            "µs/snap",
+            "cli CPU"
         );
         for &level in &levels {
-            while counters.len() < level {
-                let url = format!("ws://{addr}/ws/{id}");
-                let Ok((mut ws, _)) = tokio_tungstenite::connect_async(url).await else {
-                    println!("connect failed at {} spectators", counters.len());
-                    return;
-                };
-                if ws.send(Message::Binary(join.clone().into())).await.is_err() {
-                    println!("send failed at {} spectators", counters.len());
-                    return;
-                }
-                let n = Arc::new(AtomicU64::new(0));
-                counters.push(n.clone());
-                let b = bytes.clone();
-                // Read the raw TCP stream and count frames by their headers: the harness must
-                // cost far less than the server it measures.
-                let MaybeTlsStream::Plain(tcp) = ws.into_inner() else {
-                    unreachable!("ws:// is plain TCP")
-                };
-                let (mut tcp, mut tx) = tcp.into_split();
+            let t_connect = Instant::now();
+            let (done_tx, mut done_rx) = mpsc::unbounded_channel();
+            for _ in counters.len()..level {
+                let (url, join, totals, done) = (
+                    url.clone(),
+                    join.clone(),
+                    totals.clone(),
+                    done_tx.clone(),
+                );
+                let permit = connecting.clone().acquire_owned().await.expect("open");
                 tokio::spawn(async move {
-                    let mut buf = vec![0u8; 64 * 1024];
-                    let mut acks: Vec<[u8; 11]> = Vec::new();
-                    let mut have = 0usize;
-                    while let Ok(r) = tcp.read(&mut buf[have..]).await {
-                        if r == 0 {
-                            break;
-                        }
-                        have += r;
-                        b.fetch_add(r as u64, Ordering::Relaxed);
-                        let mut at = 0;
-                        // Server frames are unmasked: [FIN|op] [len] ([ext len]) payload.
-                        while have - at >= 2 {
-                            let len7 = usize::from(buf[at + 1] & 0x7f);
-                            let (hdr, len) = match len7 {
-                                126 if have - at >= 4 => (
-                                    4,
-                                    usize::from(u16::from_be_bytes([buf[at + 2], buf[at + 3]])),
-                                ),
-                                126 => break,
-                                127 => (10, usize::MAX),
-                                n => (2, n),
-                            };
-                            if len == usize::MAX || have - at < hdr + len {
-                                break;
-                            }
-                            let payload = &buf[at + hdr..at + hdr + len];
-                            // A snapshot's last part: type 0x82 and flags bit 1 ("more parts") clear.
-                            if payload.first() == Some(&0x82)
-                                && payload.get(9).is_some_and(|f| f & 2 == 0)
-                            {
-                                n.fetch_add(1, Ordering::Relaxed);
-                            }
-                            at += hdr + len;
-                        }
-                        buf.copy_within(at..have, 0);
-                        have -= at;
-                        for ack in acks.drain(..) {
-                            if tx.write_all(&ack).await.is_err() {
-                                return;
-                            }
-                        }
+                    let Ok((mut ws, _)) = tokio_tungstenite::connect_async(url).await else {
+                        let _ = done.send(None);
+                        return;
+                    };
+                    if ws.send(Message::Binary(join.into())).await.is_err() {
+                        let _ = done.send(None);
+                        return;
                     }
+                    drop(permit);
+                    let n = Arc::new(AtomicU64::new(0));
+                    let _ = done.send(Some(n.clone()));
+                    drop(done);
+                    // Read the raw TCP stream and count frames by their headers: the harness
+                    // must cost far less than the server it measures.
+                    let MaybeTlsStream::Plain(tcp) = ws.into_inner() else {
+                        unreachable!("ws:// is plain TCP")
+                    };
+                    spectate(tcp, n, totals).await;
                 });
-                if counters.len().is_multiple_of(250) {
-                    tokio::task::yield_now().await;
+            }
+            drop(done_tx);
+            while let Some(n) = done_rx.recv().await {
+                match n {
+                    Some(n) => counters.push(n),
+                    None => {
+                        println!("connect failed at {} spectators", counters.len());
+                        return;
+                    }
                 }
             }
+            let connect_secs = t_connect.elapsed().as_secs_f64();
             tokio::time::sleep(SETTLE).await;
             let before: Vec<u64> = counters.iter().map(|c| c.load(Ordering::Relaxed)).collect();
             let overruns0 = state.metrics.tick_overruns.get();
             let dropped0 = state.metrics.snapshots_dropped.get();
-            let bytes0 = bytes.load(Ordering::Relaxed);
+            let bytes0 = totals.bytes.load(Ordering::Relaxed);
+            let keyframes0 = totals.keyframes.load(Ordering::Relaxed);
+            let (srv0, cli0) = (server_probe.read(), client_probe.read());
             let tick0 = tick();
-            tokio::time::sleep(MEASURE).await;
-            let tick_rate = (tick() - tick0) as f64 / MEASURE.as_secs_f64();
+            tokio::time::sleep(measure()).await;
+            let secs = measure().as_secs_f64();
+            let tick_rate = (tick() - tick0) as f64 / secs;
+            let (srv1, cli1) = (server_probe.read(), client_probe.read());
+            let srv = (srv1.0 - srv0.0) / secs;
+            let srv_wait = (srv1.1 - srv0.1) / secs;
+            let cli = (cli1.0 - cli0.0) / secs;
             let starved: Vec<usize> = counters
                 .iter()
                 .zip(&before)
@@ -180,7 +346,7 @@ fn main() {
                 .collect();
             if !starved.is_empty() {
                 println!(
-                    "            {} spectators received nothing; first indices {:?}",
+                    "           {} spectators received nothing; first indices {:?}",
                     starved.len(),
                     &starved[..starved.len().min(8)]
                 );
@@ -188,16 +354,17 @@ fn main() {
             let mut rates: Vec<f64> = counters
                 .iter()
                 .zip(&before)
-                .map(|(c, b)| (c.load(Ordering::Relaxed) - b) as f64 / MEASURE.as_secs_f64())
+                .map(|(c, b)| (c.load(Ordering::Relaxed) - b) as f64 / secs)
                 .collect();
             rates.sort_by(f64::total_cmp);
             let overruns = state.metrics.tick_overruns.get() - overruns0;
             let dropped = state.metrics.snapshots_dropped.get() - dropped0;
-            let mbps =
-                (bytes.load(Ordering::Relaxed) - bytes0) as f64 / MEASURE.as_secs_f64() / 1e6;
+            let keyframes = totals.keyframes.load(Ordering::Relaxed) - keyframes0;
+            let ended = totals.ended.load(Ordering::Relaxed);
+            let mbps = (totals.bytes.load(Ordering::Relaxed) - bytes0) as f64 / secs / 1e6;
             let p1 = rates[rates.len() / 100];
             println!(
-                "{:>11} {:>14.1} {:>14.1} {:>14.1} {:>9.1} {:>10} {:>10} {:>12.1}",
+                "{:>10} {:>8.1} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>9} {:>6} {:>7.1} {:>6.0}% {:>7.0}% {:>7.2} {:>6.0}%",
                 level,
                 rates[rates.len() / 2],
                 p1,
@@ -205,8 +372,21 @@ fn main() {
                 tick_rate,
                 overruns,
                 dropped,
-                mbps
+                keyframes,
+                ended,
+                mbps,
+                srv * 100.0,
+                srv_wait * 100.0,
+                srv * 1e6 / (rates.iter().sum::<f64>()).max(1.0),
+                cli * 100.0
             );
+            if ended > 0 {
+                println!(
+                    "           {ended} sessions ended by the server so far (last code {})",
+                    totals.last_code.load(Ordering::Relaxed)
+                );
+            }
+            println!("           (connecting this level took {connect_secs:.1} s)");
             if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 {
                 println!("not kept at {level}: the largest level kept is the one before");
                 break;

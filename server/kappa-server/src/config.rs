@@ -25,6 +25,12 @@ pub const SNAPSHOT_HISTORY: usize = 120;
 /// A healthy client needs far less: 1200-byte parts at 30 Hz is 36 KB/s, so even a 500 ms
 /// round trip keeps under 18 KB in flight.
 pub const DEFAULT_SOCKET_SEND_BUFFER_BYTES: u32 = 64 * 1024;
+/// The WebSocket layer's read buffer per connection, bytes. Every read first zero-fills the free
+/// part of this buffer (tungstenite's `read_buffer_size`, 128 KiB by default): with the default,
+/// each 11-byte `Ack` cost a 128 KiB memset, a third of the server's time at 1000 spectators, and
+/// the buffers 128 KiB of memory per connection. Client messages are at most
+/// `MAX_CLIENT_MESSAGE_BYTES` (1 KiB); a larger frame reserves its own room.
+pub const WS_READ_BUFFER_BYTES: usize = 4 * 1024;
 /// Largest JSON body of the HTTP API, bytes.
 pub const MAX_HTTP_BODY_BYTES: usize = 4 * 1024;
 

@@ -1,16 +1,19 @@
 //! One match: a task that owns the `World`, steps it at exactly 60 Hz, applies the players'
 //! inputs, publishes references and sends every client its snapshot.
 //!
-//! Clients talk to it through [`Command`]s; it talks to them through a [`ClientLink`]: a `watch`
-//! slot that always holds the newest snapshot (a slow reader skips older ones instead of queueing
-//! them), a small bounded queue for events, rosters and pongs, and a cancellation token.
+//! Clients talk to it through [`Command`]s; it talks to them through a [`ClientLink`]: an
+//! [`Outbox`] that always holds the newest snapshot (a slow reader skips older ones instead of
+//! queueing them) and a small bounded queue for events, rosters and pongs, and a [`Closer`].
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
+use std::task::Poll;
 use std::time::Duration;
 
 use bytes::Bytes;
+use futures_util::task::AtomicWaker;
 use kappa_net::Publisher;
 use kappa_proto::consts::{
     KICK_MATCH_ENDED, KICK_REPLACED, KICK_SHUTTING_DOWN, MAX_PLAYERS_PER_MATCH,
@@ -20,12 +23,11 @@ use kappa_proto::list::List;
 use kappa_proto::msg::{Role, RosterEntry, ServerMsg, Token, Welcome};
 use kappa_sim::config::TICKS_PER_SECOND;
 use kappa_sim::{Buttons, Event, Input, MatchConfig, PlayerId, Recorder, World};
-use tokio::sync::{mpsc, oneshot, watch};
+use tokio::sync::{mpsc, oneshot};
 use tokio::time::Instant;
-use tokio_util::sync::CancellationToken;
 use tracing::{debug, info, warn};
 
-use crate::config::MAX_INPUT_LEAD_TICKS;
+use crate::config::{CONTROL_QUEUE_MESSAGES, MAX_INPUT_LEAD_TICKS};
 use crate::metrics::Metrics;
 use crate::registry::{Occupancy, random_bytes};
 
@@ -36,83 +38,192 @@ const MAX_EVENTS_PER_MESSAGE: usize = 80;
 /// A connection's id, unique within the server.
 pub type ConnId = u64;
 
-/// The newest snapshot for one client: its parts, and a sequence number so the writer can count
-/// the snapshots it skipped.
+/// The newest snapshot for one client.
 #[derive(Clone, Debug, Default)]
 pub struct SnapshotSlot {
-    /// Increments with every snapshot offered.
-    pub seq: u64,
     /// The snapshot's tick.
     pub tick: u64,
     /// The encoded parts (shared by every client with the same baseline).
     pub parts: Arc<Vec<Bytes>>,
 }
 
+/// One client's mailbox from the match, and what the match reads back about the client.
+///
+/// It holds the newest snapshot (a slow reader skips older ones instead of queueing them) and a
+/// short queue of control messages (events, rosters, pongs). The match fills it under one lock
+/// and wakes the writer once per interval; the writer takes everything in one go and sends it
+/// in one write. With thousands of spectators, each of them costs the match and the writer a
+/// few cache lines per interval, not a channel per kind of message.
+#[derive(Debug, Default)]
+pub struct Outbox {
+    pending: Mutex<Pending>,
+    waker: AtomicWaker,
+    /// The tick of the newest snapshot the writer handed to the transport (0: none yet). The
+    /// WebSocket runs over TCP, which delivers in order: a snapshot encoded after this one
+    /// arrives after it, so it is a valid delta baseline without waiting for the client's Ack.
+    pub sent: AtomicU64,
+    /// The newest snapshot tick the client acknowledged (0: none yet), written by the session
+    /// directly: acknowledgements arrive 30 times a second per client and need no trip through
+    /// the match's command queue.
+    pub acked: AtomicU64,
+    /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
+    pub wants_keyframe: AtomicBool,
+}
+
+/// What waits in an [`Outbox`] for the writer.
+#[derive(Debug, Default)]
+pub struct Pending {
+    /// Events, rosters, pongs, oldest first: at most [`CONTROL_QUEUE_MESSAGES`]; when full,
+    /// new ones are dropped for this client.
+    pub control: VecDeque<Bytes>,
+    /// The newest snapshot, not yet taken by the writer.
+    pub snapshot: Option<SnapshotSlot>,
+}
+
+impl Pending {
+    fn is_empty(&self) -> bool {
+        self.control.is_empty() && self.snapshot.is_none()
+    }
+}
+
+impl Outbox {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Pending> {
+        // Never poisoned: the lock guards queue pushes and swaps, which do not panic.
+        self.pending.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Queue a control message; `false` (dropped) when the queue is full.
+    pub fn push_control(&self, msg: Bytes) -> bool {
+        let mut p = self.lock();
+        if p.control.len() >= CONTROL_QUEUE_MESSAGES {
+            return false;
+        }
+        p.control.push_back(msg);
+        drop(p);
+        self.waker.wake();
+        true
+    }
+
+    /// Queue `control` messages (as many as fit) and offer `snapshot` after them. Returns the
+    /// bytes of the control messages queued and whether an offer the writer never took was
+    /// replaced (a dropped snapshot).
+    pub fn offer(&self, control: &[Bytes], snapshot: SnapshotSlot) -> (u64, bool) {
+        let mut p = self.lock();
+        let room = CONTROL_QUEUE_MESSAGES.saturating_sub(p.control.len());
+        let mut bytes = 0;
+        for m in control.iter().take(room) {
+            bytes += m.len() as u64;
+            p.control.push_back(m.clone());
+        }
+        let dropped = p.snapshot.replace(snapshot).is_some();
+        drop(p);
+        self.waker.wake();
+        (bytes, dropped)
+    }
+
+    /// Wait until something is pending, then move all of it into `into` (which must be empty;
+    /// its buffers are swapped in, so none are allocated per interval). One task may wait.
+    pub async fn take(&self, into: &mut Pending) {
+        std::future::poll_fn(|cx| {
+            let mut p = self.lock();
+            if p.is_empty() {
+                // Registered under the lock: a push after it wakes this registration.
+                self.waker.register(cx.waker());
+                return Poll::Pending;
+            }
+            std::mem::swap(&mut *p, into);
+            Poll::Ready(())
+        })
+        .await;
+    }
+}
+
 /// Ends a session with a last message (a `Kick` or an `Error`): the writer sends it, whatever
 /// is queued before it, then a close frame.
+///
+/// The session's reader and writer each wait on it in every wake-up (30 or more a second per
+/// client), so waiting is an atomic flag and one [`AtomicWaker`] per side — no lock.
 #[derive(Clone, Debug, Default)]
 pub struct Closer {
-    last: Arc<Mutex<Option<Bytes>>>,
-    cancel: CancellationToken,
+    inner: Arc<CloserInner>,
+}
+
+#[derive(Debug, Default)]
+struct CloserInner {
+    closed: AtomicBool,
+    last: Mutex<Option<Bytes>>,
+    wakers: [AtomicWaker; 2],
+}
+
+/// Which side of a session waits on a [`Closer`] (each has its own wake-up slot).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// The task reading the client's messages.
+    Reader,
+    /// The task writing to the client.
+    Writer,
 }
 
 impl Closer {
     /// Close after sending `msg` (the first last message wins).
     pub fn close_with(&self, msg: Bytes) {
         // Never poisoned: the lock guards one Option assignment.
-        let mut last = self.last.lock().unwrap_or_else(|e| e.into_inner());
+        let mut last = self.inner.last.lock().unwrap_or_else(|e| e.into_inner());
         if last.is_none() {
             *last = Some(msg);
         }
         drop(last);
-        self.cancel.cancel();
+        self.close();
     }
 
     /// Close without a last message.
     pub fn close(&self) {
-        self.cancel.cancel();
+        self.inner.closed.store(true, Ordering::Release);
+        for w in &self.inner.wakers {
+            w.wake();
+        }
     }
 
     /// Whether closing has started.
     pub fn is_closed(&self) -> bool {
-        self.cancel.is_cancelled()
+        self.inner.closed.load(Ordering::Acquire)
     }
 
-    /// Resolves once closing has started.
-    pub async fn closed(&self) {
-        self.cancel.cancelled().await;
+    /// Resolves once closing has started. One task per side may wait at a time.
+    pub async fn closed(&self, side: Side) {
+        let waker = &self.inner.wakers[side as usize];
+        std::future::poll_fn(|cx| {
+            if self.is_closed() {
+                return Poll::Ready(());
+            }
+            waker.register(cx.waker());
+            // Closed between the check and the registration: its wake may have missed us.
+            if self.is_closed() {
+                Poll::Ready(())
+            } else {
+                Poll::Pending
+            }
+        })
+        .await;
     }
 
     /// The last message, taken.
     pub fn take_last(&self) -> Option<Bytes> {
-        self.last.lock().unwrap_or_else(|e| e.into_inner()).take()
+        self.inner
+            .last
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .take()
     }
 }
 
 /// The match's handles on one client.
 #[derive(Clone, Debug)]
 pub struct ClientLink {
-    /// The newest snapshot.
-    pub snapshots: watch::Sender<SnapshotSlot>,
-    /// Events, rosters, pongs (bounded: when full, new ones are dropped for this client).
-    pub control: mpsc::Sender<Bytes>,
+    /// Snapshots and control messages to the client, and its delivery state.
+    pub outbox: Arc<Outbox>,
     /// Ends the session.
     pub closer: Closer,
-    /// The tick of the newest snapshot the writer handed to the transport (0: none yet). The
-    /// WebSocket runs over TCP, which delivers in order: a snapshot encoded after this one
-    /// arrives after it, so it is a valid delta baseline without waiting for the client's Ack.
-    pub sent: Arc<std::sync::atomic::AtomicU64>,
-    /// The newest snapshot tick the client acknowledged (0: none yet), written by the session
-    /// directly: acknowledgements arrive 30 times a second per client and need no trip through
-    /// the match's command queue.
-    pub acked: Arc<std::sync::atomic::AtomicU64>,
-    /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
-    pub wants_keyframe: Arc<std::sync::atomic::AtomicBool>,
-    /// The `seq` of the newest snapshot the writer took from `snapshots` (0: none yet). An
-    /// offer replaced before the writer took it is a dropped snapshot: counted here, by the
-    /// match, so that a client that stopped reading (its writer stuck in a send) shows up in
-    /// `kappa_snapshots_dropped_total` at once.
-    pub taken: Arc<std::sync::atomic::AtomicU64>,
 }
 
 /// What a successful join returns to the session.
@@ -199,8 +310,6 @@ struct Client {
     role: Role,
     slot: Option<u8>,
     link: ClientLink,
-    /// Sequence number of the next snapshot offered.
-    seq: u64,
 }
 
 struct Slot {
@@ -229,6 +338,8 @@ struct Game {
     publisher: Publisher,
     interval: u64,
     clients: HashMap<ConnId, Client>,
+    /// How many of `clients` are spectators (counted per tick otherwise: thousands of them).
+    spectators: usize,
     slots: [Option<Slot>; MAX_PLAYERS_PER_MATCH],
     occupancy: Arc<Mutex<Occupancy>>,
     metrics: Metrics,
@@ -259,6 +370,7 @@ pub async fn run(
         world,
         recorder,
         clients: HashMap::new(),
+        spectators: 0,
         slots: Default::default(),
         occupancy,
         metrics,
@@ -374,13 +486,15 @@ impl Game {
         match result {
             Ok((slot, token)) => {
                 let welcome = self.welcome(req.role, slot, token);
+                if req.role == Role::Spectator {
+                    self.spectators += 1;
+                }
                 self.clients.insert(
                     req.conn,
                     Client {
                         role: req.role,
                         slot,
                         link: req.link,
-                        seq: 0,
                     },
                 );
                 self.roster_dirty = true;
@@ -399,11 +513,7 @@ impl Game {
     }
 
     fn join_spectator(&mut self) -> Result<(Option<u8>, Token), Refusal> {
-        let spectators = self
-            .clients
-            .values()
-            .filter(|c| c.role == Role::Spectator)
-            .count();
+        let spectators = self.spectators;
         if spectators >= MAX_SPECTATORS_PER_MATCH as usize {
             return Err(Refusal {
                 code: kappa_proto::consts::ERR_MATCH_FULL,
@@ -542,6 +652,9 @@ impl Game {
         let Some(c) = self.clients.remove(&conn) else {
             return;
         };
+        if c.role == Role::Spectator {
+            self.spectators = self.spectators.saturating_sub(1);
+        }
         if let Some(slot) = c.slot
             && let Some(s) = self.slots[usize::from(slot)].as_mut()
             && s.conn == Some(conn)
@@ -588,26 +701,28 @@ impl Game {
         self.pending_events
             .extend(events.iter().filter_map(wire_event));
         let now = self.world.tick();
-        // Events go out once per snapshot interval, just before the snapshot: one message per
-        // client per interval, however busy the tick (SPEC §4.5).
-        if now.is_multiple_of(self.interval) && !self.pending_events.is_empty() {
+        let mut hashed = None;
+        if now.is_multiple_of(self.interval) {
+            // Events go out once per snapshot interval, just before the snapshot: one message
+            // per client per interval, however busy the tick (SPEC §4.5). The roster too, when
+            // it changed: while thousands of spectators join, a roster per join (or per tick)
+            // to every client would be one more message and write per client each time. Both
+            // travel with the snapshot, in the same write.
+            let mut before = Vec::new();
             for chunk in self.pending_events.chunks(MAX_EVENTS_PER_MESSAGE) {
                 let msg = ServerMsg::Events {
                     tick: wire_tick(now),
                     events: List::from_slice(chunk),
                 };
                 if let Ok(bytes) = msg.encode_vec() {
-                    self.broadcast(Bytes::from(bytes));
+                    before.push(Bytes::from(bytes));
                 }
             }
             self.pending_events.clear();
-        }
-        if self.roster_dirty {
-            self.roster_dirty = false;
-            self.send_roster();
-        }
-        let mut hashed = None;
-        if now.is_multiple_of(self.interval) {
+            if self.roster_dirty {
+                self.roster_dirty = false;
+                before.extend(self.roster());
+            }
             self.publisher.publish(now, &self.world, &held);
             let hash = now
                 .is_multiple_of(u64::from(TICKS_PER_SECOND))
@@ -615,13 +730,13 @@ impl Game {
             if let Some(h) = hash {
                 hashed = Some((now, h));
             }
-            self.send_snapshots(hash);
+            self.send_snapshots(hash, &before);
         }
         self.publish_occupancy();
         hashed
     }
 
-    fn send_snapshots(&mut self, hash: Option<u64>) {
+    fn send_snapshots(&mut self, hash: Option<u64>, before: &[Bytes]) {
         let mut cache: HashMap<(Option<u64>, u32), Arc<Vec<Bytes>>> = HashMap::new();
         let latest = self.publisher.latest().map(|t| t.tick);
         for c in self.clients.values_mut() {
@@ -632,13 +747,10 @@ impl Game {
             // The baseline: the newest snapshot known to reach the client before this one — the
             // last one handed to TCP, or the last acknowledged; a keyframe when it asked for one
             // or the baseline left the history.
-            let sent = c.link.sent.load(std::sync::atomic::Ordering::Acquire);
-            let acked = c.link.acked.load(std::sync::atomic::Ordering::Acquire);
+            let sent = c.link.outbox.sent.load(Ordering::Acquire);
+            let acked = c.link.outbox.acked.load(Ordering::Acquire);
             let known = sent.max(acked);
-            let wants_keyframe = c
-                .link
-                .wants_keyframe
-                .swap(false, std::sync::atomic::Ordering::AcqRel);
+            let wants_keyframe = c.link.outbox.wants_keyframe.swap(false, Ordering::AcqRel);
             let baseline = (known != 0).then_some(known).filter(|b| {
                 !wants_keyframe && Some(*b) != latest && self.publisher.table_at(*b).is_some()
             });
@@ -651,39 +763,35 @@ impl Game {
                     }
                 }
             });
+            let outbox = &c.link.outbox;
             if parts.is_empty() {
+                for m in before {
+                    if outbox.push_control(m.clone()) {
+                        self.metrics.bytes_out.inc_by(m.len() as u64);
+                    }
+                }
                 continue;
             }
-            c.seq += 1;
             let bytes: u64 = parts.iter().map(|p| p.len() as u64).sum();
-            self.metrics.bytes_out.inc_by(bytes);
-            let old = c.link.snapshots.send_replace(SnapshotSlot {
-                seq: c.seq,
-                tick: latest.unwrap_or(0),
-                parts: parts.clone(),
-            });
-            // The writer records what it takes under the slot's read lock, so after the replace
-            // (write lock) an offer it never took is known for sure: replaced unsent.
-            if old.seq != 0 && c.link.taken.load(std::sync::atomic::Ordering::Acquire) < old.seq {
+            let (queued, dropped) = outbox.offer(
+                before,
+                SnapshotSlot {
+                    tick: latest.unwrap_or(0),
+                    parts: parts.clone(),
+                },
+            );
+            self.metrics.bytes_out.inc_by(bytes + queued);
+            // The previous offer was never taken: the writer is stuck in a send (a client that
+            // stopped reading), and the newer snapshot replaces the older one.
+            if dropped {
                 self.metrics.snapshots_dropped.inc();
             }
         }
     }
 
-    fn broadcast(&self, msg: Bytes) {
-        for c in self.clients.values() {
-            if c.link.control.try_send(msg.clone()).is_ok() {
-                self.metrics.bytes_out.inc_by(msg.len() as u64);
-            }
-        }
-    }
-
-    fn send_roster(&self) {
-        let spectators = self
-            .clients
-            .values()
-            .filter(|c| c.role == Role::Spectator)
-            .count();
+    /// The encoded `Roster`.
+    fn roster(&self) -> Option<Bytes> {
+        let spectators = self.spectators;
         let entries: Vec<RosterEntry<'_>> = self
             .slots
             .iter()
@@ -701,8 +809,11 @@ impl Game {
             players: List::from_slice(&entries),
         };
         match msg.encode_vec() {
-            Ok(b) => self.broadcast(Bytes::from(b)),
-            Err(e) => warn!(error = %e, "roster encoding failed"),
+            Ok(b) => Some(Bytes::from(b)),
+            Err(e) => {
+                warn!(error = %e, "roster encoding failed");
+                None
+            }
         }
     }
 
@@ -739,11 +850,7 @@ impl Game {
             .flatten()
             .filter(|s| s.conn.is_some() || s.bot.is_some())
             .count();
-        let spectators = self
-            .clients
-            .values()
-            .filter(|c| c.role == Role::Spectator)
-            .count();
+        let spectators = self.spectators;
         // Never poisoned: writers only store three integers.
         let mut o = self.occupancy.lock().unwrap_or_else(|e| e.into_inner());
         *o = Occupancy {

@@ -44,7 +44,7 @@ use tokio_util::task::TaskTracker;
 use tower_http::services::{ServeDir, ServeFile};
 use tracing::{info, warn};
 
-use crate::config::{MAX_HTTP_BODY_BYTES, ServerConfig};
+use crate::config::{MAX_HTTP_BODY_BYTES, ServerConfig, WS_READ_BUFFER_BYTES};
 use crate::game::{Command, MatchSettings};
 use crate::metrics::Metrics;
 use crate::registry::{MatchEntry, Occupancy, Registry, random_bytes};
@@ -361,7 +361,8 @@ async fn websocket(
     };
     let metrics = state.metrics.clone();
     let requested = session::Requested { role, name: q.name };
-    ws.max_message_size(TRANSPORT_FRAME_LIMIT)
+    ws.read_buffer_size(WS_READ_BUFFER_BYTES)
+        .max_message_size(TRANSPORT_FRAME_LIMIT)
         .max_frame_size(TRANSPORT_FRAME_LIMIT)
         .on_upgrade(move |socket| session::run(socket, entry, requested, metrics, permit))
 }

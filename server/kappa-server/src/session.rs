@@ -15,12 +15,12 @@ use kappa_proto::consts::{
 };
 use kappa_proto::msg::{Role, ServerMsg};
 use kappa_proto::session::{Action, Frame, ServerSession, Violation as MachineViolation};
-use tokio::sync::{mpsc, oneshot, watch};
+use tokio::sync::oneshot;
 use tokio::time::Instant;
 use tracing::{debug, info};
 
-use crate::config::{CONTROL_QUEUE_MESSAGES, JOIN_TIMEOUT};
-use crate::game::{ClientLink, Closer, Command, ConnId, JoinRequest, SnapshotSlot};
+use crate::config::JOIN_TIMEOUT;
+use crate::game::{ClientLink, Closer, Command, ConnId, JoinRequest, Outbox, Pending, Side};
 use crate::metrics::{ErrorLabel, Metrics, RoleLabel};
 use crate::registry::MatchEntry;
 
@@ -113,21 +113,11 @@ pub async fn run(
             return refuse(&mut sink, &metrics, conn, &entry.id, v).await;
         }
     };
-    let (snap_tx, snap_rx) = watch::channel(SnapshotSlot::default());
-    let (ctl_tx, ctl_rx) = mpsc::channel(CONTROL_QUEUE_MESSAGES);
+    let outbox = Arc::new(Outbox::default());
     let closer = Closer::default();
-    let sent = Arc::new(AtomicU64::new(0));
-    let taken = Arc::new(AtomicU64::new(0));
-    let acked = Arc::new(AtomicU64::new(0));
-    let wants_keyframe = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let link = ClientLink {
-        acked: acked.clone(),
-        wants_keyframe: wants_keyframe.clone(),
-        snapshots: snap_tx,
-        control: ctl_tx.clone(),
+        outbox: outbox.clone(),
         closer: closer.clone(),
-        sent: sent.clone(),
-        taken: taken.clone(),
     };
     let (reply_tx, reply_rx) = oneshot::channel();
     let role = join.role;
@@ -171,30 +161,21 @@ pub async fn run(
     let mut reason: &'static str = "ended";
     let mut cut_off = false;
     if sink.send(Message::Binary(joined.welcome)).await.is_ok() {
-        let mut writer = tokio::spawn(write_loop(
-            sink,
-            snap_rx,
-            ctl_rx,
-            closer.clone(),
-            sent,
-            taken,
-        ));
+        let mut writer = tokio::spawn(write_loop(sink, outbox.clone(), closer.clone()));
         machine.admitted(role);
-        let link = Acks {
-            acked,
-            wants_keyframe,
-        };
         let end = read_loop(
             &mut stream,
             &mut machine,
             &clock,
             &entry,
             conn,
-            &ctl_tx,
+            &outbox,
             &closer,
-            &link,
         )
         .await;
+        if let Ok(r) = end {
+            reason = r;
+        }
         if let Err(v) = &end {
             reason = error_name(v.code);
             debug!(match_id = %entry.id, conn, code = v.code, text = %v.text, "protocol error");
@@ -229,7 +210,8 @@ pub async fn run(
         let _ = entry.tx.send(Command::Leave { conn }).await;
     }
     metrics.connections.get_or_create(&role_label).dec();
-    // reason: a SPEC error name, or "ended" (the peer closed, a kick, the match ended);
+    // reason: a SPEC error name, "TIMEOUT" (idle kick), or "ended" (the peer closed, a kick, the
+    // match ended);
     // cut_off: the writer was aborted because the peer stopped reading.
     info!(match_id = %entry.id, conn, ?role, reason, cut_off, "session closed");
 }
@@ -322,34 +304,34 @@ fn close_frame(code: u16) -> CloseFrame {
     }
 }
 
-/// Where the reader records acknowledgements for the match to read (see [`ClientLink::acked`]).
-struct Acks {
-    acked: Arc<AtomicU64>,
-    wants_keyframe: Arc<std::sync::atomic::AtomicBool>,
-}
-
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the session's parts, passed down once"
-)]
 async fn read_loop(
     stream: &mut SplitStream<WebSocket>,
     machine: &mut ServerSession,
     clock: &Clock,
     entry: &MatchEntry,
     conn: ConnId,
-    ctl: &mpsc::Sender<Bytes>,
+    outbox: &Outbox,
     closer: &Closer,
-    link: &Acks,
-) -> Result<(), Violation> {
+) -> Result<&'static str, Violation> {
     let idle = Duration::from_secs(u64::from(IDLE_TIMEOUT_SECONDS));
+    // One cancellation wait and one timer for the whole session: a client sends ~31 messages a
+    // second, and a fresh timeout per message would be a timer-wheel insert and removal each.
+    // The timer fires `idle` after the last message it knows of and, if a message came since,
+    // is set again from that one.
+    let closed = closer.closed(Side::Reader);
+    tokio::pin!(closed);
+    let mut last_heard = Instant::now();
+    let timer = tokio::time::sleep_until(last_heard + idle);
+    tokio::pin!(timer);
     loop {
         let next = tokio::select! {
-            () = closer.closed() => return Ok(()),
-            r = tokio::time::timeout(idle, next_frame(stream)) => r,
-        };
-        let msg = match next {
-            Err(_) => {
+            biased;
+            () = &mut closed => return Ok("ended"),
+            () = &mut timer => {
+                if last_heard.elapsed() < idle {
+                    timer.as_mut().reset(last_heard + idle);
+                    continue;
+                }
                 // Idle: a kick, not a protocol error.
                 let kick = ServerMsg::Kick {
                     code: KICK_TIMEOUT,
@@ -358,11 +340,15 @@ async fn read_loop(
                 if let Ok(b) = kick.encode_vec() {
                     closer.close_with(Bytes::from(b));
                 }
-                return Ok(());
+                return Ok("TIMEOUT");
             }
-            Ok(Ok(None)) => return Ok(()),
-            Ok(Err(v)) => return Err(v),
-            Ok(Ok(Some(m))) => m,
+            r = next_frame(stream) => r,
+        };
+        last_heard = Instant::now();
+        let msg = match next {
+            Ok(None) => return Ok("ended"),
+            Err(v) => return Err(v),
+            Ok(Some(m)) => m,
         };
         let cmd = match machine.on_frame(clock.now_us(), as_frame(&msg)) {
             Err(v) => return Err(Violation::from_machine(v)),
@@ -374,9 +360,9 @@ async fn read_loop(
             },
             Ok(Action::Ack { tick }) => {
                 if tick == 0 {
-                    link.wants_keyframe.store(true, Ordering::Release);
+                    outbox.wants_keyframe.store(true, Ordering::Release);
                 } else {
-                    link.acked.fetch_max(u64::from(tick), Ordering::AcqRel);
+                    outbox.acked.fetch_max(u64::from(tick), Ordering::AcqRel);
                 }
                 continue;
             }
@@ -392,67 +378,53 @@ async fn read_loop(
                 };
                 if let Ok(b) = pong.encode_vec() {
                     // Dropped when the queue is full: a flood of pings gets fewer pongs.
-                    let _ = ctl.try_send(Bytes::from(b));
+                    let _ = outbox.push_control(Bytes::from(b));
                 }
                 continue;
             }
         };
         if entry.tx.send(cmd).await.is_err() {
-            return Ok(());
+            return Ok("ended");
         }
     }
 }
 
-async fn write_loop(
-    mut sink: SplitSink<WebSocket, Message>,
-    mut snaps: watch::Receiver<SnapshotSlot>,
-    mut ctl: mpsc::Receiver<Bytes>,
-    closer: Closer,
-    sent: Arc<AtomicU64>,
-    taken: Arc<AtomicU64>,
-) {
+async fn write_loop(mut sink: SplitSink<WebSocket, Message>, outbox: Arc<Outbox>, closer: Closer) {
+    // Made once: a fresh `closed()` per wake-up would register again each time.
+    let closed = closer.closed(Side::Writer);
+    tokio::pin!(closed);
+    let mut batch = Pending::default();
     loop {
+        // Wait for anything to send; then send everything there is in one write. The match
+        // queues an interval's events and roster with its snapshot, so they leave together:
+        // one write per client per interval.
         tokio::select! {
             biased;
-            () = closer.closed() => break,
-            m = ctl.recv() => match m {
-                Some(b) => {
-                    // Queue everything waiting, then one flush (one write for the batch).
-                    let mut ok = sink.feed(Message::Binary(b)).await.is_ok();
-                    while ok && let Ok(more) = ctl.try_recv() {
-                        ok = sink.feed(Message::Binary(more)).await.is_ok();
-                    }
-                    if !ok || sink.flush().await.is_err() { break; }
-                }
-                None => break,
-            },
-            r = snaps.changed() => {
-                if r.is_err() { break; }
-                let slot = {
-                    let guard = snaps.borrow_and_update();
-                    // Stored under the slot's read lock, so the match's next replace (write
-                    // lock) sees it; offers skipped over were counted by the match.
-                    taken.store(guard.seq, Ordering::Release);
-                    guard.clone()
-                };
-                // Events queued for this interval go first, then the parts; one flush.
-                let mut ok = true;
-                while ok && let Ok(more) = ctl.try_recv() {
-                    ok = sink.feed(Message::Binary(more)).await.is_ok();
-                }
-                for part in slot.parts.iter() {
-                    if !ok {
-                        break;
-                    }
-                    ok = sink.feed(Message::Binary(part.clone())).await.is_ok();
-                }
-                ok = ok && sink.flush().await.is_ok();
-                if !ok {
-                    closer.close();
-                } else {
-                    sent.store(slot.tick, Ordering::Release);
-                }
+            () = &mut closed => break,
+            () = outbox.take(&mut batch) => {}
+        }
+        let mut ok = true;
+        for m in batch.control.drain(..) {
+            if ok {
+                ok = sink.feed(Message::Binary(m)).await.is_ok();
             }
+        }
+        let snapshot = batch.snapshot.take();
+        if let Some(slot) = &snapshot {
+            for part in slot.parts.iter() {
+                if !ok {
+                    break;
+                }
+                ok = sink.feed(Message::Binary(part.clone())).await.is_ok();
+            }
+        }
+        ok = ok && sink.flush().await.is_ok();
+        if !ok {
+            closer.close();
+            break;
+        }
+        if let Some(slot) = snapshot {
+            outbox.sent.store(slot.tick, Ordering::Release);
         }
     }
     if let Some(last) = closer.take_last() {
