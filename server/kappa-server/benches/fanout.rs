@@ -16,7 +16,8 @@
 //! "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the match keeps
 //! its 60 ticks per second. A spectator that gets a `Kick` or an `Error` is counted and named.
 //!
-//! Server logs go to stderr with `RUST_LOG` (e.g. `RUST_LOG=kappa_server=info`).
+//! Server logs go to stderr with `RUST_LOG` (e.g. `RUST_LOG=kappa_server=info`); `FANOUT_ALL=1`
+//! goes on past the first level not kept; `FANOUT_MEASURE_SECS` sets the window (e.g. to profile).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -50,6 +51,18 @@ const CONNECTING: usize = 64;
 const PING_EVERY: Duration = Duration::from_secs(1);
 /// Any fixed mask: the server unmasks whatever key it is given.
 const MASK: [u8; 4] = [0x5a, 0xc3, 0x19, 0x7e];
+
+/// Acknowledge every n-th complete snapshot (`FANOUT_ACK_EVERY`, default 1 = every one, as the
+/// browser does). Only a what-if for a protocol where spectators ack less: the server's
+/// baseline for a spectator is the last snapshot it handed to TCP, so the acks only keep the
+/// session from the idle timeout and carry `Ack 0`.
+fn ack_every() -> u64 {
+    std::env::var("FANOUT_ACK_EVERY")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or(1)
+}
 
 /// What every spectator adds to.
 #[derive(Default)]
@@ -113,6 +126,8 @@ async fn spectate(tcp: tokio::net::TcpStream, snaps: Arc<AtomicU64>, totals: Arc
     let mut have = 0usize;
     let mut nonce = 0u32;
     let mut next_ping = Instant::now();
+    let mut complete = 0u64;
+    let ack_every = ack_every();
     while let Ok(r) = rx.read(&mut buf[have..]).await {
         if r == 0 {
             break;
@@ -144,9 +159,12 @@ async fn spectate(tcp: tokio::net::TcpStream, snaps: Arc<AtomicU64>, totals: Arc
                     if payload[5..9] == [0xff; 4] {
                         totals.keyframes.fetch_add(1, Ordering::Relaxed);
                     }
-                    let mut ack = [kappa_proto::consts::MSG_ACK, 0, 0, 0, 0];
-                    ack[1..5].copy_from_slice(&payload[1..5]);
-                    client_frame(&mut out, &ack);
+                    complete += 1;
+                    if complete.is_multiple_of(ack_every) {
+                        let mut ack = [kappa_proto::consts::MSG_ACK, 0, 0, 0, 0];
+                        ack[1..5].copy_from_slice(&payload[1..5]);
+                        client_frame(&mut out, &ack);
+                    }
                 }
                 (2, Some(MSG_KICK | MSG_ERROR)) if payload.len() >= 3 => {
                     totals.ended.fetch_add(1, Ordering::Relaxed);
@@ -159,7 +177,7 @@ async fn spectate(tcp: tokio::net::TcpStream, snaps: Arc<AtomicU64>, totals: Arc
         }
         buf.copy_within(at..have, 0);
         have -= at;
-        if !out.is_empty() {
+        if !out.is_empty() || (ack_every > 1 && Instant::now() >= next_ping) {
             let now = Instant::now();
             if now >= next_ping {
                 next_ping = now + PING_EVERY;
@@ -389,7 +407,10 @@ fn main() {
             println!("           (connecting this level took {connect_secs:.1} s)");
             if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 {
                 println!("not kept at {level}: the largest level kept is the one before");
-                break;
+                // `FANOUT_ALL=1` measures the remaining levels anyway (for a full table).
+                if std::env::var_os("FANOUT_ALL").is_none() {
+                    break;
+                }
             }
         }
     });
