@@ -3,7 +3,7 @@
 // lead, ping/RTT, reconnect with the rejoin token and backoff, error and kick codes.
 
 import { describe, expect, it } from 'vitest';
-import { decodeClientMsg, serverMsgBytes } from 'kappa-proto';
+import { ACK_INTERVAL_SNAPSHOTS, decodeClientMsg, serverMsgBytes } from 'kappa-proto';
 import type { ClientMsg, Input, ServerMsg, ShipRecord, Snapshot } from 'kappa-proto';
 import { surface } from '../geom/surface';
 import { Predictor, constantsFromWire } from './predict';
@@ -140,20 +140,24 @@ describe('session: join', () => {
 });
 
 describe('session: snapshots and acks', () => {
-  it('acknowledges every completed table with its tick', () => {
+  it('acknowledges the first completed table, then one in ACK_INTERVAL_SNAPSHOTS', () => {
     const t = joined();
     t.deliver(keyframe(502));
     t.deliver(keyframe(504));
-    expect(t.sent('Ack').map((a) => a.tick)).toEqual([502, 504]);
+    expect(t.sent('Ack').map((a) => a.tick)).toEqual([502]);
     expect(t.s.table?.tick).toBe(504);
     expect(t.s.tablesReceived).toBe(2);
+    for (let i = 2; i <= ACK_INTERVAL_SNAPSHOTS; i++) t.deliver(keyframe(502 + 2 * i));
+    const last = 502 + 2 * ACK_INTERVAL_SNAPSHOTS;
+    expect(t.sent('Ack').map((a) => a.tick)).toEqual([502, last]);
   });
 
-  it('applies a delta against a held baseline and acks it', () => {
+  it('applies a delta against a held baseline without waiting for an ack', () => {
     const t = joined();
     t.deliver(keyframe(502));
     t.deliver(delta(504, 502));
-    expect(t.sent('Ack').map((a) => a.tick)).toEqual([502, 504]);
+    expect(t.s.table?.tick).toBe(504);
+    expect(t.sent('Ack').map((a) => a.tick)).toEqual([502]);
     expect(t.s.keyframeRequests).toBe(0);
   });
 

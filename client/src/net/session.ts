@@ -14,6 +14,7 @@
  */
 
 import {
+  ACK_INTERVAL_SNAPSHOTS,
   ERR_BAD_MESSAGE,
   ERR_BAD_NAME,
   ERR_BAD_TOKEN,
@@ -216,6 +217,8 @@ export class Session {
   /** Diagnostics: keyframes asked for (`Ack 0`), tables completed, last apply error. */
   keyframeRequests = 0;
   tablesReceived = 0;
+  /** Tables completed since the last `Ack` (the first table, then one in `ACK_INTERVAL_SNAPSHOTS`). */
+  private tablesSinceAck = ACK_INTERVAL_SNAPSHOTS - 1;
   lastApplyError: ApplyError | null = null;
 
   constructor(options: SessionOptions) {
@@ -608,12 +611,19 @@ export class Session {
       if (needsKeyframe(res.error)) {
         this.keyframeRequests++;
         this.send({ type: 'Ack', tick: 0 });
+        // The keyframe that answers is acknowledged.
+        this.tablesSinceAck = ACK_INTERVAL_SNAPSHOTS - 1;
       }
       return;
     }
     const t = res.table;
     this.tablesReceived++;
-    this.send({ type: 'Ack', tick: t.tick });
+    // Deltas do not wait for acknowledgements (SPEC §3, §4.2): one Ack a second is enough.
+    this.tablesSinceAck++;
+    if (this.tablesSinceAck >= ACK_INTERVAL_SNAPSHOTS) {
+      this.tablesSinceAck = 0;
+      this.send({ type: 'Ack', tick: t.tick });
+    }
     const owd = Number.isNaN(this.rtt.srttMs) ? 0 : this.rtt.srttMs / 2;
     this.clock?.observe(t.tick, now, owd);
     if (this.latestTable === null || t.tick > this.latestTable.tick) {

@@ -1,5 +1,5 @@
 //! One headless session over the real WebSocket protocol (SPEC §2): `Join`, then every message
-//! decoded, every snapshot applied and acknowledged, inputs sent at 60 Hz for the estimated
+//! decoded, every snapshot applied (and one a second acknowledged), inputs sent at 60 Hz for the estimated
 //! server tick plus a lead, a `Ping` a second, and the checks a watching person would make.
 
 use std::sync::Arc;
@@ -220,6 +220,9 @@ pub struct Bot {
     jumps: Vec<Jump>,
     /// The table before the newest (for the jump check).
     previous: Option<Arc<Table>>,
+    /// Tables completed since the last `Ack`: the first table is acknowledged, then one in
+    /// `ACK_INTERVAL_SNAPSHOTS` (as the browser does).
+    unacked_tables: u32,
     last_table_at: Option<Instant>,
     stalled: bool,
     ping_nonce: u32,
@@ -298,6 +301,7 @@ impl Bot {
                         jump: JumpCheck::new(config.jump_bound),
                         jumps: Vec::new(),
                         previous: None,
+                        unacked_tables: kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS - 1,
                         last_table_at: None,
                         stalled: false,
                         ping_nonce: 0,
@@ -548,6 +552,8 @@ impl Bot {
                         self.note_error(format!("snapshot {} did not apply: {e}", h.tick));
                         self.stats.keyframe_requests += 1;
                         self.send(ClientMsg::Ack { tick: 0 }).await;
+                        // The keyframe that answers is acknowledged.
+                        self.unacked_tables = kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS - 1;
                     }
                 }
                 None
@@ -632,8 +638,13 @@ impl Bot {
             let tick = self.clock.tick_at(now.into_std()) + u64::from(self.lead());
             self.buttons = self.pilot.decide(self.asm.predictor(), &table, slot, tick);
         }
-        let tick = u32::try_from(table.tick).unwrap_or(u32::MAX);
-        self.send(ClientMsg::Ack { tick }).await;
+        // As the browser does (SPEC §3): an `Ack` once in ACK_INTERVAL_SNAPSHOTS tables.
+        self.unacked_tables += 1;
+        if self.unacked_tables >= kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS {
+            self.unacked_tables = 0;
+            let tick = u32::try_from(table.tick).unwrap_or(u32::MAX);
+            self.send(ClientMsg::Ack { tick }).await;
+        }
     }
 
     fn previous_of(&self, tick: u64) -> Option<Arc<Table>> {

@@ -5,8 +5,8 @@
 //! `-- 1000 2000 4000 8000`). The server runs on a single-threaded runtime in its own thread
 //! (one core), with the listening socket set up as `kappa-server` sets it up (64 KiB send
 //! buffer); the spectators are raw WebSocket clients on the main thread (the other core) that
-//! behave as the browser does: they read every byte and split it into frames, acknowledge every
-//! complete snapshot (`Ack`) and ping once a second. The match has 8 house bots and waves of
+//! behave as the browser does: they read every byte and split it into frames, acknowledge a
+//! complete snapshot once in `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3) and ping once a second. The match has 8 house bots and waves of
 //! rocks. For each level it adds spectators (64 handshakes in flight at a time), lets them settle
 //! for 2 s, then counts the complete snapshots each one receives in 5 s, and reads the server's
 //! tick rate, tick overruns (ticks started more than one period late, then caught up), dropped
@@ -52,16 +52,15 @@ const PING_EVERY: Duration = Duration::from_secs(1);
 /// Any fixed mask: the server unmasks whatever key it is given.
 const MASK: [u8; 4] = [0x5a, 0xc3, 0x19, 0x7e];
 
-/// Acknowledge every n-th complete snapshot (`FANOUT_ACK_EVERY`, default 1 = every one, as the
-/// browser does). Only a what-if for a protocol where spectators ack less: the server's
-/// baseline for a spectator is the last snapshot it handed to TCP, so the acks only keep the
-/// session from the idle timeout and carry `Ack 0`.
+/// Acknowledge every n-th complete snapshot (`FANOUT_ACK_EVERY`; default
+/// `ACK_INTERVAL_SNAPSHOTS`, as the browser and the bots do, SPEC §3). `FANOUT_ACK_EVERY=1` is
+/// the what-if of an `Ack` per snapshot.
 fn ack_every() -> u64 {
     std::env::var("FANOUT_ACK_EVERY")
         .ok()
         .and_then(|s| s.parse().ok())
         .filter(|&n| n > 0)
-        .unwrap_or(1)
+        .unwrap_or(u64::from(kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS))
 }
 
 /// What every spectator adds to.
@@ -118,7 +117,7 @@ impl Probe {
 }
 
 /// One spectator after its handshake: read every byte, split it into frames, count complete
-/// snapshots, acknowledge each one and ping once a second, as the browser does.
+/// snapshots, acknowledge one in [`ack_every`] and ping once a second, as the browser does.
 async fn spectate(tcp: tokio::net::TcpStream, snaps: Arc<AtomicU64>, totals: Arc<Totals>) {
     let (mut rx, mut tx) = tcp.into_split();
     let mut buf = vec![0u8; 64 * 1024];
@@ -177,7 +176,7 @@ async fn spectate(tcp: tokio::net::TcpStream, snaps: Arc<AtomicU64>, totals: Arc
         }
         buf.copy_within(at..have, 0);
         have -= at;
-        if !out.is_empty() || (ack_every > 1 && Instant::now() >= next_ping) {
+        if !out.is_empty() || Instant::now() >= next_ping {
             let now = Instant::now();
             if now >= next_ping {
                 next_ping = now + PING_EVERY;

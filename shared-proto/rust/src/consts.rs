@@ -166,6 +166,11 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     /// Outbound queue per connection, messages; a slow reader's older snapshots are dropped and
     /// it gets a keyframe.
     pub const OUTBOUND_QUEUE_MESSAGES: usize = 8;
+    /// A client acknowledges a received snapshot at most once in this many snapshots (one
+    /// second at the default rate); `Ack 0` (a keyframe, please) goes at once. Deltas need no
+    /// acknowledgement (their baseline is the last snapshot handed to TCP, SPEC §4.2), so an
+    /// `Ack` per snapshot would only cost every connection a message and the server a read.
+    pub const ACK_INTERVAL_SNAPSHOTS: u32 = 30;
     /// A reference older than this many snapshot intervals is republished (SPEC §4.2).
     pub const MAX_REF_AGE_SNAPSHOTS: u32 = 120;
     /// A reference is republished when the true state leaves its prediction by more than this,

@@ -91,6 +91,8 @@ export const IDLE_TIMEOUT_SECONDS = 15;
 export const REJOIN_GRACE_SECONDS = 30;
 /** Outbound queue per connection, messages; a slow reader's older snapshots are dropped and it gets a keyframe. */
 export const OUTBOUND_QUEUE_MESSAGES = 8;
+/** A client acknowledges a received snapshot at most once in this many snapshots (one second at the default rate); `Ack 0` (a keyframe, please) goes at once. Deltas need no acknowledgement (their baseline is the last snapshot handed to TCP, SPEC §4.2), so an `Ack` per snapshot would only cost every connection a message and the server a read. */
+export const ACK_INTERVAL_SNAPSHOTS = 30;
 /** A reference older than this many snapshot intervals is republished (SPEC §4.2). */
 export const MAX_REF_AGE_SNAPSHOTS = 120;
 /** A reference is republished when the true state leaves its prediction by more than this, metric units (1 unit = 1 km: 1 m). About 45 quantization half-steps on the octagon. */
