@@ -169,6 +169,15 @@ pub fn host_busy_seconds() -> Option<f64> {
     Some((total - idle) / 100.0)
 }
 
+/// CPU time the hypervisor took from this machine since boot (`steal`, all CPUs), seconds.
+#[must_use]
+pub fn host_steal_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/stat").ok()?;
+    let line = stat.lines().next()?.strip_prefix("cpu ")?;
+    let steal: f64 = line.split_whitespace().nth(7)?.parse().ok()?;
+    Some(steal / 100.0)
+}
+
 impl ServerProcess {
     /// Start the server and wait until `/healthz` answers.
     ///
@@ -380,6 +389,31 @@ async fn wait_healthy(child: &mut Child, addr: SocketAddr) -> anyhow::Result<()>
         tokio::time::sleep(Duration::from_millis(50)).await;
     }
     bail!("kappa-server did not answer {url} within {START_TIMEOUT:?}")
+}
+
+/// Give every thread of this process the nice value `nice` (Linux: nice is per thread, so each
+/// one in `/proc/self/task` is set; threads started later inherit it from their parent). Returns
+/// how many were set.
+///
+/// # Errors
+/// When `/proc/self/task` cannot be read or a thread refuses the new value.
+pub fn renice_own_threads(nice: i32) -> std::io::Result<usize> {
+    let mut n = 0;
+    for entry in std::fs::read_dir("/proc/self/task")? {
+        let tid = entry?
+            .file_name()
+            .to_str()
+            .and_then(|t| t.parse::<i32>().ok())
+            .and_then(rustix::process::Pid::from_raw);
+        let Some(tid) = tid else { continue };
+        match rustix::process::setpriority_process(Some(tid), nice) {
+            Ok(()) => n += 1,
+            // The thread ended between the listing and the call.
+            Err(rustix::io::Errno::SRCH) => {}
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(n)
 }
 
 #[cfg(test)]

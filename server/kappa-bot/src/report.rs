@@ -39,6 +39,55 @@ pub struct SamplePoint {
     /// its threads): > 0 means the machine preempted the server.
     #[serde(default)]
     pub server_wait_cores: Option<f64>,
+    /// CPU time the hypervisor took from this machine over the interval (`steal` in
+    /// `/proc/stat`, all CPUs), seconds.
+    #[serde(default)]
+    pub steal_s: Option<f64>,
+}
+
+/// Whole-machine stalls: sample intervals in which the hypervisor took at least
+/// [`HOST_STALL_STEAL_S`] of CPU (`steal` in `/proc/stat`). While a virtual machine does not
+/// run, no tick of any match can start on time; the overruns of such an interval and the next
+/// are counted here as well as in the total.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct HostStalls {
+    /// Sample intervals with a stall.
+    pub intervals: u64,
+    /// The most CPU taken in one interval, ms.
+    pub max_steal_ms: f64,
+    /// CPU taken over the whole run, ms.
+    pub total_steal_ms: f64,
+    /// Overruns in stall intervals (and the interval after each).
+    pub overruns_during: u64,
+}
+
+/// One jiffy of `steal` (10 ms): the hypervisor held a CPU for a measurable time.
+pub const HOST_STALL_STEAL_S: f64 = 0.01;
+
+impl HostStalls {
+    /// From the samples (cumulative overruns, per-interval steal).
+    #[must_use]
+    pub fn from_samples(samples: &[SamplePoint]) -> Self {
+        let mut out = Self::default();
+        let mut prev_overruns = 0.0;
+        let mut prev_stalled = false;
+        for p in samples {
+            let steal = p.steal_s.unwrap_or(0.0);
+            let stalled = steal >= HOST_STALL_STEAL_S;
+            out.total_steal_ms += steal * 1e3;
+            if stalled {
+                out.intervals += 1;
+                out.max_steal_ms = out.max_steal_ms.max(steal * 1e3);
+            }
+            let new = (p.overruns - prev_overruns).max(0.0);
+            if stalled || prev_stalled {
+                out.overruns_during += new as u64;
+            }
+            prev_overruns = p.overruns;
+            prev_stalled = stalled;
+        }
+        out
+    }
 }
 
 /// Tick-time figures over the whole run (all matches), from the server's histogram.
@@ -83,6 +132,9 @@ pub struct CpuFigures {
     pub server_wait_cores: Option<f64>,
     /// Cores of the machine.
     pub cores: usize,
+    /// The bots' nice value (`--bots-nice`; 0: not reniced).
+    #[serde(default)]
+    pub bots_nice: i32,
 }
 
 /// Server memory.
@@ -135,6 +187,9 @@ pub struct Report {
     pub tick: TickFigures,
     /// Ticks that started more than a period late.
     pub overruns: u64,
+    /// Whole-machine stalls and the overruns in them.
+    #[serde(default)]
+    pub host_stalls: HostStalls,
     /// Snapshots dropped for slow readers.
     pub snapshots_dropped: u64,
     /// Bytes the server sent (`kappa_bytes_out_total` over the run).
@@ -277,6 +332,17 @@ impl Report {
             fmt_opt(self.tick.cpu_max_bound_us, 0),
             self.overruns
         );
+        let st = &self.host_stalls;
+        let _ = writeln!(
+            s,
+            "  host stalls (hypervisor steal ≥ {} ms in a sample): {} intervals, max {:.0} ms, {:.0} ms in all; overruns in them {}, outside them {}",
+            HOST_STALL_STEAL_S * 1e3,
+            st.intervals,
+            st.max_steal_ms,
+            st.total_steal_ms,
+            st.overruns_during,
+            self.overruns.saturating_sub(st.overruns_during)
+        );
         let _ = writeln!(
             s,
             "  RSS {} → {} (warm {}) MiB, growth {} %",
@@ -287,11 +353,12 @@ impl Report {
         );
         let _ = writeln!(
             s,
-            "  CPU cores (of {}): server {} (+{} waiting for a CPU), bots {}, rest of the machine {} (max {})",
+            "  CPU cores (of {}): server {} (+{} waiting for a CPU), bots {} (nice {}), rest of the machine {} (max {})",
             self.cpu.cores,
             fmt_opt(self.cpu.server_cores, 2),
             fmt_opt(self.cpu.server_wait_cores, 2),
             fmt_opt(self.cpu.soak_cores, 2),
+            self.cpu.bots_nice,
             fmt_opt(self.cpu.other_cores, 2),
             fmt_opt(self.cpu.other_cores_max, 2)
         );
@@ -626,6 +693,32 @@ mod tests {
             "limit, p50, p99, rss (no CPU samples)"
         );
         assert!(!svg.contains("NaN"));
+    }
+
+    #[test]
+    fn host_stalls_take_the_overruns_of_their_interval_and_the_next() {
+        let p = |overruns: f64, steal: f64| SamplePoint {
+            overruns,
+            steal_s: Some(steal),
+            ..SamplePoint::default()
+        };
+        // Cumulative overruns 0, 0, 25, 50, 50, 53: a stall in the third interval explains
+        // its 25 and the next interval's 25 catch-up ticks; the last 3 are the server's.
+        let samples = [
+            p(0.0, 0.0),
+            p(0.0, 0.0),
+            p(25.0, 0.03),
+            p(50.0, 0.0),
+            p(50.0, 0.0),
+            p(53.0, 0.0),
+        ];
+        let st = HostStalls::from_samples(&samples);
+        assert_eq!(st.intervals, 1);
+        assert_eq!(st.overruns_during, 50);
+        assert!((st.max_steal_ms - 30.0).abs() < 1e-9);
+        // A steal below one jiffy is no stall.
+        let st = HostStalls::from_samples(&[p(0.0, 0.0), p(4.0, 0.005)]);
+        assert_eq!((st.intervals, st.overruns_during), (0, 0));
     }
 
     #[test]

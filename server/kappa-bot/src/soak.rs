@@ -132,6 +132,11 @@ pub struct SoakArgs {
     /// Where report.json, chart.svg and server.log go.
     #[arg(long, default_value = "target/soak")]
     pub out: PathBuf,
+    /// Nice value for kappa-soak's own threads (the bots) once the child server runs (0: leave
+    /// them as they are). The load generator shares the machine with the server it measures;
+    /// at the default the scheduler runs the server first, as a machine of its own would.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(i32).range(0..=19))]
+    pub bots_nice: i32,
     /// Time excluded from the RSS growth (allocator arenas, snapshot histories and per-client
     /// buffers filling up as the waves grow). Default: a quarter of --duration, at least 15 s
     /// (a 25-match run plateaus after ~2.5 minutes).
@@ -163,7 +168,8 @@ pub struct SoakArgs {
     /// Threshold: tick-time p99 (all matches, whole run).
     #[arg(long, default_value = "2ms", value_parser = parse_duration)]
     pub max_tick_p99: Duration,
-    /// Threshold: ticks started more than a period late.
+    /// Threshold: ticks started more than a period late, outside the sample intervals in which
+    /// the hypervisor held the machine (`steal` ≥ 10 ms; the report gives both counts).
     #[arg(long, default_value_t = 0)]
     pub max_overruns: u64,
     /// Threshold: desyncs (hashes that differ from the offline replay).
@@ -344,6 +350,8 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
 
     // The server.
     let mut child = None;
+    // The nice value the bots got (0: none).
+    let mut bots_nice = 0;
     let base = match &args.server {
         Some(url) => url.trim_end_matches('/').to_owned(),
         None => {
@@ -356,6 +364,17 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
             opts.args.extend(args.server_args.iter().cloned());
             let p = ServerProcess::start(opts).await?;
             info!(pid = p.pid(), url = %p.url(), "kappa-server started");
+            if args.bots_nice > 0 {
+                match crate::process::renice_own_threads(args.bots_nice) {
+                    Ok(n) => {
+                        bots_nice = args.bots_nice;
+                        info!(threads = n, nice = bots_nice, "bots reniced");
+                    }
+                    Err(e) => {
+                        warn!(error = %e, "could not renice the bots; they compete with the server")
+                    }
+                }
+            }
             let url = p.url();
             child = Some(p);
             url
@@ -425,6 +444,7 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
             child
                 .as_ref()
                 .and_then(ServerProcess::runqueue_wait_seconds),
+            crate::process::host_steal_seconds(),
         )
     };
     let mut cpu_prev = cpu_now(&child);
@@ -452,9 +472,11 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
         let other_cores = rate(cpu.2, cpu_prev.2)
             .map(|host| (host - server_cores.unwrap_or(0.0) - soak_cores.unwrap_or(0.0)).max(0.0));
         let server_wait_cores = rate(cpu.4, cpu_prev.4);
+        let steal_s = cpu.5.zip(cpu_prev.5).map(|(a, b)| (a - b).max(0.0));
         cpu_prev = cpu;
         samples.push(SamplePoint {
             server_wait_cores,
+            steal_s,
             server_cores,
             soak_cores,
             other_cores,
@@ -696,6 +718,7 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
         },
         tick,
         overruns: delta("kappa_tick_overruns_total") as u64,
+        host_stalls: crate::report::HostStalls::from_samples(&samples),
         snapshots_dropped: delta("kappa_snapshots_dropped_total") as u64,
         bytes_out: bytes_out as u64,
         bytes_per_second_per_client: per_client(bytes_out),
@@ -715,6 +738,7 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
                     .reduce(f64::max),
                 server_wait_cores: mean(|p| p.server_wait_cores),
                 cores: std::thread::available_parallelism().map_or(0, usize::from),
+                bots_nice,
             }
         },
         rss: RssFigures {
@@ -752,7 +776,15 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
             report.tick.p99_us,
             args.max_tick_p99.as_secs_f64() * 1e6,
         ),
-        Check::at_most("overruns", f(report.overruns), args.max_overruns as f64),
+        // A tick cannot start while the hypervisor holds the machine: those overruns are the
+        // host's (reported above with the stalls), the rest are the server's.
+        Check::at_most(
+            "overruns outside host stalls",
+            f(report
+                .overruns
+                .saturating_sub(report.host_stalls.overruns_during)),
+            args.max_overruns as f64,
+        ),
         Check::at_most(
             "desyncs",
             verify_ok.then_some(report.desyncs as f64),
