@@ -391,19 +391,20 @@ async fn wait_healthy(child: &mut Child, addr: SocketAddr) -> anyhow::Result<()>
     bail!("kappa-server did not answer {url} within {START_TIMEOUT:?}")
 }
 
-/// Give every thread of this process the nice value `nice` (Linux: nice is per thread, so each
-/// one in `/proc/self/task` is set; threads started later inherit it from their parent). Returns
-/// how many were set.
+/// Give every thread of this process but `except` the nice value `nice` (Linux: nice is per
+/// thread, so each one in `/proc/self/task` is set; threads started later inherit it from their
+/// parent). Returns how many were set.
 ///
 /// # Errors
 /// When `/proc/self/task` cannot be read or a thread refuses the new value.
-pub fn renice_own_threads(nice: i32) -> std::io::Result<usize> {
+pub fn renice_own_threads(nice: i32, except: Option<i32>) -> std::io::Result<usize> {
     let mut n = 0;
     for entry in std::fs::read_dir("/proc/self/task")? {
         let tid = entry?
             .file_name()
             .to_str()
             .and_then(|t| t.parse::<i32>().ok())
+            .filter(|t| Some(*t) != except)
             .and_then(rustix::process::Pid::from_raw);
         let Some(tid) = tid else { continue };
         match rustix::process::setpriority_process(Some(tid), nice) {
@@ -414,6 +415,63 @@ pub fn renice_own_threads(nice: i32) -> std::io::Result<usize> {
         }
     }
     Ok(n)
+}
+
+/// A thread that sleeps 1 ms at a time and records every wake-up later than one tick period:
+/// the whole machine stalled (it keeps nice 0 and needs microseconds of CPU, so on a machine
+/// with a core to spare nothing else delays it that long).
+#[derive(Debug)]
+pub struct StallProbe {
+    stalls: std::sync::Arc<std::sync::Mutex<Vec<(std::time::Instant, Duration)>>>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    /// The probe thread's id (to leave it out of [`renice_own_threads`]).
+    pub tid: Option<i32>,
+}
+
+impl StallProbe {
+    /// Start the probe; a gap of more than `threshold` between two wake-ups is a stall.
+    #[must_use]
+    pub fn start(threshold: Duration) -> Self {
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let stalls = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        let stop = std::sync::Arc::new(AtomicBool::new(false));
+        let (tx, rx) = std::sync::mpsc::channel();
+        let (st, sp) = (stalls.clone(), stop.clone());
+        let spawned = std::thread::Builder::new()
+            .name("stall-probe".into())
+            .spawn(move || {
+                let _ = tx.send(rustix::thread::gettid().as_raw_nonzero().get());
+                let mut last = std::time::Instant::now();
+                while !sp.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(1));
+                    let now = std::time::Instant::now();
+                    let gap = now - last;
+                    if gap > threshold {
+                        st.lock()
+                            .unwrap_or_else(|e| e.into_inner())
+                            .push((last, gap));
+                    }
+                    last = now;
+                }
+            });
+        let tid = spawned.ok().and_then(|_| rx.recv().ok());
+        Self { stalls, stop, tid }
+    }
+
+    /// The stalls so far: when each began and how long it lasted.
+    #[must_use]
+    pub fn stalls(&self) -> Vec<(std::time::Instant, Duration)> {
+        self.stalls
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+}
+
+impl Drop for StallProbe {
+    fn drop(&mut self) {
+        self.stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
 }
 
 #[cfg(test)]

@@ -45,14 +45,21 @@ pub struct SamplePoint {
     pub steal_s: Option<f64>,
 }
 
-/// Whole-machine stalls: sample intervals in which the hypervisor took at least
-/// [`HOST_STALL_STEAL_S`] of CPU (`steal` in `/proc/stat`). While a virtual machine does not
-/// run, no tick of any match can start on time; the overruns of such an interval and the next
-/// are counted here as well as in the total.
+/// Whole-machine stalls: sample intervals in which the stall probe (a thread of kappa-soak
+/// that sleeps 1 ms at a time, at nice 0) woke more than a tick period late, or the hypervisor
+/// took at least [`HOST_STALL_STEAL_S`] of CPU (`steal` in `/proc/stat`). While the machine
+/// does not run, no tick of any match can start on time; the overruns of such an interval and
+/// the next are counted here as well as in the total.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct HostStalls {
     /// Sample intervals with a stall.
     pub intervals: u64,
+    /// Gaps the probe saw (over the run), and the longest, ms.
+    #[serde(default)]
+    pub probe_gaps: u64,
+    /// The longest gap the probe saw, ms.
+    #[serde(default)]
+    pub max_gap_ms: f64,
     /// The most CPU taken in one interval, ms.
     pub max_steal_ms: f64,
     /// CPU taken over the whole run, ms.
@@ -65,15 +72,26 @@ pub struct HostStalls {
 pub const HOST_STALL_STEAL_S: f64 = 0.01;
 
 impl HostStalls {
-    /// From the samples (cumulative overruns, per-interval steal).
+    /// From the samples (cumulative overruns, per-interval steal) and the probe's gaps
+    /// (`(start, length)`, seconds since the load started, as the samples' `t_s`).
     #[must_use]
-    pub fn from_samples(samples: &[SamplePoint]) -> Self {
-        let mut out = Self::default();
+    pub fn from_samples(samples: &[SamplePoint], gaps: &[(f64, f64)]) -> Self {
+        let mut out = Self {
+            probe_gaps: gaps.len() as u64,
+            max_gap_ms: gaps.iter().map(|g| g.1 * 1e3).fold(0.0, f64::max),
+            ..Self::default()
+        };
         let mut prev_overruns = 0.0;
         let mut prev_stalled = false;
+        let mut prev_t = f64::NEG_INFINITY;
         for p in samples {
             let steal = p.steal_s.unwrap_or(0.0);
-            let stalled = steal >= HOST_STALL_STEAL_S;
+            // A gap that ended in this interval.
+            let gap = gaps
+                .iter()
+                .any(|&(at, len)| at + len > prev_t && at + len <= p.t_s);
+            let stalled = gap || steal >= HOST_STALL_STEAL_S;
+            prev_t = p.t_s;
             out.total_steal_ms += steal * 1e3;
             if stalled {
                 out.intervals += 1;
@@ -335,11 +353,13 @@ impl Report {
         let st = &self.host_stalls;
         let _ = writeln!(
             s,
-            "  host stalls (hypervisor steal ≥ {} ms in a sample): {} intervals, max {:.0} ms, {:.0} ms in all; overruns in them {}, outside them {}",
+            "  host stalls (a probe woke > 1 tick late: {} gaps, max {:.0} ms; or steal ≥ {} ms, max {:.0} ms, {:.0} ms in all): {} intervals; overruns in them {}, outside them {}",
+            st.probe_gaps,
+            st.max_gap_ms,
             HOST_STALL_STEAL_S * 1e3,
-            st.intervals,
             st.max_steal_ms,
             st.total_steal_ms,
+            st.intervals,
             st.overruns_during,
             self.overruns.saturating_sub(st.overruns_during)
         );
@@ -697,10 +717,15 @@ mod tests {
 
     #[test]
     fn host_stalls_take_the_overruns_of_their_interval_and_the_next() {
-        let p = |overruns: f64, steal: f64| SamplePoint {
-            overruns,
-            steal_s: Some(steal),
-            ..SamplePoint::default()
+        let mut t = 0.0;
+        let mut p = |overruns: f64, steal: f64| {
+            t += 1.0;
+            SamplePoint {
+                t_s: t,
+                overruns,
+                steal_s: Some(steal),
+                ..SamplePoint::default()
+            }
         };
         // Cumulative overruns 0, 0, 25, 50, 50, 53: a stall in the third interval explains
         // its 25 and the next interval's 25 catch-up ticks; the last 3 are the server's.
@@ -712,13 +737,17 @@ mod tests {
             p(50.0, 0.0),
             p(53.0, 0.0),
         ];
-        let st = HostStalls::from_samples(&samples);
+        let st = HostStalls::from_samples(&samples, &[]);
         assert_eq!(st.intervals, 1);
         assert_eq!(st.overruns_during, 50);
         assert!((st.max_steal_ms - 30.0).abs() < 1e-9);
-        // A steal below one jiffy is no stall.
-        let st = HostStalls::from_samples(&[p(0.0, 0.0), p(4.0, 0.005)]);
+        // A steal below one jiffy is no stall; a probe gap ending in (5, 6] is.
+        let quiet = [p(0.0, 0.0), p(4.0, 0.005)];
+        let st = HostStalls::from_samples(&quiet, &[]);
         assert_eq!((st.intervals, st.overruns_during), (0, 0));
+        let st = HostStalls::from_samples(&quiet, &[(7.95, 0.04)]);
+        assert_eq!((st.intervals, st.overruns_during, st.probe_gaps), (1, 4, 1));
+        assert!((st.max_gap_ms - 40.0).abs() < 1e-9);
     }
 
     #[test]

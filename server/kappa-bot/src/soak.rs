@@ -352,6 +352,10 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
     let mut child = None;
     // The nice value the bots got (0: none).
     let mut bots_nice = 0;
+    // Whole-machine stalls, seen from outside the server (a tick period's gap).
+    let probe = crate::process::StallProbe::start(Duration::from_secs_f64(
+        1.0 / f64::from(kappa_sim::config::TICKS_PER_SECOND),
+    ));
     let base = match &args.server {
         Some(url) => url.trim_end_matches('/').to_owned(),
         None => {
@@ -365,7 +369,7 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
             let p = ServerProcess::start(opts).await?;
             info!(pid = p.pid(), url = %p.url(), "kappa-server started");
             if args.bots_nice > 0 {
-                match crate::process::renice_own_threads(args.bots_nice) {
+                match crate::process::renice_own_threads(args.bots_nice, probe.tid) {
                     Ok(n) => {
                         bots_nice = args.bots_nice;
                         info!(threads = n, nice = bots_nice, "bots reniced");
@@ -718,7 +722,20 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
         },
         tick,
         overruns: delta("kappa_tick_overruns_total") as u64,
-        host_stalls: crate::report::HostStalls::from_samples(&samples),
+        host_stalls: {
+            let t0 = t0.into_std();
+            let seen: Vec<(f64, f64)> = probe
+                .stalls()
+                .iter()
+                .map(|(at, gap)| {
+                    let at = at
+                        .checked_duration_since(t0)
+                        .map_or(-1.0, |d| d.as_secs_f64());
+                    (at, gap.as_secs_f64())
+                })
+                .collect();
+            crate::report::HostStalls::from_samples(&samples, &seen)
+        },
         snapshots_dropped: delta("kappa_snapshots_dropped_total") as u64,
         bytes_out: bytes_out as u64,
         bytes_per_second_per_client: per_client(bytes_out),
