@@ -55,8 +55,10 @@ e2e: client-build
 ## machine shares its two cores with the build, so the timing bound here is loose (0.5 % of
 ## ticks may start late and catch up); the 10-minute figures with 0 overruns come from
 ## `make soak-10m` on a quiet machine. Desyncs, disconnects, protocol errors, panics and RSS
-## growth are strict.
-SOAK_FLAGS ?= --max-overruns 54
+## growth are strict. The warm-up is half the run: in 60 s the server's memory still steps up
+## as the waves grow and the replays' input logs fill (7.1 → 7.45 MiB from 15 s to 60 s in one
+## CI run, 4.8 % against the 5 % bound; the 10-minute runs plateau at 2.3 %).
+SOAK_FLAGS ?= --max-overruns 54 --warmup 30s
 soak:
 	$(CARGO) build --release -q -p kappa-server -p kappa-bot
 	$(TARGET_DIR)/release/kappa-soak --matches 3 --bots-per-match 4 --spectators 8 --duration 60s --surface all --out target/soak $(SOAK_FLAGS)
