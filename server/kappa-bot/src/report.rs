@@ -46,7 +46,7 @@ pub struct SamplePoint {
 }
 
 /// Whole-machine stalls: sample intervals in which the stall probe (a thread of kappa-soak
-/// that sleeps 1 ms at a time, at nice 0) woke more than a tick period late, or the hypervisor
+/// that sleeps 1 ms at a time, at nice 0) woke more than half a tick period late, or the hypervisor
 /// took at least [`HOST_STALL_STEAL_S`] of CPU (`steal` in `/proc/stat`). While the machine
 /// does not run, no tick of any match can start on time; the overruns of such an interval and
 /// the next are counted here as well as in the total.
@@ -68,8 +68,9 @@ pub struct HostStalls {
     pub overruns_during: u64,
 }
 
-/// One jiffy of `steal` (10 ms): the hypervisor held a CPU for a measurable time.
-pub const HOST_STALL_STEAL_S: f64 = 0.01;
+/// Two jiffies of `steal` (20 ms) in one sample interval: more than a tick period. (Single
+/// jiffies come and go in a quarter of the seconds on this kind of VM without any tick late.)
+pub const HOST_STALL_STEAL_S: f64 = 0.02;
 
 impl HostStalls {
     /// From the samples (cumulative overruns, per-interval steal) and the probe's gaps
@@ -353,7 +354,7 @@ impl Report {
         let st = &self.host_stalls;
         let _ = writeln!(
             s,
-            "  host stalls (a probe woke > 1 tick late: {} gaps, max {:.0} ms; or steal ≥ {} ms, max {:.0} ms, {:.0} ms in all): {} intervals; overruns in them {}, outside them {}",
+            "  host stalls (a probe woke > ½ tick late: {} gaps, max {:.0} ms; or steal ≥ {} ms, max {:.0} ms, {:.0} ms in all): {} intervals; overruns in them {}, outside them {}",
             st.probe_gaps,
             st.max_gap_ms,
             HOST_STALL_STEAL_S * 1e3,
@@ -741,7 +742,7 @@ mod tests {
         assert_eq!(st.intervals, 1);
         assert_eq!(st.overruns_during, 50);
         assert!((st.max_steal_ms - 30.0).abs() < 1e-9);
-        // A steal below one jiffy is no stall; a probe gap ending in (5, 6] is.
+        // A steal below two jiffies is no stall; a probe gap ending in (7, 8] is.
         let quiet = [p(0.0, 0.0), p(4.0, 0.005)];
         let st = HostStalls::from_samples(&quiet, &[]);
         assert_eq!((st.intervals, st.overruns_during), (0, 0));

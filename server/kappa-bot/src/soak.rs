@@ -169,7 +169,7 @@ pub struct SoakArgs {
     #[arg(long, default_value = "2ms", value_parser = parse_duration)]
     pub max_tick_p99: Duration,
     /// Threshold: ticks started more than a period late, outside the sample intervals in which
-    /// the hypervisor held the machine (`steal` ≥ 10 ms; the report gives both counts).
+    /// the machine stalled (the stall probe, or `steal` ≥ 20 ms; the report gives both counts).
     #[arg(long, default_value_t = 0)]
     pub max_overruns: u64,
     /// Threshold: desyncs (hashes that differ from the offline replay).
@@ -352,9 +352,12 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
     let mut child = None;
     // The nice value the bots got (0: none).
     let mut bots_nice = 0;
-    // Whole-machine stalls, seen from outside the server (a tick period's gap).
+    // Whole-machine stalls, seen from outside the server: a gap of half a tick period (a
+    // stall that long, on top of the ticks' own wake-up jitter and the other matches' work in
+    // the same instant, makes ticks start a period late; a 1-ms sleeper at nice 0 on a machine
+    // with a core to spare wakes within a millisecond otherwise).
     let probe = crate::process::StallProbe::start(Duration::from_secs_f64(
-        1.0 / f64::from(kappa_sim::config::TICKS_PER_SECOND),
+        0.5 / f64::from(kappa_sim::config::TICKS_PER_SECOND),
     ));
     let base = match &args.server {
         Some(url) => url.trim_end_matches('/').to_owned(),
