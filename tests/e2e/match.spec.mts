@@ -320,9 +320,13 @@ test('a dropped connection shows a message and rejoins with the token', async ()
       undefined,
       { timeout: 10000 },
     );
-    const status = await page.textContent('#status');
-    assert.match(status ?? '', /Connection lost \(.+\) — rejoining (in \d+ s|now)(, attempt \d+)?…/, `the message names the retry (${status})`);
-    assert.equal(await page.getAttribute('#status', 'data-state'), 'reconnecting');
+    // text and state read together: the session may be waiting out its backoff or already dialling
+    const seen = await page.evaluate(() => {
+      const s = document.querySelector('#status');
+      return { text: s?.textContent ?? '', state: s?.getAttribute('data-state') ?? '' };
+    });
+    assert.match(seen.text, /Connection lost \(.+\) — rejoining (in \d+ s|now)(, attempt \d+)?…/, `the message names the reason and the retry (${seen.text})`);
+    assert.match(seen.state, /^(reconnecting|connecting|joining)$/, `a rejoin state (${seen.state})`);
     await page.screenshot({ path: artifact('e2e-connection-lost.png') });
     await page.waitForTimeout(1500);
 

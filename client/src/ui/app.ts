@@ -112,8 +112,8 @@ export class App {
 
   /**
    * The connection line: nothing while live; after a drop "Connection lost (why) — rejoining in
-   * N s (attempt k)" with the network layer's reason and retry timer, "Rejoining…" while the
-   * rejoin is on the wire, and why the session ended when it gave up. `#status[data-state]`
+   * N s, attempt k" with the network layer's reason and retry timer ("rejoining now" while the
+   * rejoin is on the wire), and why the session ended when it gave up. `#status[data-state]`
    * carries the state for tests.
    */
   private connectionStatus(v: MatchView): void {
@@ -126,14 +126,17 @@ export class App {
       return;
     }
     const why = c !== undefined && c.problem !== null ? ` (${c.problem.text || c.problem.name})` : '';
+    const attempt = c !== undefined && c.attempt > 0 ? `, attempt ${c.attempt}` : '';
     if (state === 'closed') {
       this.showStatus(`Disconnected${why}. Reload the page to rejoin.`);
     } else if (state === 'reconnecting') {
       const secs = c !== undefined && c.retryInMs !== null ? Math.ceil(c.retryInMs / 1000) : 0;
-      const attempt = c !== undefined && c.attempt > 0 ? `, attempt ${c.attempt}` : '';
       this.showStatus(`Connection lost${why} — rejoining ${secs > 0 ? `in ${secs} s` : 'now'}${attempt}…`);
+    } else if (this.wasLive && state === 'live') {
+      this.showStatus('Rejoined — waiting for the next snapshot…');
     } else if (this.wasLive) {
-      this.showStatus(state === 'live' ? 'Rejoined — waiting for the next snapshot…' : 'Connection lost — rejoining…');
+      // dialling, or the rejoin on the wire: the reason and the attempt stay on the line
+      this.showStatus(`Connection lost${why} — rejoining now${attempt}…`);
     } else {
       this.showStatus('Connecting…');
     }
