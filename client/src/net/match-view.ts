@@ -47,7 +47,11 @@ export interface MatchViewOptions {
 
 /** The longest a remote delay may be, ms. */
 export const MAX_DELAY_MS = 100;
-/** Snapshot intervals of remote delay by default. */
+/**
+ * Snapshot intervals of remote delay by default. It covers a spectator's stream too: spectators
+ * get their snapshots in pairs (`SPECTATOR_BATCH` = 2, SPEC §4.2), the first up to one interval
+ * late.
+ */
 export const DELAY_INTERVALS = 3;
 /** Own-ship prediction steps at most this many ticks past its table (a stalled stream). */
 const MAX_OWN_STEPS = 600;

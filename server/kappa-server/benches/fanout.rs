@@ -12,7 +12,8 @@
 //! tick rate, tick overruns (ticks started more than one period late, then caught up), dropped
 //! snapshots, keyframes, the CPU time of the server's and the spectators' threads (and the
 //! server thread's run-queue wait: time another process held its core), and the server CPU time
-//! per delivered snapshot. A level is
+//! per delivered snapshot, and the snapshots per spectator write (`SPECTATOR_BATCH`, SPEC §4.2:
+//! spectators get theirs in pairs). A level is
 //! "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the match keeps
 //! its 60 ticks per second. A spectator that gets a `Kick` or an `Error` is counted and named.
 //!
@@ -28,7 +29,7 @@ use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{MSG_ERROR, MSG_KICK, MSG_SNAPSHOT};
 use kappa_proto::msg::{ClientMsg, Role};
 use kappa_server::config::{DEFAULT_SOCKET_SEND_BUFFER_BYTES, ServerConfig};
-use kappa_server::metrics::thread_cpu_seconds;
+use kappa_server::metrics::{RoleLabel, thread_cpu_seconds};
 use kappa_sim::MatchConfig;
 use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::sync::{Semaphore, mpsc};
@@ -280,7 +281,7 @@ fn main() {
         let totals = Arc::new(Totals::default());
         let connecting = Arc::new(Semaphore::new(CONNECTING));
         println!(
-            "{:>10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>7} {:>9} {:>6} {:>7} {:>7} {:>8} {:>7} {:>7}",
+            "{:>10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>7} {:>9} {:>6} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7}",
             "spectators",
             "median/s",
             "p1/s",
@@ -294,8 +295,17 @@ fn main() {
             "srv CPU",
             "srv wait",
             "µs/snap",
-            "cli CPU"
+            "cli CPU",
+            "snap/wr"
         );
+        // Spectator writes and the snapshots they carried (SPECTATOR_BATCH per write).
+        let written = || {
+            let role = RoleLabel { role: "spectator" };
+            (
+                state.metrics.snapshot_writes.get_or_create(&role).get(),
+                state.metrics.snapshots_written.get_or_create(&role).get(),
+            )
+        };
         for &level in &levels {
             let t_connect = Instant::now();
             let (done_tx, mut done_rx) = mpsc::unbounded_channel();
@@ -347,9 +357,13 @@ fn main() {
             let keyframes0 = totals.keyframes.load(Ordering::Relaxed);
             let (srv0, cli0) = (server_probe.read(), client_probe.read());
             let tick0 = tick();
+            let written0 = written();
             tokio::time::sleep(measure()).await;
             let secs = measure().as_secs_f64();
             let tick_rate = (tick() - tick0) as f64 / secs;
+            let written1 = written();
+            let per_write =
+                (written1.1 - written0.1) as f64 / ((written1.0 - written0.0) as f64).max(1.0);
             let (srv1, cli1) = (server_probe.read(), client_probe.read());
             let srv = (srv1.0 - srv0.0) / secs;
             let srv_wait = (srv1.1 - srv0.1) / secs;
@@ -381,7 +395,7 @@ fn main() {
             let mbps = (totals.bytes.load(Ordering::Relaxed) - bytes0) as f64 / secs / 1e6;
             let p1 = rates[rates.len() / 100];
             println!(
-                "{:>10} {:>8.1} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>9} {:>6} {:>7.1} {:>6.0}% {:>7.0}% {:>7.2} {:>6.0}%",
+                "{:>10} {:>8.1} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>9} {:>6} {:>7.1} {:>6.0}% {:>7.0}% {:>7.2} {:>6.0}% {:>7.2}",
                 level,
                 rates[rates.len() / 2],
                 p1,
@@ -395,7 +409,8 @@ fn main() {
                 srv * 100.0,
                 srv_wait * 100.0,
                 srv * 1e6 / (rates.iter().sum::<f64>()).max(1.0),
-                cli * 100.0
+                cli * 100.0,
+                per_write
             );
             if ended > 0 {
                 println!(

@@ -2,8 +2,9 @@
 //! inputs, publishes references and sends every client its snapshot.
 //!
 //! Clients talk to it through [`Command`]s; it talks to them through a [`ClientLink`]: an
-//! [`Outbox`] that always holds the newest snapshot (a slow reader skips older ones instead of
-//! queueing them) and a small bounded queue for events, rosters and pongs, and a [`Closer`].
+//! [`Outbox`] that holds the newest snapshots (a player's one at a time, a spectator's in batches
+//! of [`SPECTATOR_BATCH`]; a slow reader skips older ones instead of queueing them) and a small
+//! bounded queue for events, rosters and pongs, and a [`Closer`].
 
 use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::path::PathBuf;
@@ -17,7 +18,8 @@ use futures_util::task::AtomicWaker;
 use kappa_net::Publisher;
 use kappa_proto::consts::{
     KICK_MATCH_ENDED, KICK_REPLACED, KICK_SHUTTING_DOWN, MAX_PLAYERS_PER_MATCH,
-    MAX_SPECTATORS_PER_MATCH, PROTOCOL_VERSION, REJOIN_GRACE_SECONDS, SPECTATOR_SLOT, TOKEN_BYTES,
+    MAX_SPECTATORS_PER_MATCH, PROTOCOL_VERSION, REJOIN_GRACE_SECONDS, SPECTATOR_BATCH,
+    SPECTATOR_SLOT, TOKEN_BYTES,
 };
 use kappa_proto::list::List;
 use kappa_proto::msg::{Role, RosterEntry, ServerMsg, Token, Welcome};
@@ -38,7 +40,7 @@ const MAX_EVENTS_PER_MESSAGE: usize = 80;
 /// A connection's id, unique within the server.
 pub type ConnId = u64;
 
-/// The newest snapshot for one client.
+/// One snapshot for one client.
 #[derive(Clone, Debug, Default)]
 pub struct SnapshotSlot {
     /// The snapshot's tick.
@@ -49,22 +51,26 @@ pub struct SnapshotSlot {
 
 /// One client's mailbox from the match, and what the match reads back about the client.
 ///
-/// It holds the newest snapshot (a slow reader skips older ones instead of queueing them) and a
-/// short queue of control messages (events, rosters, pongs). The match fills it under one lock
-/// and wakes the writer once per interval; the writer takes everything in one go and sends it
-/// in one write. With thousands of spectators, each of them costs the match and the writer a
-/// few cache lines per interval, not a channel per kind of message.
-#[derive(Debug, Default)]
+/// It holds the snapshots the writer has not taken yet (at most [`Outbox::batch`]: a slow reader
+/// skips older ones instead of queueing them) and a short queue of control messages (events,
+/// rosters, pongs). The match fills it under one lock and wakes the writer when a batch is
+/// complete (every interval for a player, every [`SPECTATOR_BATCH`] intervals for a spectator,
+/// SPEC §4.2); the writer takes everything in one go and sends it in one write. With thousands
+/// of spectators, each of them costs the match and the writer a few cache lines per interval,
+/// not a channel per kind of message, and the kernel one send per batch.
+#[derive(Debug)]
 pub struct Outbox {
     pending: Mutex<Pending>,
     waker: AtomicWaker,
-    /// The tick of the newest snapshot the writer handed to the transport (0: none yet). The
-    /// WebSocket runs over TCP, which delivers in order: a snapshot encoded after this one
-    /// arrives after it, so it is a valid delta baseline without waiting for the client's Ack.
+    /// Snapshots per write: 1 for a player, [`SPECTATOR_BATCH`] for a spectator.
+    batch: usize,
+    /// The tick of the newest snapshot the writer took (0: none yet), stored under the lock as
+    /// it takes it. The writer sends what it takes in order, and the WebSocket runs over TCP,
+    /// which delivers in order: a snapshot taken later arrives after it, so it is a valid delta
+    /// baseline without waiting for the client's Ack (or the write's completion).
     pub sent: AtomicU64,
     /// The newest snapshot tick the client acknowledged (0: none yet), written by the session
-    /// directly: acknowledgements arrive 30 times a second per client and need no trip through
-    /// the match's command queue.
+    /// directly: acknowledgements need no trip through the match's command queue.
     pub acked: AtomicU64,
     /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
     pub wants_keyframe: AtomicBool,
@@ -76,62 +82,166 @@ pub struct Pending {
     /// Events, rosters, pongs, oldest first: at most [`CONTROL_QUEUE_MESSAGES`]; when full,
     /// new ones are dropped for this client.
     pub control: VecDeque<Bytes>,
-    /// The newest snapshot, not yet taken by the writer.
-    pub snapshot: Option<SnapshotSlot>,
+    /// The snapshots not yet taken by the writer, oldest first, each with the number of
+    /// `control` messages queued ahead of it (they are written before it: an interval's events
+    /// just before its snapshot, SPEC §4.5). Each one's baseline is the one before it or one
+    /// the writer took earlier.
+    pub snapshots: VecDeque<(usize, SnapshotSlot)>,
+    /// A batch is complete: the writer may take everything.
+    ready: bool,
 }
 
 impl Pending {
     fn is_empty(&self) -> bool {
-        self.control.is_empty() && self.snapshot.is_none()
+        self.control.is_empty() && self.snapshots.is_empty()
     }
 }
 
+/// Where the next snapshot for a client goes, decided before it is encoded (its baseline
+/// depends on it): see [`Outbox::plan`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Plan {
+    /// Queue it after the untaken snapshot of this tick, and encode it against that one: it
+    /// is written after it, in the same write or a later one.
+    Chain(u64),
+    /// Queue it: no snapshot waits. Encode it against what the client is known to have (the
+    /// newest snapshot taken by the writer, or acknowledged).
+    Append,
+    /// A whole batch waits untaken (the writer is stuck in a send: a client that stopped
+    /// reading): replace it by this one, encoded against what the client is known to have —
+    /// never against a snapshot that is dropped.
+    Replace,
+}
+
 impl Outbox {
+    /// An outbox that hands the writer `batch` snapshots per write (at least 1).
+    #[must_use]
+    pub fn new(batch: usize) -> Self {
+        Self {
+            pending: Mutex::default(),
+            waker: AtomicWaker::new(),
+            batch: batch.max(1),
+            sent: AtomicU64::new(0),
+            acked: AtomicU64::new(0),
+            wants_keyframe: AtomicBool::new(false),
+        }
+    }
+
+    /// Snapshots per write.
+    #[must_use]
+    pub fn batch(&self) -> usize {
+        self.batch
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, Pending> {
         // Never poisoned: the lock guards queue pushes and swaps, which do not panic.
         self.pending.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// Queue a control message; `false` (dropped) when the queue is full.
+    /// Queue a control message; `false` (dropped) when the queue is full. A player's writer
+    /// sends it at once; a spectator's with its next batch of snapshots.
     pub fn push_control(&self, msg: Bytes) -> bool {
         let mut p = self.lock();
         if p.control.len() >= CONTROL_QUEUE_MESSAGES {
             return false;
         }
         p.control.push_back(msg);
+        let wake = self.batch == 1;
+        p.ready |= wake;
         drop(p);
-        self.waker.wake();
+        if wake {
+            self.waker.wake();
+        }
         true
     }
 
-    /// Queue `control` messages (as many as fit) and offer `snapshot` after them. Returns the
-    /// bytes of the control messages queued and whether an offer the writer never took was
-    /// replaced (a dropped snapshot).
-    pub fn offer(&self, control: &[Bytes], snapshot: SnapshotSlot) -> (u64, bool) {
+    /// Queue `control` messages (as many as fit) and, when `release`, wake the writer for
+    /// everything queued. Returns the bytes queued.
+    pub fn push_controls(&self, control: &[Bytes], release: bool) -> u64 {
         let mut p = self.lock();
+        let bytes = Self::queue_control(&mut p, control);
+        p.ready |= release;
+        drop(p);
+        if release {
+            self.waker.wake();
+        }
+        bytes
+    }
+
+    fn queue_control(p: &mut Pending, control: &[Bytes]) -> u64 {
         let room = CONTROL_QUEUE_MESSAGES.saturating_sub(p.control.len());
         let mut bytes = 0;
         for m in control.iter().take(room) {
             bytes += m.len() as u64;
             p.control.push_back(m.clone());
         }
-        let dropped = p.snapshot.replace(snapshot).is_some();
+        bytes
+    }
+
+    /// Where the next snapshot goes (and so which baseline it needs). Only the match offers
+    /// snapshots, so until its [`Outbox::offer`] the queue can only lose its snapshots to the
+    /// writer — and what the writer takes is written before anything taken later, so the plan
+    /// stays valid: a `Chain` baseline that was taken meanwhile is in flight ahead of the new
+    /// snapshot, and a `Replace` finds nothing left to replace.
+    #[must_use]
+    pub fn plan(&self) -> Plan {
+        let p = self.lock();
+        match p.snapshots.back() {
+            None => Plan::Append,
+            Some(_) if p.snapshots.len() >= self.batch => Plan::Replace,
+            Some((_, last)) => Plan::Chain(last.tick),
+        }
+    }
+
+    /// Queue `control` messages (as many as fit) and `snapshot` after them, as `plan` (from
+    /// [`Outbox::plan`], just before) said; wake the writer when `release` (the batch is
+    /// complete) or the queue holds a whole batch. Returns the bytes of the control messages
+    /// queued and how many untaken snapshots were replaced (dropped).
+    pub fn offer(
+        &self,
+        control: &[Bytes],
+        snapshot: SnapshotSlot,
+        plan: Plan,
+        release: bool,
+    ) -> (u64, u64) {
+        let mut p = self.lock();
+        let bytes = Self::queue_control(&mut p, control);
+        let mut dropped = 0;
+        if plan == Plan::Replace {
+            dropped = p.snapshots.len() as u64;
+            p.snapshots.clear();
+            // The replaced batch was complete; the new snapshot starts a new one.
+            p.ready = false;
+        }
+        // `Chain` and `Append` found room, and only the writer removed snapshots since.
+        let at = p.control.len();
+        p.snapshots.push_back((at, snapshot));
+        let wake = release || p.snapshots.len() >= self.batch;
+        p.ready |= wake;
         drop(p);
-        self.waker.wake();
+        if wake {
+            self.waker.wake();
+        }
         (bytes, dropped)
     }
 
-    /// Wait until something is pending, then move all of it into `into` (which must be empty;
-    /// its buffers are swapped in, so none are allocated per interval). One task may wait.
+    /// Wait until a batch is complete, then move everything pending into `into` (which must
+    /// be empty; its buffers are swapped in, so none are allocated per interval) and note the
+    /// newest snapshot taken in [`Outbox::sent`]. One task may wait.
     pub async fn take(&self, into: &mut Pending) {
         std::future::poll_fn(|cx| {
             let mut p = self.lock();
-            if p.is_empty() {
-                // Registered under the lock: a push after it wakes this registration.
+            if !p.ready || p.is_empty() {
+                // Registered under the lock: an offer after it wakes this registration.
                 self.waker.register(cx.waker());
                 return Poll::Pending;
             }
+            if let Some((_, last)) = p.snapshots.back() {
+                self.sent.store(last.tick, Ordering::Release);
+            }
             std::mem::swap(&mut *p, into);
+            p.ready = false;
+            into.ready = false;
             Poll::Ready(())
         })
         .await;
@@ -310,6 +420,9 @@ struct Client {
     role: Role,
     slot: Option<u8>,
     link: ClientLink,
+    /// Where the client's batches start, `0..batch`: spectators are spread evenly over the
+    /// phases, so each interval's writes are `1/SPECTATOR_BATCH` of them (SPEC §4.2).
+    phase: u64,
 }
 
 struct Slot {
@@ -348,6 +461,8 @@ struct Game {
     pending_events: Vec<kappa_proto::msg::Event>,
     empty_since: Option<Instant>,
     wire_constants: Vec<f64>,
+    /// The batch phase of the next spectator to join.
+    next_phase: u64,
 }
 
 /// The match task: runs until the match ends (empty timeout or shutdown), then writes the replay.
@@ -378,6 +493,7 @@ pub async fn run(
         pending_events: Vec::new(),
         empty_since: Some(Instant::now()),
         wire_constants: kappa_net::wire_constants(),
+        next_phase: 0,
     };
     game.add_bots();
     info!(match_id = %game.settings.id, surface = %game.settings.config.surface, bots = game.settings.bots, "match started");
@@ -486,8 +602,11 @@ impl Game {
         match result {
             Ok((slot, token)) => {
                 let welcome = self.welcome(req.role, slot, token);
+                let mut phase = 0;
                 if req.role == Role::Spectator {
                     self.spectators += 1;
+                    phase = self.next_phase;
+                    self.next_phase = (self.next_phase + 1) % SPECTATOR_BATCH as u64;
                 }
                 self.clients.insert(
                     req.conn,
@@ -495,6 +614,7 @@ impl Game {
                         role: req.role,
                         slot,
                         link: req.link,
+                        phase,
                     },
                 );
                 self.roster_dirty = true;
@@ -739,18 +859,32 @@ impl Game {
     fn send_snapshots(&mut self, hash: Option<u64>, before: &[Bytes]) {
         let mut cache: HashMap<(Option<u64>, u32), Arc<Vec<Bytes>>> = HashMap::new();
         let latest = self.publisher.latest().map(|t| t.tick);
+        // The snapshot's index: a batched client completes its batch when the index plus its
+        // phase ends a batch. Whatever their phase, the spectators that keep up have the same
+        // baseline, the previous snapshot (queued ahead in their batch, or the last of the
+        // batch they wrote), so each delta is encoded once for all of them (SPEC §4.2).
+        let index = latest.unwrap_or(0) / self.interval;
         for c in self.clients.values_mut() {
             let input_ack = c
                 .slot
                 .and_then(|s| self.slots[usize::from(s)].as_ref())
                 .map_or(0, |s| wire_tick(s.input_ack));
-            // The baseline: the newest snapshot known to reach the client before this one — the
-            // last one handed to TCP, or the last acknowledged; a keyframe when it asked for one
-            // or the baseline left the history.
-            let sent = c.link.outbox.sent.load(Ordering::Acquire);
-            let acked = c.link.outbox.acked.load(Ordering::Acquire);
-            let known = sent.max(acked);
-            let wants_keyframe = c.link.outbox.wants_keyframe.swap(false, Ordering::AcqRel);
+            let outbox = &c.link.outbox;
+            let batch = outbox.batch() as u64;
+            let release = (index + c.phase) % batch == batch - 1;
+            // The baseline: the newest snapshot known to reach the client before this one —
+            // the one queued just ahead of it, else the last one the writer took (TCP delivers
+            // in order) or the last acknowledged; a keyframe when it asked for one or the
+            // baseline left the history.
+            let plan = outbox.plan();
+            let known = match plan {
+                Plan::Chain(t) => t,
+                Plan::Append | Plan::Replace => outbox
+                    .sent
+                    .load(Ordering::Acquire)
+                    .max(outbox.acked.load(Ordering::Acquire)),
+            };
+            let wants_keyframe = outbox.wants_keyframe.swap(false, Ordering::AcqRel);
             let baseline = (known != 0).then_some(known).filter(|b| {
                 !wants_keyframe && Some(*b) != latest && self.publisher.table_at(*b).is_some()
             });
@@ -763,13 +897,9 @@ impl Game {
                     }
                 }
             });
-            let outbox = &c.link.outbox;
             if parts.is_empty() {
-                for m in before {
-                    if outbox.push_control(m.clone()) {
-                        self.metrics.bytes_out.inc_by(m.len() as u64);
-                    }
-                }
+                let queued = outbox.push_controls(before, release);
+                self.metrics.bytes_out.inc_by(queued);
                 continue;
             }
             let bytes: u64 = parts.iter().map(|p| p.len() as u64).sum();
@@ -779,12 +909,14 @@ impl Game {
                     tick: latest.unwrap_or(0),
                     parts: parts.clone(),
                 },
+                plan,
+                release,
             );
             self.metrics.bytes_out.inc_by(bytes + queued);
-            // The previous offer was never taken: the writer is stuck in a send (a client that
-            // stopped reading), and the newer snapshot replaces the older one.
-            if dropped {
-                self.metrics.snapshots_dropped.inc();
+            // A whole batch was never taken: the writer is stuck in a send (a client that
+            // stopped reading), and the newer snapshot replaces the older ones.
+            if dropped > 0 {
+                self.metrics.snapshots_dropped.inc_by(dropped);
             }
         }
     }
@@ -946,4 +1078,104 @@ fn wire_event(e: &Event) -> Option<kappa_proto::msg::Event> {
         },
         Event::PlayerJoined { .. } | Event::PlayerLeft { .. } => return None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use futures_util::FutureExt;
+
+    fn snap(tick: u64) -> SnapshotSlot {
+        SnapshotSlot {
+            tick,
+            parts: Arc::new(vec![Bytes::from(vec![tick as u8])]),
+        }
+    }
+
+    /// What one take hands the writer: (control messages ahead, tick) per snapshot, and the
+    /// control messages; `None` when nothing is ready.
+    fn take_now(o: &Outbox) -> Option<(Vec<(usize, u64)>, Vec<Bytes>)> {
+        let mut p = Pending::default();
+        o.take(&mut p).now_or_never()?;
+        let snaps = p.snapshots.iter().map(|(a, s)| (*a, s.tick)).collect();
+        Some((snaps, p.control.drain(..).collect()))
+    }
+
+    /// Offer as the match does: plan, then offer; returns the plan and the drops.
+    fn offer(o: &Outbox, tick: u64, control: &[Bytes], release: bool) -> (Plan, u64) {
+        let plan = o.plan();
+        let (_, dropped) = o.offer(control, snap(tick), plan, release);
+        (plan, dropped)
+    }
+
+    #[test]
+    fn a_spectator_gets_pairs_each_snapshot_after_its_events() {
+        let o = Outbox::new(2);
+        let ev = |t: u8| Bytes::from(vec![0x83, t]);
+        assert_eq!(offer(&o, 2, &[ev(2)], false), (Plan::Append, 0));
+        assert!(take_now(&o).is_none(), "half a batch waits");
+        // A pong between the two rides with the pair, and does not wake the writer.
+        assert!(o.push_control(Bytes::from_static(&[0x84])));
+        assert!(take_now(&o).is_none());
+        assert_eq!(offer(&o, 4, &[ev(4)], true), (Plan::Chain(2), 0));
+        let (snaps, control) = take_now(&o).expect("a whole batch");
+        assert_eq!(snaps, vec![(1, 2), (3, 4)]);
+        assert_eq!(control.len(), 3);
+        assert_eq!(o.sent.load(Ordering::Acquire), 4);
+        // The next pair starts from what was taken.
+        assert_eq!(offer(&o, 6, &[], false), (Plan::Append, 0));
+        assert!(take_now(&o).is_none());
+    }
+
+    #[test]
+    fn a_stuck_writer_loses_whole_batches_never_a_baseline() {
+        let o = Outbox::new(2);
+        offer(&o, 2, &[], false);
+        offer(&o, 4, &[], true);
+        // Not taken: the next snapshot replaces the pair (encoded against `sent`, 0 here).
+        assert_eq!(offer(&o, 6, &[], false), (Plan::Replace, 2));
+        assert!(
+            take_now(&o).is_none(),
+            "the new snapshot starts a new batch"
+        );
+        assert_eq!(offer(&o, 8, &[], true), (Plan::Chain(6), 0));
+        assert_eq!(take_now(&o).expect("batch").0, vec![(0, 6), (0, 8)]);
+    }
+
+    #[test]
+    fn a_plan_stays_valid_when_the_writer_takes_meanwhile() {
+        // A lone keyframe completed a batch (a spectator that joined on a batch's last
+        // snapshot); the next snapshot chains on it, and the writer takes the keyframe before
+        // the offer: the chained one goes alone after it.
+        let o = Outbox::new(2);
+        offer(&o, 4, &[], true);
+        let plan = o.plan();
+        assert_eq!(plan, Plan::Chain(4));
+        assert_eq!(take_now(&o).expect("keyframe").0, vec![(0, 4)]);
+        assert_eq!(o.offer(&[], snap(6), plan, false), (0, 0));
+        assert!(take_now(&o).is_none());
+        assert_eq!(offer(&o, 8, &[], true), (Plan::Chain(6), 0));
+        assert_eq!(take_now(&o).expect("pair").0, vec![(0, 6), (0, 8)]);
+        // A Replace whose batch was taken meanwhile drops nothing.
+        offer(&o, 10, &[], false);
+        offer(&o, 12, &[], true);
+        let plan = o.plan();
+        assert_eq!(plan, Plan::Replace);
+        assert_eq!(take_now(&o).expect("pair").0, vec![(0, 10), (0, 12)]);
+        assert_eq!(o.offer(&[], snap(14), plan, false), (0, 0));
+        assert_eq!(o.sent.load(Ordering::Acquire), 12);
+    }
+
+    #[test]
+    fn a_player_gets_every_snapshot_and_pong_at_once() {
+        let o = Outbox::new(1);
+        assert_eq!(offer(&o, 2, &[], true), (Plan::Append, 0));
+        assert_eq!(take_now(&o).expect("snapshot").0, vec![(0, 2)]);
+        assert!(o.push_control(Bytes::from_static(&[0x84])));
+        assert_eq!(take_now(&o).expect("pong").1.len(), 1);
+        offer(&o, 4, &[], true);
+        // Not taken in time: the newer one replaces it.
+        assert_eq!(offer(&o, 6, &[], true), (Plan::Replace, 1));
+        assert_eq!(take_now(&o).expect("snapshot").0, vec![(0, 6)]);
+    }
 }

@@ -54,6 +54,11 @@ pub struct Metrics {
     pub bytes_out: Counter<u64, AtomicU64>,
     /// Snapshots not queued because a client's outbound queue was full.
     pub snapshots_dropped: Counter,
+    /// Writes to clients that carried snapshots, by role (a spectator's carry a batch of
+    /// `SPECTATOR_BATCH`, a player's one).
+    pub snapshot_writes: Family<RoleLabel, Counter>,
+    /// Snapshots written to clients, by role.
+    pub snapshots_written: Family<RoleLabel, Counter>,
     /// Protocol errors answered, by error.
     pub protocol_errors: Family<ErrorLabel, Counter>,
     /// Inputs that arrived for a tick already simulated.
@@ -76,6 +81,8 @@ impl Metrics {
             tick_overruns: Counter::default(),
             bytes_out: Counter::default(),
             snapshots_dropped: Counter::default(),
+            snapshot_writes: Family::default(),
+            snapshots_written: Family::default(),
             protocol_errors: Family::default(),
             inputs_late: Counter::default(),
             replays_written: Counter::default(),
@@ -116,6 +123,16 @@ impl Metrics {
             "kappa_snapshots_dropped",
             "Snapshots dropped for a full client queue",
             m.snapshots_dropped.clone(),
+        );
+        registry.register(
+            "kappa_snapshot_writes",
+            "Writes to clients that carried snapshots, by role",
+            m.snapshot_writes.clone(),
+        );
+        registry.register(
+            "kappa_snapshots_written",
+            "Snapshots written to clients, by role",
+            m.snapshots_written.clone(),
         );
         registry.register(
             "kappa_protocol_errors",

@@ -12,6 +12,7 @@ use futures_util::stream::{SplitSink, SplitStream};
 use futures_util::{SinkExt, StreamExt};
 use kappa_proto::consts::{
     ERR_BAD_MESSAGE, ERR_JOIN_EXPECTED, ERR_OVERSIZE, IDLE_TIMEOUT_SECONDS, KICK_TIMEOUT,
+    SPECTATOR_BATCH,
 };
 use kappa_proto::msg::{Role, ServerMsg};
 use kappa_proto::session::{Action, Frame, ServerSession, Violation as MachineViolation};
@@ -113,7 +114,13 @@ pub async fn run(
             return refuse(&mut sink, &metrics, conn, &entry.id, v).await;
         }
     };
-    let outbox = Arc::new(Outbox::default());
+    // Spectators get their snapshots in batches, one write each; players one per interval
+    // (SPEC §4.2).
+    let batch = match join.role {
+        Role::Player => 1,
+        Role::Spectator => SPECTATOR_BATCH,
+    };
+    let outbox = Arc::new(Outbox::new(batch));
     let closer = Closer::default();
     let link = ClientLink {
         outbox: outbox.clone(),
@@ -161,7 +168,11 @@ pub async fn run(
     let mut reason: &'static str = "ended";
     let mut cut_off = false;
     if sink.send(Message::Binary(joined.welcome)).await.is_ok() {
-        let mut writer = tokio::spawn(write_loop(sink, outbox.clone(), closer.clone()));
+        let counters = WriteCounters {
+            writes: metrics.snapshot_writes.get_or_create(&role_label).clone(),
+            snapshots: metrics.snapshots_written.get_or_create(&role_label).clone(),
+        };
+        let mut writer = tokio::spawn(write_loop(sink, outbox.clone(), closer.clone(), counters));
         machine.admitted(role);
         let end = read_loop(
             &mut stream,
@@ -389,33 +400,54 @@ async fn read_loop(
     }
 }
 
-async fn write_loop(mut sink: SplitSink<WebSocket, Message>, outbox: Arc<Outbox>, closer: Closer) {
+/// The writer's metrics, looked up once per session.
+struct WriteCounters {
+    writes: prometheus_client::metrics::counter::Counter,
+    snapshots: prometheus_client::metrics::counter::Counter,
+}
+
+async fn write_loop(
+    mut sink: SplitSink<WebSocket, Message>,
+    outbox: Arc<Outbox>,
+    closer: Closer,
+    counters: WriteCounters,
+) {
     // Made once: a fresh `closed()` per wake-up would register again each time.
     let closed = closer.closed(Side::Writer);
     tokio::pin!(closed);
     let mut batch = Pending::default();
     loop {
-        // Wait for anything to send; then send everything there is in one write. The match
+        // Wait for a complete batch; then send everything there is in one write. The match
         // queues an interval's events and roster with its snapshot, so they leave together:
-        // one write per client per interval.
+        // one write per player per interval, one per spectator per batch of snapshots.
         tokio::select! {
             biased;
             () = &mut closed => break,
             () = outbox.take(&mut batch) => {}
         }
         let mut ok = true;
-        for m in batch.control.drain(..) {
-            if ok {
-                ok = sink.feed(Message::Binary(m)).await.is_ok();
+        let mut written = 0;
+        let mut control = batch.control.drain(..);
+        let mut fed = 0;
+        // Each snapshot after the control messages queued ahead of it (its interval's events).
+        for (before, slot) in batch.snapshots.drain(..) {
+            for m in control.by_ref().take(before.saturating_sub(fed)) {
+                fed += 1;
+                if ok {
+                    ok = sink.feed(Message::Binary(m)).await.is_ok();
+                }
             }
-        }
-        let snapshot = batch.snapshot.take();
-        if let Some(slot) = &snapshot {
             for part in slot.parts.iter() {
                 if !ok {
                     break;
                 }
                 ok = sink.feed(Message::Binary(part.clone())).await.is_ok();
+            }
+            written += 1;
+        }
+        for m in control {
+            if ok {
+                ok = sink.feed(Message::Binary(m)).await.is_ok();
             }
         }
         ok = ok && sink.flush().await.is_ok();
@@ -423,8 +455,9 @@ async fn write_loop(mut sink: SplitSink<WebSocket, Message>, outbox: Arc<Outbox>
             closer.close();
             break;
         }
-        if let Some(slot) = snapshot {
-            outbox.sent.store(slot.tick, Ordering::Release);
+        if written > 0 {
+            counters.writes.inc();
+            counters.snapshots.inc_by(written);
         }
     }
     if let Some(last) = closer.take_last() {

@@ -287,3 +287,87 @@ async fn house_bots_play() {
     drop(human);
     server.stop().await.expect("stops");
 }
+
+/// Spectators get their snapshots in pairs, one write per `SPECTATOR_BATCH` (SPEC §4.2): every
+/// snapshot tick, each a delta against the one before (so one keyframe only, and no missing
+/// baseline); players still get one snapshot per write, every interval.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn spectators_get_every_snapshot_in_pairs_and_players_one_per_write() {
+    use kappa_proto::consts::SPECTATOR_BATCH;
+    use kappa_server::metrics::RoleLabel;
+    assert_eq!(SPECTATOR_BATCH, 2, "this test counts pairs");
+    let mut server = TestServer::start(|_| {}).await;
+    let m = server
+        .create(serde_json::json!({"surface": "torus", "options": {"bots": 4}}))
+        .await;
+    let mut p = Client::connect(server.addr, &m.id, Role::Player, "pat", None)
+        .await
+        .expect("player joins");
+    // Two spectators: one of each batch phase.
+    let mut s = Client::connect(server.addr, &m.id, Role::Spectator, "sue", None)
+        .await
+        .expect("spectator joins");
+    let mut t = Client::connect(server.addr, &m.id, Role::Spectator, "tom", None)
+        .await
+        .expect("spectator joins");
+    for _ in 0..25 {
+        p.pump(Duration::from_millis(40)).await;
+        s.pump(Duration::from_millis(40)).await;
+        t.pump(Duration::from_millis(40)).await;
+    }
+    let interval = 60 / u64::from(kappa_proto::consts::DEFAULT_SNAPSHOT_RATE);
+    for (c, who) in [(&p, "player"), (&s, "spectator sue"), (&t, "spectator tom")] {
+        assert!(c.ended.is_none(), "{who}: {:?}", c.ended);
+        let ticks: Vec<u64> = c.tables.keys().copied().collect();
+        let (first, last) = (ticks[0], ticks[ticks.len() - 1]);
+        // Two seconds of snapshots at least: 30 distinct ticks a second, none missing.
+        assert!(last - first >= 2 * 60, "{who}: ticks {first}..={last}");
+        assert!(
+            ticks.windows(2).all(|w| w[1] - w[0] == interval),
+            "{who}: a snapshot is missing: {ticks:?}"
+        );
+        assert_eq!(c.keyframes, 1, "{who}: keyframes after the first");
+        assert_eq!(c.baselines[0].1, None, "{who}: the first is a keyframe");
+        for &(tick, baseline) in &c.baselines[1..] {
+            assert_eq!(
+                baseline,
+                Some(tick - interval),
+                "{who}: each delta is against the snapshot before it"
+            );
+        }
+    }
+    // Once both sessions have ended (their writers too), count snapshots per write.
+    drop((p, s, t));
+    let metrics = &server.state.metrics;
+    let open = |role| metrics.connections.get_or_create(&RoleLabel { role }).get();
+    for _ in 0..100 {
+        if open("player") == 0 && open("spectator") == 0 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(50)).await;
+    }
+    assert_eq!((open("player"), open("spectator")), (0, 0));
+    let count = |role| {
+        let writes = metrics
+            .snapshot_writes
+            .get_or_create(&RoleLabel { role })
+            .get();
+        let snapshots = metrics
+            .snapshots_written
+            .get_or_create(&RoleLabel { role })
+            .get();
+        (writes, snapshots)
+    };
+    let (writes, snapshots) = count("player");
+    assert!(snapshots >= 60, "player: {snapshots} snapshots");
+    assert_eq!(writes, snapshots, "a player's snapshots go one per write");
+    let (writes, snapshots) = count("spectator");
+    assert!(snapshots >= 120, "spectators: {snapshots} snapshots");
+    // In pairs; only a spectator's keyframe may have gone alone (a join on a pair's last
+    // snapshot).
+    assert!(
+        snapshots <= 2 * writes && 2 * writes <= snapshots + 2,
+        "spectators: {snapshots} snapshots in {writes} writes"
+    );
+    server.stop().await.expect("stops");
+}

@@ -112,6 +112,8 @@ pub struct Client {
     pub tables: BTreeMap<u64, Arc<Table>>,
     pub hashes: Vec<(u64, u64)>,
     pub keyframes: usize,
+    /// `(tick, baseline)` of every snapshot received (part 0), in order; `None` for a keyframe.
+    pub baselines: Vec<(u64, Option<u64>)>,
     pub ended: Option<Ended>,
     pub input_ack: u32,
     pub events: usize,
@@ -191,6 +193,7 @@ impl Client {
                 tables: BTreeMap::new(),
                 hashes: Vec::new(),
                 keyframes: 0,
+                baselines: Vec::new(),
                 ended: None,
                 input_ack: 0,
                 events: 0,
@@ -231,8 +234,13 @@ impl Client {
                 if let Some(h) = s.header.hash {
                     self.hashes.push((u64::from(s.header.tick), h));
                 }
-                if s.header.is_keyframe() && s.header.part == 0 {
-                    self.keyframes += 1;
+                if s.header.part == 0 {
+                    let keyframe = s.header.is_keyframe();
+                    self.keyframes += usize::from(keyframe);
+                    self.baselines.push((
+                        u64::from(s.header.tick),
+                        (!keyframe).then_some(u64::from(s.header.baseline)),
+                    ));
                 }
                 match self.asm.push(&s) {
                     Ok(Some(t)) => {
