@@ -1092,9 +1092,12 @@ mod tests {
         }
     }
 
-    /// What one take hands the writer: (control messages ahead, tick) per snapshot, and the
-    /// control messages; `None` when nothing is ready.
-    fn take_now(o: &Outbox) -> Option<(Vec<(usize, u64)>, Vec<Bytes>)> {
+    /// (control messages ahead, tick) per snapshot of a take.
+    type Taken = Vec<(usize, u64)>;
+
+    /// What one take hands the writer: the snapshots and the control messages; `None` when
+    /// nothing is ready.
+    fn take_now(o: &Outbox) -> Option<(Taken, Vec<Bytes>)> {
         let mut p = Pending::default();
         o.take(&mut p).now_or_never()?;
         let snaps = p.snapshots.iter().map(|(a, s)| (*a, s.tick)).collect();
