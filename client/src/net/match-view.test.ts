@@ -11,7 +11,7 @@ import { chartRadius } from '../geom/metric';
 import { surface as surfaceOf } from '../geom/surface';
 import type { SurfaceName } from '../geom/surface';
 import { interpolatePose } from '../geom/interpolate';
-import { dequantizeSpeed, quantizeSpeed } from 'kappa-proto';
+import { SPECTATOR_BATCH, dequantizeSpeed, quantizeSpeed } from 'kappa-proto';
 import { NetMatchView } from './match-view';
 import { Session } from './session';
 import { Sim } from './testing/harness';
@@ -124,16 +124,23 @@ describe('match view: remote entities', () => {
     }
   }
 
-  it('draws remote entities at server time − 3 snapshot intervals (100 ms)', () => {
-    const { sim, session, view } = setup('torus', 'spectator', () => 30);
-    sim.server.addRock(0.1, 0.1, 0, 0.25);
-    sim.advance(2000);
-    const now = sim.clock.now;
-    view.entities(now, []);
-    expect(view.delayTicks).toBe(6);
-    expect(view.displayTick).toBeCloseTo(session.serverTime(now) - 6, 9);
-    expect(Math.abs(view.displayTick - (sim.server.tick - 6))).toBeLessThan(1.5);
-  });
+  // A player's client: 3 snapshot intervals (100 ms); a spectator's: SPECTATOR_BATCH − 1 more,
+  // as its snapshots come in batches (SPEC §4.2).
+  for (const [role, ticks] of [
+    ['player', 6],
+    ['spectator', 6 + 2 * (SPECTATOR_BATCH - 1)],
+  ] as const) {
+    it(`draws remote entities at server time − ${ticks} ticks for a ${role}`, () => {
+      const { sim, session, view } = setup('torus', role, () => 30);
+      sim.server.addRock(0.1, 0.1, 0, 0.25);
+      sim.advance(2000);
+      const now = sim.clock.now;
+      view.entities(now, []);
+      expect(view.delayTicks).toBe(ticks);
+      expect(view.displayTick).toBeCloseTo(session.serverTime(now) - ticks, 9);
+      expect(Math.abs(view.displayTick - (sim.server.tick - ticks))).toBeLessThan(1.5);
+    });
+  }
 
   it('draws the truth of a remote rock within the quantization error', () => {
     const { sim, view } = setup('genus2', 'spectator', () => 45);

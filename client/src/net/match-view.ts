@@ -15,8 +15,8 @@
  * (the nearest lift).
  */
 
-import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, dequantizeSpeed } from 'kappa-proto';
-import type { Events, Roster, Welcome } from 'kappa-proto';
+import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
+import type { Events, Role, Roster, Welcome } from 'kappa-proto';
 import type { Isometry } from '../geom/isometry';
 import type { SurfaceName } from '../geom/surface';
 import {
@@ -35,7 +35,7 @@ import type { Reference, Table } from './table';
 import type { EntityKindName, MatchView, ViewConnection, ViewEntity, ViewPlayer } from './view';
 
 export interface MatchViewOptions {
-  /** Remote entities are drawn this many ticks behind the server. Default: 3 snapshot intervals, at most 100 ms. */
+  /** Remote entities are drawn this many ticks behind the server. Default: `defaultDelayTicks` (a player's 3 snapshot intervals, at most 100 ms; a spectator's 2 intervals more). */
   readonly delayTicks?: number;
   /** A new reference is blended in over this long, ms. Example: 100. */
   readonly blendMs?: number;
@@ -47,12 +47,18 @@ export interface MatchViewOptions {
 
 /** The longest a remote delay may be, ms. */
 export const MAX_DELAY_MS = 100;
-/**
- * Snapshot intervals of remote delay by default. It covers a spectator's stream too: spectators
- * get their snapshots in pairs (`SPECTATOR_BATCH` = 2, SPEC §4.2), the first up to one interval
- * late.
- */
+/** Snapshot intervals of remote delay by default. */
 export const DELAY_INTERVALS = 3;
+
+/**
+ * The default remote delay, ticks: `DELAY_INTERVALS` snapshot intervals, at most
+ * `MAX_DELAY_MS`; a spectator's `SPECTATOR_BATCH − 1` intervals more, as its snapshots come in
+ * batches, the first of a batch that much late (SPEC §4.2).
+ */
+export function defaultDelayTicks(role: Role, interval: number, tickMs: number): number {
+  const player = Math.min(DELAY_INTERVALS * interval, MAX_DELAY_MS / tickMs);
+  return role === 'spectator' ? player + (SPECTATOR_BATCH - 1) * interval : player;
+}
 /** Own-ship prediction steps at most this many ticks past its table (a stalled stream). */
 const MAX_OWN_STEPS = 600;
 /** Snapshots older than this mean the view is no longer live, ms. */
@@ -324,7 +330,7 @@ export class NetMatchView implements MatchView {
     this.shapesValue = w.shapes.map((s) => s.map(([x, y]) => [x / 127, y / 127] as const));
     if (p !== null) {
       const tickMs = 1000 / w.tickRate;
-      this.delay = this.options.delayTicks ?? Math.min(DELAY_INTERVALS * p.interval, MAX_DELAY_MS / tickMs);
+      this.delay = this.options.delayTicks ?? defaultDelayTicks(w.role, p.interval, tickMs);
       this.blendTicks = Math.max(1, (this.options.blendMs ?? 100) / tickMs);
     }
     this.playersDirty = true;

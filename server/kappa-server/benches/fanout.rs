@@ -13,7 +13,7 @@
 //! snapshots, keyframes, the CPU time of the server's and the spectators' threads (and the
 //! server thread's run-queue wait: time another process held its core), and the server CPU time
 //! per delivered snapshot, and the snapshots per spectator write (`SPECTATOR_BATCH`, SPEC §4.2:
-//! spectators get theirs in pairs). A level is
+//! spectators get theirs in batches). A level is
 //! "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the match keeps
 //! its 60 ticks per second. A spectator that gets a `Kick` or an `Error` is counted and named.
 //!

@@ -19,7 +19,7 @@ use kappa_bot::prom::Scrape;
 use kappa_bot::soak::SoakArgs;
 use kappa_bot::verify::{SeenHashes, verify};
 use kappa_bot::{Bot, BotConfig, ConnectError, End};
-use kappa_proto::consts::{KICK_SHUTTING_DOWN, PROTOCOL_VERSION};
+use kappa_proto::consts::{KICK_SHUTTING_DOWN, PROTOCOL_VERSION, SPECTATOR_BATCH};
 use kappa_proto::msg::{ClientMsg, Role, ServerMsg};
 use kappa_sim::Replay;
 use tokio::time::Instant;
@@ -258,27 +258,46 @@ async fn clients_that_stop_reading_are_bounded_and_harmless() {
     }
     let t0 = Instant::now();
     let tick0 = bots[4].latest().expect("table").tick;
-    // Their buffers fill …
-    bots = play_all(bots, Duration::from_secs(4)).await;
+    // Their buffers fill: the kernel's receive and send buffers hold several seconds of their
+    // stream. They ping now and then (without reading), so the idle kick leaves them in.
+    let before = metrics(&server).await.sum("kappa_snapshots_dropped_total");
+    let full = STUCK as f64 * SPECTATOR_BATCH as f64;
+    for step in 0.. {
+        bots = play_all(bots, Duration::from_millis(500)).await;
+        if step % 4 == 0 {
+            let ping = ClientMsg::Ping { nonce: step }.encode_vec().expect("ping");
+            for ws in &mut stuck {
+                ws.send(Message::Binary(ping.clone().into()))
+                    .await
+                    .expect("a stuck client still sends");
+            }
+        }
+        let dropped = metrics(&server).await.sum("kappa_snapshots_dropped_total") - before;
+        if dropped >= full {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(30),
+            "the stuck clients' buffers never filled: {dropped} snapshots dropped"
+        );
+    }
     let ma = metrics(&server).await;
     let ta = Instant::now();
-    // … and from then on the server drops what they cannot take (below the 15 s idle kick).
-    bots = play_all(bots, Duration::from_secs(6)).await;
+    // … and from then on the server drops what they cannot take.
+    bots = play_all(bots, Duration::from_secs(4)).await;
     let mb = metrics(&server).await;
     let window = ta.elapsed().as_secs_f64();
     let elapsed = t0.elapsed().as_secs_f64();
     let rss1 = server.rss_bytes().expect("RSS");
     let dropped = mb.sum("kappa_snapshots_dropped_total") - ma.sum("kappa_snapshots_dropped_total");
     let offered = 30.0 * window * STUCK as f64;
-    // The kernel still lets a few hundred bytes a second through to a client that does not
-    // read (its receive queue is collapsed), and each write that completes carries a pair of
-    // snapshots (SPECTATOR_BATCH): a stuck spectator may still get a third of its snapshots or
-    // more, the rest are dropped.
+    // Once full, a stuck client's whole batch is replaced by each next snapshot: it loses
+    // (almost) everything offered to it, and nothing piles up.
     assert!(
-        dropped > 0.25 * offered,
+        dropped > 0.8 * offered,
         "dropped {dropped} of {offered} snapshots offered to the stuck clients"
     );
-    // One snapshot slot per client: the server's memory did not grow with the backlog.
+    // At most a batch of snapshots per client: the server's memory did not grow with the backlog.
     let growth = rss1.saturating_sub(rss0);
     assert!(
         growth < 4 << 20,

@@ -288,14 +288,13 @@ async fn house_bots_play() {
     server.stop().await.expect("stops");
 }
 
-/// Spectators get their snapshots in pairs, one write per `SPECTATOR_BATCH` (SPEC §4.2): every
+/// Spectators get their snapshots in batches, one write per `SPECTATOR_BATCH` (SPEC §4.2): every
 /// snapshot tick, each a delta against the one before (so one keyframe only, and no missing
 /// baseline); players still get one snapshot per write, every interval.
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn spectators_get_every_snapshot_in_pairs_and_players_one_per_write() {
+async fn spectators_get_every_snapshot_in_batches_and_players_one_per_write() {
     use kappa_proto::consts::SPECTATOR_BATCH;
     use kappa_server::metrics::RoleLabel;
-    assert_eq!(SPECTATOR_BATCH, 2, "this test counts pairs");
     let mut server = TestServer::start(|_| {}).await;
     let m = server
         .create(serde_json::json!({"surface": "torus", "options": {"bots": 4}}))
@@ -303,20 +302,25 @@ async fn spectators_get_every_snapshot_in_pairs_and_players_one_per_write() {
     let mut p = Client::connect(server.addr, &m.id, Role::Player, "pat", None)
         .await
         .expect("player joins");
-    // Two spectators: one of each batch phase.
-    let mut s = Client::connect(server.addr, &m.id, Role::Spectator, "sue", None)
-        .await
-        .expect("spectator joins");
-    let mut t = Client::connect(server.addr, &m.id, Role::Spectator, "tom", None)
-        .await
-        .expect("spectator joins");
+    // One spectator of each batch phase (the server spreads them over the phases in turn).
+    let mut watchers = Vec::new();
+    for i in 0..SPECTATOR_BATCH {
+        let name = format!("sue{i}");
+        let c = Client::connect(server.addr, &m.id, Role::Spectator, &name, None)
+            .await
+            .expect("spectator joins");
+        watchers.push((c, format!("spectator {name}")));
+    }
     for _ in 0..25 {
         p.pump(Duration::from_millis(40)).await;
-        s.pump(Duration::from_millis(40)).await;
-        t.pump(Duration::from_millis(40)).await;
+        for (c, _) in &mut watchers {
+            c.pump(Duration::from_millis(40)).await;
+        }
     }
     let interval = 60 / u64::from(kappa_proto::consts::DEFAULT_SNAPSHOT_RATE);
-    for (c, who) in [(&p, "player"), (&s, "spectator sue"), (&t, "spectator tom")] {
+    let everyone = std::iter::once((&p, "player".to_owned()))
+        .chain(watchers.iter().map(|(c, who)| (c, who.clone())));
+    for (c, who) in everyone {
         assert!(c.ended.is_none(), "{who}: {:?}", c.ended);
         let ticks: Vec<u64> = c.tables.keys().copied().collect();
         let (first, last) = (ticks[0], ticks[ticks.len() - 1]);
@@ -337,7 +341,7 @@ async fn spectators_get_every_snapshot_in_pairs_and_players_one_per_write() {
         }
     }
     // Once both sessions have ended (their writers too), count snapshots per write.
-    drop((p, s, t));
+    drop((p, watchers));
     let metrics = &server.state.metrics;
     let open = |role| metrics.connections.get_or_create(&RoleLabel { role }).get();
     for _ in 0..100 {
@@ -363,10 +367,11 @@ async fn spectators_get_every_snapshot_in_pairs_and_players_one_per_write() {
     assert_eq!(writes, snapshots, "a player's snapshots go one per write");
     let (writes, snapshots) = count("spectator");
     assert!(snapshots >= 120, "spectators: {snapshots} snapshots");
-    // In pairs; only a spectator's keyframe may have gone alone (a join on a pair's last
-    // snapshot).
+    // In whole batches; only each spectator's first write (its keyframe, from a join in the
+    // middle of a batch) may be short.
+    let (batch, watchers) = (SPECTATOR_BATCH as u64, SPECTATOR_BATCH as u64);
     assert!(
-        snapshots <= 2 * writes && 2 * writes <= snapshots + 2,
+        snapshots <= batch * writes && batch * writes <= snapshots + (batch - 1) * watchers,
         "spectators: {snapshots} snapshots in {writes} writes"
     );
     server.stop().await.expect("stops");

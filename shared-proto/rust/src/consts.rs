@@ -174,8 +174,10 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     /// Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in
     /// batches of this many, one TCP write per batch (a player gets each one at once). Each is
     /// still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1`
-    /// intervals later than a player's, inside the client's remote delay (3 intervals).
-    pub const SPECTATOR_BATCH: usize = 2;
+    /// intervals later than a player's, and a spectator's client draws that much further
+    /// behind the server. A third of the writes (and of the kernel's TCP work per spectator)
+    /// against a snapshot per write, for at most 67 ms more delay to someone who watches.
+    pub const SPECTATOR_BATCH: usize = 3;
     /// A reference older than this many snapshot intervals is republished (SPEC §4.2).
     pub const MAX_REF_AGE_SNAPSHOTS: u32 = 120;
     /// A reference is republished when the true state leaves its prediction by more than this,
