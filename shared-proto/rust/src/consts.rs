@@ -163,9 +163,6 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     pub const IDLE_TIMEOUT_SECONDS: u32 = 15;
     /// A disconnected player's slot is kept for this long for a rejoin, seconds.
     pub const REJOIN_GRACE_SECONDS: u32 = 30;
-    /// Outbound queue per connection, messages; a slow reader's older snapshots are dropped and
-    /// it gets a keyframe.
-    pub const OUTBOUND_QUEUE_MESSAGES: usize = 8;
     /// A client acknowledges a received snapshot at most once in this many snapshots (one
     /// second at the default rate); `Ack 0` (a keyframe, please) goes at once. Deltas need no
     /// acknowledgement (their baseline is the last snapshot handed to TCP, SPEC §4.2), so an

@@ -89,8 +89,6 @@ export const MAX_CONNECTIONS = 16384;
 export const IDLE_TIMEOUT_SECONDS = 15;
 /** A disconnected player's slot is kept for this long for a rejoin, seconds. */
 export const REJOIN_GRACE_SECONDS = 30;
-/** Outbound queue per connection, messages; a slow reader's older snapshots are dropped and it gets a keyframe. */
-export const OUTBOUND_QUEUE_MESSAGES = 8;
 /** A client acknowledges a received snapshot at most once in this many snapshots (one second at the default rate); `Ack 0` (a keyframe, please) goes at once. Deltas need no acknowledgement (their baseline is the last snapshot handed to TCP, SPEC §4.2), so an `Ack` per snapshot would only cost every connection a message and the server a read. */
 export const ACK_INTERVAL_SNAPSHOTS = 30;
 /** Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in batches of this many, one TCP write per batch (a player gets each one at once). Each is still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1` intervals later than a player's, and a spectator's client draws that much further behind the server. A third of the writes (and of the kernel's TCP work per spectator) against a snapshot per write, for at most 67 ms more delay to someone who watches. */
