@@ -197,8 +197,6 @@ protocol_consts! { list_fields, "Field values (SPEC §3–4)";
     pub const SURFACE_ELLIPTIC: u8 = 1;
     /// `surface`: the genus-2 surface (octagon).
     pub const SURFACE_GENUS2: u8 = 2;
-    /// Default simulation rate, Hz.
-    pub const DEFAULT_TICK_RATE: u16 = 60;
     /// Default snapshot rate, Hz.
     pub const DEFAULT_SNAPSHOT_RATE: u16 = 30;
     /// `Welcome.options` bit 0: player-versus-player damage.

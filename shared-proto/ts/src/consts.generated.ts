@@ -114,8 +114,6 @@ export const SURFACE_TORUS = 0;
 export const SURFACE_ELLIPTIC = 1;
 /** `surface`: the genus-2 surface (octagon). */
 export const SURFACE_GENUS2 = 2;
-/** Default simulation rate, Hz. */
-export const DEFAULT_TICK_RATE = 60;
 /** Default snapshot rate, Hz. */
 export const DEFAULT_SNAPSHOT_RATE = 30;
 /** `Welcome.options` bit 0: player-versus-player damage. */
