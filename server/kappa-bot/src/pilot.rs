@@ -83,17 +83,8 @@ impl Pilot {
 /// in the body chart of `ship`.
 #[must_use]
 pub fn bearing(p: &Predictor, ship: Isometry, target: Complex) -> (f64, f64) {
-    let s = p.surface();
-    let k = s.kappa;
-    let inv = ship.inverse();
-    let mut best = inv.apply(k, target);
-    for g in &s.neighbours {
-        let w = inv.apply(k, g.apply(k, target));
-        if w.norm_sqr() < best.norm_sqr() {
-            best = w;
-        }
-    }
-    (best.arg(), best.abs())
+    let w = p.surface().in_frame_nearest(ship, target);
+    (w.arg(), w.abs())
 }
 
 fn decide(p: &Predictor, table: &Table, slot: u8, tick: u64) -> (u8, Intent) {

@@ -475,6 +475,25 @@ impl Surface {
         best
     }
 
+    /// `target` as seen from `frame`: among the images `{id} ∪ N` of `target`, the one nearest
+    /// to the frame's origin, in the frame's own chart (`frame⁻¹·g·target`). In that chart the
+    /// geodesics from the frame's origin are rays, so the result's `arg` is the bearing
+    /// (positive: to the frame's own left) and its modulus grows with the surface distance.
+    /// What the bots steer by.
+    #[must_use]
+    pub fn in_frame_nearest(&self, frame: Isometry, target: Complex) -> Complex {
+        let k = self.kappa;
+        let inv = frame.inverse();
+        let mut best = inv.apply(k, target);
+        for g in &self.neighbours {
+            let w = inv.apply(k, g.apply(k, target));
+            if w.norm_sqr() < best.norm_sqr() {
+                best = w;
+            }
+        }
+        best
+    }
+
     /// The surface distance of any two chart points (both reduced first).
     ///
     /// # Errors

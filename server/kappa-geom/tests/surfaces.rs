@@ -289,6 +289,45 @@ fn surface_distance_properties() {
     );
 }
 
+/// `in_frame_nearest`: seen from any pose, the nearest image of a point lies at the surface
+/// distance from the pose's origin, and turning the pose turns the bearing the other way.
+#[test]
+fn nearest_image_in_a_frame() {
+    let mut rng = Rng(29);
+    for kind in SurfaceKind::ALL {
+        let s = kind.surface();
+        let k = s.kappa;
+        for _ in 0..2000 {
+            let mut point = || Complex::from_polar(0.999 * rng.unit(), TAU * rng.unit());
+            let a = s.try_reduce_point(point()).expect("reduces").value;
+            let b = s.try_reduce_point(point()).expect("reduces").value;
+            let theta = TAU * rng.unit() - PI;
+            let parity = if rng.unit() < 0.5 {
+                Parity::Even
+            } else {
+                Parity::Odd
+            };
+            let frame = Isometry::from_pose(k, a, theta, parity);
+            let w = s.in_frame_nearest(frame, b);
+            close(
+                k.distance(Complex::ZERO, w),
+                s.distance_reduced(a, b),
+                1e-9,
+                "distance",
+            );
+            if parity == Parity::Even && k.distance(Complex::ZERO, w) > 1e-6 {
+                let turned = Isometry::from_pose(k, a, theta + 0.25, parity);
+                let w2 = s.in_frame_nearest(turned, b);
+                let turn = (w2.arg() - w.arg() + 0.25 + PI).rem_euclid(TAU) - PI;
+                // Ties between two images at the same distance may pick either: skip them.
+                if (w2.abs() - w.abs()).abs() < 1e-12 {
+                    close(turn, 0.0, 1e-9, "bearing turns by −0.25");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn scaled_surfaces() {
     for kv in [0.37, 2.5] {

@@ -3,7 +3,7 @@
 //! A bot reads only the world's state, so its inputs are a pure function of it; they are
 //! recorded like any player's.
 
-use kappa_geom::{Complex, Isometry, Kappa};
+use kappa_geom::{Complex, Isometry};
 
 use crate::entity::{EntityId, EntityView};
 use crate::input::{Buttons, Input, PlayerId};
@@ -34,17 +34,8 @@ pub struct Bot {
 /// In the body chart of the ship (its pose's inverse), geodesics from the ship are rays, so
 /// `arg` is the bearing (positive = to the ship's own left) and |w| grows with the distance.
 fn bearing(world: &World, ship: Isometry, target: Complex) -> (f64, f64) {
-    let s = world.surface();
-    let k: Kappa = s.kappa;
-    let inv = ship.inverse();
-    let mut best = inv.apply(k, target);
-    for g in &s.neighbours {
-        let w = inv.apply(k, g.apply(k, target));
-        if w.norm_sqr() < best.norm_sqr() {
-            best = w;
-        }
-    }
-    (best.arg(), best.abs())
+    let w = world.surface().in_frame_nearest(ship, target);
+    (w.arg(), w.abs())
 }
 
 impl Bot {
