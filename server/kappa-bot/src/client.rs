@@ -434,15 +434,8 @@ impl Bot {
                 () = stop.cancelled() => return None,
                 () = tokio::time::sleep_until(until) => return None,
                 m = self.ws.next() => {
-                    let bytes = match m {
-                        Some(Ok(Message::Binary(b))) => b,
-                        Some(Ok(Message::Close(_))) | None | Some(Err(_)) => {
-                            return Some(self.end(End::Closed));
-                        }
-                        Some(Ok(_)) => continue,
-                    };
-                    if let Some(end) = self.on_message(&bytes).await {
-                        return Some(self.end(end));
+                    if let Some(end) = self.on_transport(m).await {
+                        return Some(end);
                     }
                 }
                 _ = ticks.tick() => self.on_tick().await,
@@ -464,18 +457,28 @@ impl Bot {
                 Err(_) => return None,
                 Ok(m) => m,
             };
-            let bytes = match m {
-                Some(Ok(Message::Binary(b))) => b,
-                Some(Ok(Message::Close(_))) | None | Some(Err(_)) => {
-                    return Some(self.end(End::Closed));
-                }
-                Some(Ok(_)) => continue,
-            };
-            if let Some(end) = self.on_message(&bytes).await {
-                return Some(self.end(end));
+            if let Some(end) = self.on_transport(m).await {
+                return Some(end);
             }
         }
         self.ended.as_ref().map(|(e, _)| e.clone())
+    }
+
+    /// One item from the WebSocket: a binary message is processed, other frames are skipped;
+    /// `Some` once the session is over (a close, an error, or what the message said).
+    async fn on_transport(
+        &mut self,
+        m: Option<Result<Message, tokio_tungstenite::tungstenite::Error>>,
+    ) -> Option<End> {
+        let bytes = match m {
+            Some(Ok(Message::Binary(b))) => b,
+            Some(Ok(Message::Close(_))) | None | Some(Err(_)) => {
+                return Some(self.end(End::Closed));
+            }
+            Some(Ok(_)) => return None,
+        };
+        let end = self.on_message(&bytes).await?;
+        Some(self.end(end))
     }
 
     /// Close politely (a close frame, bounded in time).
