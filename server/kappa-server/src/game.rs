@@ -51,7 +51,7 @@ pub struct SnapshotSlot {
 
 /// One client's mailbox from the match, and what the match reads back about the client.
 ///
-/// It holds the snapshots the writer has not taken yet (at most [`Outbox::batch`]: a slow reader
+/// It holds the snapshots the writer has not taken yet (at most [`OUTBOX_BATCHES`] batches: a slow reader
 /// skips older ones instead of queueing them) and a short queue of control messages (events,
 /// rosters, pongs). The match fills it under one lock and wakes the writer when a batch is
 /// complete (every interval for a player, every [`SPECTATOR_BATCH`] intervals for a spectator,
@@ -107,11 +107,17 @@ pub enum Plan {
     /// Queue it: no snapshot waits. Encode it against what the client is known to have (the
     /// newest snapshot taken by the writer, or acknowledged).
     Append,
-    /// A whole batch waits untaken (the writer is stuck in a send: a client that stopped
-    /// reading): replace it by this one, encoded against what the client is known to have —
-    /// never against a snapshot that is dropped.
+    /// [`OUTBOX_BATCHES`] whole batches wait untaken (the writer is stuck in a send: a client
+    /// that stopped reading): replace them by this one, encoded against what the client is
+    /// known to have — never against a snapshot that is dropped.
     Replace,
 }
+
+/// Batches an [`Outbox`] holds before the next snapshot replaces them. One batch more than the
+/// write needs: a writer that runs late by less than a batch period (a burst of catch-up ticks
+/// after the host stalled the process, a busy core) loses nothing; a writer stuck in a send
+/// (a client that stopped reading) still costs at most this many.
+pub const OUTBOX_BATCHES: usize = 2;
 
 impl Outbox {
     /// An outbox that hands the writer `batch` snapshots per write (at least 1).
@@ -188,7 +194,7 @@ impl Outbox {
         let p = self.lock();
         match p.snapshots.back() {
             None => Plan::Append,
-            Some(_) if p.snapshots.len() >= self.batch => Plan::Replace,
+            Some(_) if p.snapshots.len() >= OUTBOX_BATCHES * self.batch => Plan::Replace,
             Some((_, last)) => Plan::Chain(last.tick),
         }
     }
@@ -1131,18 +1137,31 @@ mod tests {
     }
 
     #[test]
-    fn a_stuck_writer_loses_whole_batches_never_a_baseline() {
+    fn a_late_writer_loses_nothing_a_stuck_one_whole_batches_never_a_baseline() {
         let o = Outbox::new(2);
         offer(&o, 2, &[], false);
         offer(&o, 4, &[], true);
-        // Not taken: the next snapshot replaces the pair (encoded against `sent`, 0 here).
-        assert_eq!(offer(&o, 6, &[], false), (Plan::Replace, 2));
+        // Not taken before the next snapshots: up to OUTBOX_BATCHES batches wait, each chained
+        // on the one before, and a writer that comes late takes them all.
+        assert_eq!(OUTBOX_BATCHES, 2, "this test counts two batches");
+        assert_eq!(offer(&o, 6, &[], false), (Plan::Chain(4), 0));
+        assert_eq!(offer(&o, 8, &[], true), (Plan::Chain(6), 0));
+        // Still not taken: the next snapshot replaces them (encoded against `sent`, 0 here).
+        assert_eq!(offer(&o, 10, &[], false), (Plan::Replace, 4));
         assert!(
             take_now(&o).is_none(),
             "the new snapshot starts a new batch"
         );
-        assert_eq!(offer(&o, 8, &[], true), (Plan::Chain(6), 0));
-        assert_eq!(take_now(&o).expect("batch").0, vec![(0, 6), (0, 8)]);
+        assert_eq!(offer(&o, 12, &[], true), (Plan::Chain(10), 0));
+        assert_eq!(take_now(&o).expect("batch").0, vec![(0, 10), (0, 12)]);
+        // Late by less than a batch: everything arrives, in one write.
+        offer(&o, 14, &[], false);
+        offer(&o, 16, &[], true);
+        assert_eq!(offer(&o, 18, &[], false), (Plan::Chain(16), 0));
+        assert_eq!(
+            take_now(&o).expect("late batch").0,
+            vec![(0, 14), (0, 16), (0, 18)]
+        );
     }
 
     #[test]
@@ -1159,14 +1178,18 @@ mod tests {
         assert!(take_now(&o).is_none());
         assert_eq!(offer(&o, 8, &[], true), (Plan::Chain(6), 0));
         assert_eq!(take_now(&o).expect("pair").0, vec![(0, 6), (0, 8)]);
-        // A Replace whose batch was taken meanwhile drops nothing.
-        offer(&o, 10, &[], false);
-        offer(&o, 12, &[], true);
+        // A Replace whose batches were taken meanwhile drops nothing.
+        for (tick, release) in [(10, false), (12, true), (14, false), (16, true)] {
+            offer(&o, tick, &[], release);
+        }
         let plan = o.plan();
         assert_eq!(plan, Plan::Replace);
-        assert_eq!(take_now(&o).expect("pair").0, vec![(0, 10), (0, 12)]);
-        assert_eq!(o.offer(&[], snap(14), plan, false), (0, 0));
-        assert_eq!(o.sent.load(Ordering::Acquire), 12);
+        assert_eq!(
+            take_now(&o).expect("two batches").0,
+            vec![(0, 10), (0, 12), (0, 14), (0, 16)]
+        );
+        assert_eq!(o.offer(&[], snap(18), plan, false), (0, 0));
+        assert_eq!(o.sent.load(Ordering::Acquire), 16);
     }
 
     #[test]
@@ -1177,8 +1200,9 @@ mod tests {
         assert!(o.push_control(Bytes::from_static(&[0x84])));
         assert_eq!(take_now(&o).expect("pong").1.len(), 1);
         offer(&o, 4, &[], true);
-        // Not taken in time: the newer one replaces it.
-        assert_eq!(offer(&o, 6, &[], true), (Plan::Replace, 1));
-        assert_eq!(take_now(&o).expect("snapshot").0, vec![(0, 6)]);
+        // Not taken in time: the next one waits with it, the one after replaces both.
+        assert_eq!(offer(&o, 6, &[], true), (Plan::Chain(4), 0));
+        assert_eq!(offer(&o, 8, &[], true), (Plan::Replace, 2));
+        assert_eq!(take_now(&o).expect("snapshot").0, vec![(0, 8)]);
     }
 }

@@ -21,6 +21,7 @@ use kappa_bot::verify::{SeenHashes, verify};
 use kappa_bot::{Bot, BotConfig, ConnectError, End};
 use kappa_proto::consts::{KICK_SHUTTING_DOWN, PROTOCOL_VERSION, SPECTATOR_BATCH};
 use kappa_proto::msg::{ClientMsg, Role, ServerMsg};
+use kappa_server::game::OUTBOX_BATCHES;
 use kappa_sim::Replay;
 use tokio::time::Instant;
 use tokio_tungstenite::tungstenite::Message;
@@ -261,7 +262,8 @@ async fn clients_that_stop_reading_are_bounded_and_harmless() {
     // Their buffers fill: the kernel's receive and send buffers hold several seconds of their
     // stream. They ping now and then (without reading), so the idle kick leaves them in.
     let before = metrics(&server).await.sum("kappa_snapshots_dropped_total");
-    let full = STUCK as f64 * SPECTATOR_BATCH as f64;
+    // A stuck client's first loss is all its outbox holds.
+    let full = (STUCK * OUTBOX_BATCHES * SPECTATOR_BATCH) as f64;
     for step in 0.. {
         bots = play_all(bots, Duration::from_millis(500)).await;
         if step % 4 == 0 {
@@ -274,6 +276,8 @@ async fn clients_that_stop_reading_are_bounded_and_harmless() {
         }
         let dropped = metrics(&server).await.sum("kappa_snapshots_dropped_total") - before;
         if dropped >= full {
+            // The slowest to fill too (they fill at about the same time).
+            bots = play_all(bots, Duration::from_secs(1)).await;
             break;
         }
         assert!(
