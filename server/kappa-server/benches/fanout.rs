@@ -15,7 +15,9 @@
 //! per delivered snapshot, and the snapshots per spectator write (`SPECTATOR_BATCH`, SPEC §4.2:
 //! spectators get theirs in batches). A level is
 //! "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the match keeps
-//! its 60 ticks per second. A spectator that gets a `Kick` or an `Error` is counted and named.
+//! its 60 ticks per second with at most `MAX_LATE_TICKS` (2 %) of them started late (overruns:
+//! the players of the match would feel those). A spectator that gets a `Kick` or an `Error` is
+//! counted and named.
 //!
 //! Server logs go to stderr with `RUST_LOG` (e.g. `RUST_LOG=kappa_server=info`); `FANOUT_ALL=1`
 //! goes on past the first level not kept; `FANOUT_MEASURE_SECS` sets the window (e.g. to profile).
@@ -46,6 +48,8 @@ fn measure() -> Duration {
     Duration::from_secs(secs)
 }
 const RATE: f64 = 30.0;
+/// The share of the match's ticks that may start late (overruns) in a level kept.
+const MAX_LATE_TICKS: f64 = 0.02;
 /// WebSocket handshakes in flight at once while a level connects.
 const CONNECTING: usize = 64;
 /// The browser client pings once a second.
@@ -419,8 +423,12 @@ fn main() {
                 );
             }
             println!("           (connecting this level took {connect_secs:.1} s)");
-            if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 {
-                println!("not kept at {level}: the largest level kept is the one before");
+            let late = overruns as f64 / (tick_rate * secs).max(1.0);
+            if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 || late > MAX_LATE_TICKS {
+                println!(
+                    "not kept at {level} ({:.1} % of ticks late): the largest level kept is the one before",
+                    late * 100.0
+                );
                 // `FANOUT_ALL=1` measures the remaining levels anyway (for a full table).
                 if std::env::var_os("FANOUT_ALL").is_none() {
                     break;

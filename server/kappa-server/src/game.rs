@@ -201,7 +201,7 @@ impl Outbox {
 
     /// Queue `control` messages (as many as fit) and `snapshot` after them, as `plan` (from
     /// [`Outbox::plan`], just before) said; wake the writer when `release` (the batch is
-    /// complete) or the queue holds a whole batch. Returns the bytes of the control messages
+    /// complete) or the queue holds more than a batch (the writer is late). Returns the bytes of the control messages
     /// queued and how many untaken snapshots were replaced (dropped).
     pub fn offer(
         &self,
@@ -222,13 +222,26 @@ impl Outbox {
         // `Chain` and `Append` found room, and only the writer removed snapshots since.
         let at = p.control.len();
         p.snapshots.push_back((at, snapshot));
-        let wake = release || p.snapshots.len() >= self.batch;
+        // More than a batch waiting: the writer is late, let it take what there is.
+        let wake = release || p.snapshots.len() > self.batch;
         p.ready |= wake;
         drop(p);
         if wake {
             self.waker.wake();
         }
         (bytes, dropped)
+    }
+
+    /// The batch is complete: wake the writer for everything pending (a spectator whose write
+    /// the match put off to a later tick of the interval, SPEC §4.2).
+    pub fn release(&self) {
+        let mut p = self.lock();
+        let wake = !p.is_empty();
+        p.ready |= wake;
+        drop(p);
+        if wake {
+            self.waker.wake();
+        }
     }
 
     /// Wait until a batch is complete, then move everything pending into `into` (which must
@@ -426,8 +439,11 @@ struct Client {
     role: Role,
     slot: Option<u8>,
     link: ClientLink,
-    /// Where the client's batches start, `0..batch`: spectators are spread evenly over the
-    /// phases, so each interval's writes are `1/SPECTATOR_BATCH` of them (SPEC §4.2).
+    /// When the client's writes go, in ticks `0..batch × interval` of a batch period: the
+    /// batch ends on the snapshot whose index plus `phase / interval` ends a batch, and is
+    /// written `phase % interval` ticks after it. Spectators are spread evenly over the
+    /// phases, so every tick carries `1/(SPECTATOR_BATCH × interval)` of their writes (SPEC
+    /// §4.2); a player's phase is 0 (every snapshot, at once).
     phase: u64,
 }
 
@@ -467,8 +483,11 @@ struct Game {
     pending_events: Vec<kappa_proto::msg::Event>,
     empty_since: Option<Instant>,
     wire_constants: Vec<f64>,
-    /// The batch phase of the next spectator to join.
+    /// The phase of the next spectator to join.
     next_phase: u64,
+    /// The outboxes to release `k` ticks after a snapshot, `k` in `1..interval`: spectators
+    /// whose batch ended on it and whose write the phase puts off (index `k`; 0 unused).
+    deferred: Vec<Vec<Arc<Outbox>>>,
 }
 
 /// The match task: runs until the match ends (empty timeout or shutdown), then writes the replay.
@@ -500,6 +519,7 @@ pub async fn run(
         empty_since: Some(Instant::now()),
         wire_constants: kappa_net::wire_constants(),
         next_phase: 0,
+        deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
     };
     game.add_bots();
     info!(match_id = %game.settings.id, surface = %game.settings.config.surface, bots = game.settings.bots, "match started");
@@ -612,7 +632,8 @@ impl Game {
                 if req.role == Role::Spectator {
                     self.spectators += 1;
                     phase = self.next_phase;
-                    self.next_phase = (self.next_phase + 1) % SPECTATOR_BATCH as u64;
+                    self.next_phase =
+                        (self.next_phase + 1) % (SPECTATOR_BATCH as u64 * self.interval);
                 }
                 self.clients.insert(
                     req.conn,
@@ -828,6 +849,12 @@ impl Game {
             .extend(events.iter().filter_map(wire_event));
         let now = self.world.tick();
         let mut hashed = None;
+        // Spectators' writes put off to this tick of the interval.
+        if let Some(due) = self.deferred.get_mut((now % self.interval) as usize) {
+            for o in due.drain(..) {
+                o.release();
+            }
+        }
         if now.is_multiple_of(self.interval) {
             // Events go out once per snapshot interval, just before the snapshot: one message
             // per client per interval, however busy the tick (SPEC §4.5). The roster too, when
@@ -877,7 +904,15 @@ impl Game {
                 .map_or(0, |s| wire_tick(s.input_ack));
             let outbox = &c.link.outbox;
             let batch = outbox.batch() as u64;
-            let release = (index + c.phase) % batch == batch - 1;
+            let ends = (index + c.phase / self.interval) % batch == batch - 1;
+            let later = c.phase % self.interval;
+            let release = ends && later == 0;
+            if ends
+                && later > 0
+                && let Some(due) = self.deferred.get_mut(later as usize)
+            {
+                due.push(outbox.clone());
+            }
             // The baseline: the newest snapshot known to reach the client before this one —
             // the one queued just ahead of it, else the last one the writer took (TCP delivers
             // in order) or the last acknowledged; a keyframe when it asked for one or the
@@ -1190,6 +1225,22 @@ mod tests {
         );
         assert_eq!(o.offer(&[], snap(18), plan, false), (0, 0));
         assert_eq!(o.sent.load(Ordering::Acquire), 16);
+    }
+
+    #[test]
+    fn a_put_off_batch_waits_for_its_release() {
+        let o = Outbox::new(3);
+        for tick in [2, 4, 6] {
+            offer(&o, tick, &[], false);
+        }
+        assert!(take_now(&o).is_none(), "a whole batch waits for its tick");
+        o.release();
+        assert_eq!(
+            take_now(&o).expect("released").0,
+            vec![(0, 2), (0, 4), (0, 6)]
+        );
+        o.release();
+        assert!(take_now(&o).is_none(), "nothing pending, nothing to take");
     }
 
     #[test]

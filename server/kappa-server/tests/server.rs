@@ -302,9 +302,12 @@ async fn spectators_get_every_snapshot_in_batches_and_players_one_per_write() {
     let mut p = Client::connect(server.addr, &m.id, Role::Player, "pat", None)
         .await
         .expect("player joins");
-    // One spectator of each batch phase (the server spreads them over the phases in turn).
+    // One spectator of each phase (the server spreads them over the phases in turn: a batch
+    // period's ticks, SPECTATOR_BATCH snapshot intervals).
+    let interval = 60 / u64::from(kappa_proto::consts::DEFAULT_SNAPSHOT_RATE);
+    let phases = SPECTATOR_BATCH * interval as usize;
     let mut watchers = Vec::new();
-    for i in 0..SPECTATOR_BATCH {
+    for i in 0..phases {
         let name = format!("sue{i}");
         let c = Client::connect(server.addr, &m.id, Role::Spectator, &name, None)
             .await
@@ -317,7 +320,6 @@ async fn spectators_get_every_snapshot_in_batches_and_players_one_per_write() {
             c.pump(Duration::from_millis(40)).await;
         }
     }
-    let interval = 60 / u64::from(kappa_proto::consts::DEFAULT_SNAPSHOT_RATE);
     let everyone = std::iter::once((&p, "player".to_owned()))
         .chain(watchers.iter().map(|(c, who)| (c, who.clone())));
     for (c, who) in everyone {
@@ -369,7 +371,7 @@ async fn spectators_get_every_snapshot_in_batches_and_players_one_per_write() {
     assert!(snapshots >= 120, "spectators: {snapshots} snapshots");
     // In whole batches; only each spectator's first write (its keyframe, from a join in the
     // middle of a batch) may be short.
-    let (batch, watchers) = (SPECTATOR_BATCH as u64, SPECTATOR_BATCH as u64);
+    let (batch, watchers) = (SPECTATOR_BATCH as u64, phases as u64);
     assert!(
         snapshots <= batch * writes && batch * writes <= snapshots + (batch - 1) * watchers,
         "spectators: {snapshots} snapshots in {writes} writes"
