@@ -2,22 +2,24 @@
 //! loopback.
 //!
 //! Run with `make bench-fanout` (= `cargo bench -p kappa-server --bench fanout`; optional levels:
-//! `-- 1000 2000 4000 8000`). The server runs on a single-threaded runtime in its own thread
-//! (one core), with the listening socket set up as `kappa-server` sets it up (64 KiB send
-//! buffer); the spectators are raw WebSocket clients on the main thread (the other core) that
-//! behave as the browser does: they read every byte and split it into frames, acknowledge a
-//! complete snapshot once in `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3) and ping once a second. The match has 8 house bots and waves of
-//! rocks. For each level it adds spectators (64 handshakes in flight at a time), lets them settle
-//! for 2 s, then counts the complete snapshots each one receives in 5 s, and reads the server's
-//! tick rate, tick overruns (ticks started more than one period late, then caught up), dropped
-//! snapshots, keyframes, the CPU time of the server's and the spectators' threads (and the
-//! server thread's run-queue wait: time another process held its core), and the server CPU time
-//! per delivered snapshot, and the snapshots per spectator write (`SPECTATOR_BATCH`, SPEC §4.2:
-//! spectators get theirs in batches). A level is
-//! "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the match keeps
-//! its 60 ticks per second with at most `MAX_LATE_TICKS` (2 %) of them started late (overruns:
-//! the players of the match would feel those). A spectator that gets a `Kick` or an `Error` is
-//! counted and named.
+//! `-- 1000 2000 4000 8000`). The server is two single-threaded runtimes as `kappa-server` runs
+//! them (`--match-threads 1`): the connections' in a thread "server", the match's in a thread
+//! "match", both pinned to CPU 0 (one core), with the listening socket set up as `kappa-server`
+//! sets it up (64 KiB send buffer). The spectators are raw WebSocket clients on the main thread,
+//! pinned to CPU 1, that behave as the browser does: they read every byte and split it into
+//! frames, acknowledge a complete snapshot once in `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3)
+//! and ping once a second. The match has 8 house bots and waves of rocks. For each level it
+//! adds spectators (64 handshakes in flight at a time), lets them settle for 2 s, then counts
+//! the complete snapshots each one receives in 5 s, and reads the server's tick rate, tick
+//! overruns (ticks started more than one period late, then caught up), dropped snapshots,
+//! keyframes, the CPU time of the server's two threads together (`srv CPU`; `match`: the
+//! match thread's share) and of the spectators' thread, the server threads' run-queue wait
+//! (`srv wait`: time the other server thread or another process held the core), the server CPU
+//! time per delivered snapshot, and the snapshots per spectator write (`SPECTATOR_BATCH`, SPEC
+//! §4.2: spectators get theirs in batches). A level is "kept" when the slowest 1 % of
+//! spectators get at least 95 % of the 30 Hz and the match keeps its 60 ticks per second with
+//! at most `MAX_LATE_TICKS` (2 %) of them started late (overruns: the players of the match
+//! would feel those). A spectator that gets a `Kick` or an `Error` is counted and named.
 //!
 //! Server logs go to stderr with `RUST_LOG` (e.g. `RUST_LOG=kappa_server=info`); `FANOUT_ALL=1`
 //! goes on past the first level not kept; `FANOUT_MEASURE_SECS` sets the window (e.g. to profile).
@@ -66,6 +68,24 @@ fn ack_every() -> u64 {
         .and_then(|s| s.parse().ok())
         .filter(|&n| n > 0)
         .unwrap_or(u64::from(kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS))
+}
+
+/// The server's threads (connections and match) share this CPU; the spectators run on
+/// [`CLIENT_CPU`].
+const SERVER_CPU: usize = 0;
+const CLIENT_CPU: usize = 1;
+
+/// Keep the calling thread on `cpu` (when the machine has it), so that "one core" is one core.
+fn pin_to_cpu(cpu: usize) {
+    let cpus = std::thread::available_parallelism().map_or(1, usize::from);
+    if cpu >= cpus {
+        return;
+    }
+    let mut set = rustix::thread::CpuSet::new();
+    set.set(cpu);
+    if let Err(e) = rustix::thread::sched_setaffinity(None, &set) {
+        eprintln!("cannot pin a thread to CPU {cpu}: {e}");
+    }
 }
 
 /// What every spectator adds to.
@@ -215,6 +235,25 @@ fn main() {
         }
     };
     let server_probe = Arc::new(Probe::default());
+    let match_probe = Arc::new(Probe::default());
+    // The match runs on a runtime of its own, as in kappa-server (`--match-threads 1`): one
+    // thread, on the server's core.
+    let (mtx, mrx) = std::sync::mpsc::channel();
+    let probe = match_probe.clone();
+    std::thread::Builder::new()
+        .name("match".into())
+        .spawn(move || {
+            pin_to_cpu(SERVER_CPU);
+            let rt = tokio::runtime::Builder::new_current_thread()
+                .enable_all()
+                .build()
+                .expect("runtime");
+            mtx.send(rt.handle().clone()).expect("main thread waits");
+            // The probe keeps the runtime turning: the match task is spawned onto it.
+            rt.block_on(probe.run());
+        })
+        .expect("match thread");
+    let match_runtime = mrx.recv().expect("match runtime");
     let client_probe = Arc::new(Probe::default());
     let (tx, rx) = std::sync::mpsc::channel();
     let probe = server_probe.clone();
@@ -222,6 +261,7 @@ fn main() {
     let server = std::thread::Builder::new().name("server".into());
     server
         .spawn(move || {
+            pin_to_cpu(SERVER_CPU);
             let rt = tokio::runtime::Builder::new_current_thread()
                 .enable_all()
                 .build()
@@ -243,7 +283,7 @@ fn main() {
                     max_connections: 16_384,
                     ..ServerConfig::default()
                 };
-                let state = kappa_server::Shared::new(config);
+                let state = kappa_server::Shared::with_match_runtime(config, Some(match_runtime));
                 let entry = kappa_server::spawn_match(
                     &state,
                     MatchConfig::new(SurfaceKind::Torus),
@@ -266,6 +306,7 @@ fn main() {
         .expect("server thread");
     let (addr, id, state, occupancy) = rx.recv().expect("server started");
     let tick = move || occupancy.lock().map(|o| o.tick).unwrap_or(0);
+    pin_to_cpu(CLIENT_CPU);
     let rt = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -285,7 +326,7 @@ fn main() {
         let totals = Arc::new(Totals::default());
         let connecting = Arc::new(Semaphore::new(CONNECTING));
         println!(
-            "{:>10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>7} {:>9} {:>6} {:>7} {:>7} {:>8} {:>7} {:>7} {:>7}",
+            "{:>10} {:>8} {:>8} {:>8} {:>7} {:>8} {:>7} {:>9} {:>6} {:>7} {:>7} {:>8} {:>6} {:>7} {:>7} {:>7}",
             "spectators",
             "median/s",
             "p1/s",
@@ -298,6 +339,7 @@ fn main() {
             "MB/s",
             "srv CPU",
             "srv wait",
+            "match",
             "µs/snap",
             "cli CPU",
             "snap/wr"
@@ -360,6 +402,7 @@ fn main() {
             let bytes0 = totals.bytes.load(Ordering::Relaxed);
             let keyframes0 = totals.keyframes.load(Ordering::Relaxed);
             let (srv0, cli0) = (server_probe.read(), client_probe.read());
+            let m0 = match_probe.read();
             let tick0 = tick();
             let written0 = written();
             tokio::time::sleep(measure()).await;
@@ -369,8 +412,11 @@ fn main() {
             let per_write =
                 (written1.1 - written0.1) as f64 / ((written1.0 - written0.0) as f64).max(1.0);
             let (srv1, cli1) = (server_probe.read(), client_probe.read());
-            let srv = (srv1.0 - srv0.0) / secs;
-            let srv_wait = (srv1.1 - srv0.1) / secs;
+            let m1 = match_probe.read();
+            // The server's core: the connections' thread and the match's.
+            let matched = (m1.0 - m0.0) / secs;
+            let srv = (srv1.0 - srv0.0) / secs + matched;
+            let srv_wait = (srv1.1 - srv0.1 + m1.1 - m0.1) / secs;
             let cli = (cli1.0 - cli0.0) / secs;
             let starved: Vec<usize> = counters
                 .iter()
@@ -399,7 +445,7 @@ fn main() {
             let mbps = (totals.bytes.load(Ordering::Relaxed) - bytes0) as f64 / secs / 1e6;
             let p1 = rates[rates.len() / 100];
             println!(
-                "{:>10} {:>8.1} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>9} {:>6} {:>7.1} {:>6.0}% {:>7.0}% {:>7.2} {:>6.0}% {:>7.2}",
+                "{:>10} {:>8.1} {:>8.1} {:>8.1} {:>7.1} {:>8} {:>7} {:>9} {:>6} {:>7.1} {:>6.0}% {:>7.0}% {:>5.0}% {:>7.2} {:>6.0}% {:>7.2}",
                 level,
                 rates[rates.len() / 2],
                 p1,
@@ -412,6 +458,7 @@ fn main() {
                 mbps,
                 srv * 100.0,
                 srv_wait * 100.0,
+                matched * 100.0,
                 srv * 1e6 / (rates.iter().sum::<f64>()).max(1.0),
                 cli * 100.0,
                 per_write

@@ -63,3 +63,7 @@ impl Default for ServerConfig {
         }
     }
 }
+
+/// Threads of the runtime the matches run on (`--match-threads`). One keeps up with dozens of
+/// matches: a standard match's tick takes ~10 µs, its snapshot offers ~0.3 µs per client.
+pub const DEFAULT_MATCH_THREADS: usize = 1;

@@ -74,6 +74,10 @@ pub struct Shared {
     pub connections: Arc<Semaphore>,
     /// The match tasks (waited for at shutdown).
     pub tasks: TaskTracker,
+    /// The runtime the match tasks run on; `None`: the caller's. A match's ticks are due every
+    /// 16.7 ms: on a runtime of their own they never wait in a queue behind thousands of
+    /// clients' writes (the scheduler lets a thread that wakes from a sleep run first).
+    pub match_runtime: Option<tokio::runtime::Handle>,
     /// The most recent finished matches (newest last, at most [`FINISHED_KEPT`]).
     pub finished: Mutex<Vec<Finished>>,
 }
@@ -98,8 +102,16 @@ pub struct Finished {
 pub type AppState = Arc<Shared>;
 
 impl Shared {
-    /// Fresh state for `config`.
+    /// Fresh state for `config`; match tasks run on the caller's runtime.
     pub fn new(config: ServerConfig) -> AppState {
+        Self::with_match_runtime(config, None)
+    }
+
+    /// Fresh state for `config`; match tasks run on `match_runtime` (`None`: the caller's).
+    pub fn with_match_runtime(
+        config: ServerConfig,
+        match_runtime: Option<tokio::runtime::Handle>,
+    ) -> AppState {
         let mut prometheus = prometheus_client::registry::Registry::default();
         let metrics = Metrics::register(&mut prometheus);
         Arc::new(Self {
@@ -110,6 +122,7 @@ impl Shared {
             config,
             shutdown: CancellationToken::new(),
             tasks: TaskTracker::new(),
+            match_runtime,
             finished: Mutex::new(Vec::new()),
         })
     }
@@ -276,7 +289,7 @@ pub fn spawn_match(
     let st = state.clone();
     let id = entry.id.clone();
     state.metrics.matches.inc();
-    state.tasks.spawn(async move {
+    let task = async move {
         let result = game::run(settings, rx, occupancy, st.metrics.clone()).await;
         st.registry.remove(&id);
         if let Some((replay, tick, hash)) = result {
@@ -293,7 +306,11 @@ pub fn spawn_match(
             });
         }
         st.metrics.matches.dec();
-    });
+    };
+    match &state.match_runtime {
+        Some(rt) => drop(state.tasks.spawn_on(task, rt)),
+        None => drop(state.tasks.spawn(task)),
+    }
     info!(match_id = %entry.id, code = %entry.code, %seed, surface = %config.surface, "match created");
     Some(entry)
 }

@@ -44,6 +44,10 @@ struct Args {
     /// inherited by every accepted one); 0 keeps the kernel's autotuning.
     #[arg(long, default_value_t = kappa_server::config::DEFAULT_SOCKET_SEND_BUFFER_BYTES)]
     socket_send_buffer: u32,
+    /// Threads of the runtime the matches run on, apart from the connections' runtime, so that
+    /// a tick never waits behind clients' writes; 0 runs the matches with the connections.
+    #[arg(long, default_value_t = kappa_server::config::DEFAULT_MATCH_THREADS)]
+    match_threads: usize,
 }
 
 async fn shutdown_signal() {
@@ -114,7 +118,22 @@ async fn main() -> anyhow::Result<()> {
         .with_context(|| format!("cannot listen on {}", config.bind))?;
     let addr = listener.local_addr()?;
     tracing::info!(%addr, "listening: open http://{addr}/");
-    let state = kappa_server::Shared::new(config);
+    let match_runtime = if args.match_threads > 0 {
+        Some(
+            tokio::runtime::Builder::new_multi_thread()
+                .worker_threads(args.match_threads)
+                .thread_name("kappa-match")
+                .enable_all()
+                .build()
+                .context("cannot start the match runtime")?,
+        )
+    } else {
+        None
+    };
+    let state = kappa_server::Shared::with_match_runtime(
+        config,
+        match_runtime.as_ref().map(|r| r.handle().clone()),
+    );
     // Feature `agones`: Ready now that the socket listens; Shutdown once `run` has drained.
     #[cfg(feature = "agones")]
     let agones = agones::Agones::start(&state, addr).await?;
@@ -129,6 +148,11 @@ async fn main() -> anyhow::Result<()> {
     kappa_server::run(listener, state, shutdown).await?;
     #[cfg(feature = "agones")]
     agones.finish().await;
+    // `run` waited for every match task; the runtime is idle (and may not be dropped here,
+    // inside the connections' runtime).
+    if let Some(rt) = match_runtime {
+        rt.shutdown_background();
+    }
     tracing::info!("stopped");
     Ok(())
 }
