@@ -18,6 +18,12 @@ impl Rng {
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     }
+
+    /// A random point of the chart disk (radius < 0.999), reduced into `s`'s domain.
+    fn reduced_point(&mut self, s: &Surface) -> Complex {
+        let z = Complex::from_polar(0.999 * self.unit(), TAU * self.unit());
+        s.try_reduce_point(z).expect("reduces").value
+    }
 }
 
 #[test]
@@ -264,9 +270,8 @@ fn surface_distance_properties() {
         let s = kind.surface();
         let k = s.kappa;
         for _ in 0..2000 {
-            let mut point = || Complex::from_polar(0.999 * rng.unit(), TAU * rng.unit());
-            let a = s.try_reduce_point(point()).expect("reduces").value;
-            let b = s.try_reduce_point(point()).expect("reduces").value;
+            let a = rng.reduced_point(s);
+            let b = rng.reduced_point(s);
             let d = s.distance_reduced(a, b);
             close(d, s.distance_reduced(b, a), 1e-12, "symmetric");
             assert!(d <= k.distance(a, b) + 1e-12, "≤ chart distance");
@@ -298,9 +303,8 @@ fn nearest_image_in_a_frame() {
         let s = kind.surface();
         let k = s.kappa;
         for _ in 0..2000 {
-            let mut point = || Complex::from_polar(0.999 * rng.unit(), TAU * rng.unit());
-            let a = s.try_reduce_point(point()).expect("reduces").value;
-            let b = s.try_reduce_point(point()).expect("reduces").value;
+            let a = rng.reduced_point(s);
+            let b = rng.reduced_point(s);
             let theta = TAU * rng.unit() - PI;
             let parity = if rng.unit() < 0.5 {
                 Parity::Even

@@ -75,6 +75,15 @@ fn ack_every() -> u64 {
 const SERVER_CPU: usize = 0;
 const CLIENT_CPU: usize = 1;
 
+/// A single-threaded runtime for the calling thread, which stays on `cpu`.
+fn pinned_runtime(cpu: usize) -> tokio::runtime::Runtime {
+    pin_to_cpu(cpu);
+    tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .expect("runtime")
+}
+
 /// Keep the calling thread on `cpu` (when the machine has it), so that "one core" is one core.
 fn pin_to_cpu(cpu: usize) {
     let cpus = std::thread::available_parallelism().map_or(1, usize::from);
@@ -243,11 +252,7 @@ fn main() {
     std::thread::Builder::new()
         .name("match".into())
         .spawn(move || {
-            pin_to_cpu(SERVER_CPU);
-            let rt = tokio::runtime::Builder::new_current_thread()
-                .enable_all()
-                .build()
-                .expect("runtime");
+            let rt = pinned_runtime(SERVER_CPU);
             mtx.send(rt.handle().clone()).expect("main thread waits");
             // The probe keeps the runtime turning: the match task is spawned onto it.
             rt.block_on(probe.run());
@@ -261,11 +266,7 @@ fn main() {
     let server = std::thread::Builder::new().name("server".into());
     server
         .spawn(move || {
-            pin_to_cpu(SERVER_CPU);
-            let rt = tokio::runtime::Builder::new_current_thread()
-                .enable_all()
-                .build()
-                .expect("runtime");
+            let rt = pinned_runtime(SERVER_CPU);
             rt.block_on(async move {
                 // As kappa-server's `listen`: the send buffer is inherited by every accepted socket.
                 let socket = tokio::net::TcpSocket::new_v4().expect("socket");
@@ -306,11 +307,7 @@ fn main() {
         .expect("server thread");
     let (addr, id, state, occupancy) = rx.recv().expect("server started");
     let tick = move || occupancy.lock().map(|o| o.tick).unwrap_or(0);
-    pin_to_cpu(CLIENT_CPU);
-    let rt = tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .build()
-        .expect("runtime");
+    let rt = pinned_runtime(CLIENT_CPU);
     rt.block_on(async move {
         tokio::spawn(client_probe.clone().run());
         let join = ClientMsg::Join {
