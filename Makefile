@@ -75,13 +75,16 @@ conformance: node-deps
 	$(CARGO) build --release -q -p kappa-geom --bin kappa-geom-conformance
 	$(NPM) exec -w client -- tsx ../tests/conformance/geometry-processes.mts
 
-## Generated files (one home per constant): write, or check that they are current.
+## Generated files (one home per constant and per piece of game content): write, or check that
+## they are current.
 codegen:
 	$(CARGO) run -q -p kappa-geom --bin kappa-geom-codegen
 	$(CARGO) run -q -p kappa-proto --bin kappa-proto-codegen
+	$(CARGO) run -q -p kappa-net --bin kappa-net-codegen
 codegen-check:
 	$(CARGO) run -q -p kappa-geom --bin kappa-geom-codegen -- --check
 	$(CARGO) run -q -p kappa-proto --bin kappa-proto-codegen -- --check
+	$(CARGO) run -q -p kappa-net --bin kappa-net-codegen -- --check
 vectors:
 	$(CARGO) run --release -q -p kappa-geom --bin kappa-geom-vectors -- shared-proto/vectors/geometry.json
 	$(CARGO) run -q -p kappa-proto --bin kappa-proto-vectors -- shared-proto/vectors/proto.json --corpus shared-proto/rust/fuzz/corpus

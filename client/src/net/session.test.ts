@@ -11,7 +11,7 @@ import { Session } from './session';
 import type { Dialer, SessionState, TransportSink } from './session';
 import { computeTableCrc } from './table';
 import type { Reference } from './table';
-import { SHAPES, WIRE_CONSTANTS } from './testing/fake-server';
+import { SHAPES, WIRE_CONSTANTS } from '../content.generated';
 import { Sim } from './testing/harness';
 
 interface Dialled {

@@ -41,6 +41,7 @@ import {
   toHex,
 } from 'kappa-proto';
 import type { ClientMsg, Events, Role, Roster, ServerMsg, Snapshot, Welcome } from 'kappa-proto';
+import { TICKS_PER_SECOND } from '../content.generated';
 import { surface as surfaceOf } from '../geom/surface';
 import { RttEstimator, ServerClock } from './clock';
 import { Predictor, constantsFromWire } from './predict';
@@ -282,9 +283,9 @@ export class Session {
     return this.rtt.srttMs;
   }
 
-  /** Ticks per second (60 before the Welcome). */
+  /** Ticks per second (the simulation's, 60, before the Welcome). */
   get tickRate(): number {
-    return this.welcomeValue?.tickRate ?? 60;
+    return this.welcomeValue?.tickRate ?? TICKS_PER_SECOND;
   }
 
   /** The input lead, ticks (NaN before the Welcome). */

@@ -5,52 +5,29 @@
  * integrator of §6.7. No game rules (no collisions, no score): it only moves things.
  */
 
+import { BUTTON_FIRE, BUTTON_THRUST, BUTTON_TURN_LEFT, BUTTON_TURN_RIGHT } from 'kappa-proto';
 import { compose, isometry, type Isometry } from '../geom/isometry';
 import { expTwist } from '../geom/motion';
 import { poseToIsometry } from '../geom/pose';
 import { type Surface, type SurfaceName, surface as surfaceOf } from '../geom/surface';
 import type { EntityKindName, MatchView, ViewEntity, ViewPlayer } from '../net/view';
+import {
+  BULLET_RADIUS,
+  BULLET_RANGE,
+  BULLET_SPEED,
+  DEFAULT_LIVES,
+  FIRE_COOLDOWN_TICKS,
+  ROCK_RADII,
+  SHAPES,
+  SHIP_MAX_SPEED,
+  SHIP_RADIUS,
+  SHIP_THRUST,
+  SHIP_TURN_RATE,
+  TICK,
+} from '../content.generated';
 
 /** The server's outlines (kappa-net `shapes()`, SPEC §4.1), as fractions of the radius. */
-export const STANDARD_SHAPES: readonly (readonly [number, number])[][] = (() => {
-  const ship: [number, number][] = [
-    [127, 0],
-    [-90, 80],
-    [-50, 0],
-    [-90, -80],
-  ];
-  const rock = (bumps: number[]): [number, number][] =>
-    bumps.map((r, i) => {
-      const a = (2 * Math.PI * i) / bumps.length;
-      return [Math.round(r * Math.cos(a)), Math.round(r * Math.sin(a))];
-    });
-  const small = rock([127, 100, 120, 95, 127, 105, 118]);
-  const medium = rock([127, 96, 118, 127, 92, 120, 104, 127, 98]);
-  const large = rock([120, 127, 94, 116, 127, 100, 121, 90, 127, 110, 99]);
-  const bullet: [number, number][] = [
-    [127, 0],
-    [0, 127],
-    [-127, 0],
-    [0, -127],
-  ];
-  return [ship, small, medium, large, bullet].map((s) => s.map(([x, y]) => [x / 127, y / 127] as const));
-})();
-
-const SHIP_RADIUS = 0.06;
-const ROCK_RADIUS = [0.05, 0.09, 0.16] as const;
-const BULLET_RADIUS = 0.01;
-const BULLET_SPEED = 1.4;
-const BULLET_RANGE = 3.4;
-const TURN_RATE = 3.5;
-const THRUST = 1.2;
-const MAX_SPEED = 0.8;
-const TICK = 1 / 60;
-
-/** Buttons, as the protocol's bits. */
-export const BUTTON_LEFT = 1;
-export const BUTTON_RIGHT = 2;
-export const BUTTON_THRUST = 4;
-export const BUTTON_FIRE = 8;
+export const STANDARD_SHAPES: readonly (readonly [number, number])[][] = SHAPES.map((s) => s.map(([x, y]) => [x / 127, y / 127] as const));
 
 /** A small deterministic PRNG (mulberry32). */
 export function mulberry32(seed: number): () => number {
@@ -119,11 +96,11 @@ export class DemoMatchView implements MatchView {
       const mine = s === this.mySlot;
       const speed = mine ? 0 : 0.35 + 0.25 * this.rand();
       this.add('ship', SHIP_RADIUS, s, 0, mine ? 0 : (this.rand() - 0.5) * 1.6, speed);
-      this.roster.push({ slot: s, name: mine ? 'you' : `bot ${s}`, score: 0, lives: 3, alive: true, connected: true });
+      this.roster.push({ slot: s, name: mine ? 'you' : `bot ${s}`, score: 0, lives: DEFAULT_LIVES, alive: true, connected: true });
     }
     for (let r = 0; r < (opts.rocks ?? 10); r++) {
       const size = r % 3;
-      this.add('rock', ROCK_RADIUS[size] as number, -1, size, (this.rand() - 0.5) * 0.4, 0.12 + 0.2 * this.rand());
+      this.add('rock', ROCK_RADII[size] as number, -1, size, (this.rand() - 0.5) * 0.4, 0.12 + 0.2 * this.rand());
     }
     for (let b = 0; b < (opts.bullets ?? 0); b++) {
       const body = this.add('bullet', BULLET_RADIUS, ships > 0 ? b % ships : -1, 0, 0, BULLET_SPEED);
@@ -175,9 +152,9 @@ export class DemoMatchView implements MatchView {
   private steer(b: Body): void {
     const k = this.surf.kappa;
     const bits = this.buttons;
-    const turn = (bits & BUTTON_LEFT ? 1 : 0) - (bits & BUTTON_RIGHT ? 1 : 0);
-    const omega = turn * TURN_RATE;
-    const a = bits & BUTTON_THRUST ? THRUST : 0;
+    const turn = (bits & BUTTON_TURN_LEFT ? 1 : 0) - (bits & BUTTON_TURN_RIGHT ? 1 : 0);
+    const omega = turn * SHIP_TURN_RATE;
+    const a = bits & BUTTON_THRUST ? SHIP_THRUST : 0;
     b.thrusting = a > 0;
     const half = (): void => {
       const c = Math.cos((TICK * omega) / 4);
@@ -196,13 +173,13 @@ export class DemoMatchView implements MatchView {
     b.vr += (TICK / 2) * a;
     half();
     const sp = Math.hypot(b.vr, b.vi);
-    if (sp > MAX_SPEED) {
-      b.vr *= MAX_SPEED / sp;
-      b.vi *= MAX_SPEED / sp;
+    if (sp > SHIP_MAX_SPEED) {
+      b.vr *= SHIP_MAX_SPEED / sp;
+      b.vi *= SHIP_MAX_SPEED / sp;
     }
     b.pose = this.surf.reducePose(b.pose).value;
     if (bits & BUTTON_FIRE && this.cooldown === 0) {
-      this.cooldown = 12;
+      this.cooldown = FIRE_COOLDOWN_TICKS;
       const bullet = this.bodies.find((x) => x.kind === 'bullet' && x.slot === b.slot);
       if (bullet !== undefined) {
         bullet.pose = b.pose;

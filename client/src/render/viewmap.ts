@@ -78,14 +78,6 @@ export function viewChartRadius(kappa: number): number {
   return r;
 }
 
-/** The surface of a geometry name used in URLs and the UI. */
-export type ViewName = 'torus' | 'elliptic' | 'genus2';
-
-/** κ of a surface name. */
-export function kappaOf(name: ViewName): number {
-  return name === 'torus' ? 0 : name === 'elliptic' ? 1 : -1;
-}
-
 /** A surface's tables for the frame loop, built once. */
 export interface SurfaceTables {
   readonly surface: Surface;

@@ -4,6 +4,7 @@
  * buttons → connection, scene build → four draw calls, HUD text at 4 Hz.
  */
 
+import { SURFACE_KAPPA, surfaceOfKappa } from '../content.generated';
 import { surface as surfaceOf, type SurfaceName } from '../geom/surface';
 import type { MatchView } from '../net/view';
 import type { CameraMode } from '../render/camera';
@@ -14,7 +15,7 @@ import { surfaceForKappa } from '../render/viewmap';
 import { ShaderError } from '../render/gl';
 import { InputState } from './input';
 import type { Connection } from './net';
-import { type UrlState, formatUrl, geometryLabel, kappaOfSurface } from './url';
+import { type UrlState, formatUrl, geometryLabel } from './url';
 
 /** How the match is shown. */
 export interface ViewSettings {
@@ -84,7 +85,7 @@ export class App {
     this.canvas.id = 'stage';
     root.append(this.canvas);
     this.renderer = new Renderer(this.canvas, (e) => this.fatal(e));
-    this.settings = { split: false, kappa: kappaOfSurface(view.surface), projection: 0.5, camera: 'domain', overlays: false };
+    this.settings = { split: false, kappa: SURFACE_KAPPA[view.surface], projection: 0.5, camera: 'domain', overlays: false };
     this.hud = el('div', 'hud hidden');
     this.hud.id = 'hud';
     this.hudGeo = el('div', 'hud-geo');
@@ -234,7 +235,7 @@ export class App {
 
   private updateHud(): void {
     const v = this.view;
-    const sim = kappaOfSurface(v.surface);
+    const sim = SURFACE_KAPPA[v.surface];
     const shown = this.settings.split ? 'all three, side by side (split view)' : geometryLabel(this.settings.kappa);
     this.hudGeo.replaceChildren(el('div', 'sim', `Simulated: ${geometryLabel(sim)}`), el('div', 'shown', `Shown: ${shown}`));
     this.hudGeo.dataset['sim'] = String(sim);
@@ -305,10 +306,11 @@ export class App {
       return r;
     };
     const views = row('Show in');
+    // One button per surface, by increasing κ ("κ −1", "κ 0", "κ +1"), then the split view.
+    const kappaText = (k: number): string => `κ ${k < 0 ? '−' : k > 0 ? '+' : ''}${Math.abs(k)}`;
+    const byKappa = (Object.keys(SURFACE_KAPPA) as SurfaceName[]).sort((a, b) => SURFACE_KAPPA[a] - SURFACE_KAPPA[b]);
     const choices: { id: string; text: string; kappa: number | null }[] = [
-      { id: 'view-genus2', text: 'κ −1', kappa: -1 },
-      { id: 'view-torus', text: 'κ 0', kappa: 0 },
-      { id: 'view-elliptic', text: 'κ +1', kappa: 1 },
+      ...byKappa.map((n) => ({ id: `view-${n}`, text: kappaText(SURFACE_KAPPA[n]), kappa: SURFACE_KAPPA[n] })),
       { id: 'view-split', text: 'split', kappa: null },
     ];
     for (const ch of choices) {
@@ -392,7 +394,7 @@ export class App {
     this.lastHud = 0;
     if (this.inMatch) {
       const s = this.settings;
-      const named = s.kappa === -1 ? 'genus2' : s.kappa === 0 ? 'torus' : s.kappa === 1 ? 'elliptic' : null;
+      const named = surfaceOfKappa(s.kappa);
       const url = formatUrl({
         ...this.url,
         view: s.split ? 'split' : named,
@@ -412,7 +414,8 @@ export class App {
     this.projSlider.value = String(s.projection);
     this.camButton.textContent = s.camera === 'domain' ? 'camera: whole domain' : 'camera: follow ship';
     this.overlayButton.textContent = s.overlays ? 'teaching overlays: on' : 'teaching overlays: off';
-    const active = s.split ? 'view-split' : s.kappa === -1 ? 'view-genus2' : s.kappa === 0 ? 'view-torus' : s.kappa === 1 ? 'view-elliptic' : '';
+    const named = surfaceOfKappa(s.kappa);
+    const active = s.split ? 'view-split' : named !== null ? `view-${named}` : '';
     for (const b of this.viewButtons) {
       b.classList.toggle('active', b.id === active);
     }

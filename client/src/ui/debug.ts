@@ -5,6 +5,7 @@
  * compile-error paths in a real browser.
  */
 
+import { SURFACE_KAPPA } from '../content.generated';
 import type { App } from './app';
 import { ShaderError } from '../render/gl';
 import type { DebugEntity } from '../render/scene';
@@ -71,7 +72,7 @@ export function installDebugHook(app: App): void {
     get view() {
       const s = app.settings;
       const sim = app.view.surface;
-      return { ...s, sim, simKappa: sim === 'torus' ? 0 : sim === 'elliptic' ? 1 : -1 };
+      return { ...s, sim, simKappa: SURFACE_KAPPA[sim] };
     },
     get mySlot() {
       return app.view.mySlot;

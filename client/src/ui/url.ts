@@ -4,6 +4,7 @@
  * offline demo match). Pure functions: parse and format, nothing else.
  */
 
+import { SURFACE_KAPPA } from '../content.generated';
 import { isSurfaceName } from '../geom/surface';
 import type { SurfaceName } from '../geom/surface';
 import type { CameraMode } from '../render/camera';
@@ -89,20 +90,15 @@ export function formatUrl(s: Partial<UrlState>): string {
   return t === '' ? '/' : `/?${t}`;
 }
 
-/** κ of a named view. */
-export function kappaOfSurface(s: SurfaceName): number {
-  return s === 'torus' ? 0 : s === 'elliptic' ? 1 : -1;
-}
-
 /** The single-panel κ a state asks for, given the match's own surface. */
 export function shownKappa(s: UrlState, sim: SurfaceName): number {
   if (s.kappa !== null) {
     return s.kappa;
   }
   if (s.view !== null && s.view !== 'split') {
-    return kappaOfSurface(s.view);
+    return SURFACE_KAPPA[s.view];
   }
-  return kappaOfSurface(sim);
+  return SURFACE_KAPPA[sim];
 }
 
 /**

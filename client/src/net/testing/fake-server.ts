@@ -38,41 +38,7 @@ import { Predictor, constantsFromWire } from '../predict';
 import type { Dialer, Transport, TransportSink } from '../session';
 import { computeTableCrc } from '../table';
 import type { Reference } from '../table';
-
-/** The wire constants of the real match (kappa_net::wire_constants). */
-export const WIRE_CONSTANTS = [0.06, 0.05, 0.09, 0.16, 0.01, 3.5, 1.2, 0.8, 1.4, 3.4, 1 / 60];
-
-export const SHAPES: [number, number][][] = [
-  [
-    [127, 0],
-    [-90, 80],
-    [-50, 0],
-    [-90, -80],
-  ],
-  [
-    [127, 0],
-    [0, 127],
-    [-127, 0],
-    [0, -127],
-  ],
-  [
-    [127, 0],
-    [0, 127],
-    [-127, 0],
-    [0, -127],
-  ],
-  [
-    [127, 0],
-    [0, 127],
-    [-127, 0],
-    [0, -127],
-  ],
-  [
-    [127, 0],
-    [0, 127],
-    [-127, 0],
-  ],
-];
+import { DEFAULT_LIVES, MAX_PLAYERS, SHAPES, TICKS_PER_SECOND, WIRE_CONSTANTS } from '../../content.generated';
 
 export class FakeClock {
   now = 0;
@@ -153,7 +119,7 @@ export class FakeServer {
   readonly clock: FakeClock;
   readonly predictor: Predictor;
   readonly surfaceName: SurfaceName;
-  readonly tickMs = 1000 / 60;
+  readonly tickMs = 1000 / TICKS_PER_SECOND;
   readonly interval: number;
   tick: number;
   private nextTickMs: number;
@@ -186,7 +152,7 @@ export class FakeServer {
     const constants = constantsFromWire(WIRE_CONSTANTS);
     if (constants === null) throw new Error('constants');
     const rate = o.snapshotRate ?? 30;
-    this.interval = 60 / rate;
+    this.interval = TICKS_PER_SECOND / rate;
     this.predictor = new Predictor(surfaceOf(o.surface), this.interval, constants);
     this.tick = o.startTick ?? 1000;
     this.nextTickMs = o.clock.now + this.tickMs;
@@ -299,9 +265,9 @@ export class FakeServer {
           token,
           tick: this.tick,
           surface: this.surfaceName,
-          tickRate: 60,
-          snapshotRate: 60 / this.interval,
-          maxPlayers: 16,
+          tickRate: TICKS_PER_SECOND,
+          snapshotRate: TICKS_PER_SECOND / this.interval,
+          maxPlayers: MAX_PLAYERS,
           options: 0,
           constants: WIRE_CONSTANTS,
           shapes: SHAPES,
@@ -423,7 +389,7 @@ export class FakeServer {
         rocks.push({ id, size: ROCK_SIZES[r.body.size] ?? 'large', age, mode: 'absolute', ...q, speed: r.body.speed });
       }
     }
-    const players = [...this.ships.keys()].sort((a, b) => a - b).map((slot) => ({ slot, lives: 3, alive: true, score: 0 }));
+    const players = [...this.ships.keys()].sort((a, b) => a - b).map((slot) => ({ slot, lives: DEFAULT_LIVES, alive: true, score: 0 }));
     for (const c of this.conns) {
       if (c.closed || !c.joined) continue;
       const inputAck = c.slot === null ? 0 : (this.ships.get(c.slot)?.inputAck ?? 0);
