@@ -4,8 +4,8 @@
 
 import type { SurfaceData } from './geom/surfaces.generated';
 
-/** A surface's wire, URL and CLI name. */
-export type SurfaceName = SurfaceData['name'];
+/** A surface's wire, URL and CLI name (geom/surface.ts exports it as `SurfaceName`). */
+type SurfaceName = SurfaceData['name'];
 
 // ## Surfaces (kappa_geom::SurfaceKind)
 

@@ -205,7 +205,7 @@ fn content_ts() -> String {
     );
     let _ = writeln!(
         o,
-        "\nimport type {{ SurfaceData }} from './geom/surfaces.generated';\n\n/** A surface's wire, URL and CLI name. */\nexport type SurfaceName = SurfaceData['name'];"
+        "\nimport type {{ SurfaceData }} from './geom/surfaces.generated';\n\n/** A surface's wire, URL and CLI name (geom/surface.ts exports it as `SurfaceName`). */\ntype SurfaceName = SurfaceData['name'];"
     );
     surfaces_ts(&mut o);
     constants_ts(&mut o);
