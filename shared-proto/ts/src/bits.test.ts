@@ -1,3 +1,4 @@
+import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import { BitReader, BitWriter, MAX_SE_ABS, MAX_UE, ueLen, unzigzag, zigzag } from './bits';
 import { DecodeError, EncodeError } from './errors';
@@ -125,5 +126,57 @@ describe('strict UTF-8', () => {
     ];
     for (const b of bad) expect(decodeUtf8(Uint8Array.from(b)), b.join(',')).toBeNull();
     expect(encodeUtf8('a\ud800b')).toBeNull();
+    expect(encodeUtf8('\udc00')).toBeNull(); // lone low half
+    expect(encodeUtf8('\ude80\ud83d')).toBeNull(); // halves in the wrong order
+  });
+
+  it('keeps a byte-order mark as U+FEFF, as Rust does', () => {
+    expect(decodeUtf8(Uint8Array.from([0xef, 0xbb, 0xbf, 0x41]))).toBe('\ufeffA');
+    expect(decodeUtf8(Uint8Array.from([0xef, 0xbb, 0xbf]))).toBe('\ufeff');
+    expect(Array.from(encodeUtf8('\ufeffA') ?? [])).toEqual([0xef, 0xbb, 0xbf, 0x41]);
+  });
+
+  it('a failed decode leaves the next one unaffected', () => {
+    expect(decodeUtf8(Uint8Array.from([0xe2, 0x9c]))).toBeNull();
+    expect(decodeUtf8(Uint8Array.from([0x88, 0x41]))).toBeNull();
+    expect(decodeUtf8(Uint8Array.from([0xe2, 0x9c, 0x88]))).toBe('✈');
+  });
+
+  it('decodes a view at its own offset', () => {
+    const all = Uint8Array.from([0xff, 0xc3, 0xab, 0xff]);
+    expect(decodeUtf8(all.subarray(1, 3))).toBe('ë');
+  });
+
+  it('whatever it accepts re-encodes to the same bytes (no replacement, no stripped BOM)', () => {
+    // Biased towards lead and continuation bytes so that most arrays reach the multi-byte rules.
+    const byte = fc.oneof(
+      fc.integer({ min: 0, max: 0xff }),
+      fc.integer({ min: 0x80, max: 0xbf }),
+      fc.constantFrom(0xc2, 0xdf, 0xe0, 0xed, 0xef, 0xf0, 0xf4, 0xbb, 0xbf),
+    );
+    let accepted = 0;
+    fc.assert(
+      fc.property(fc.boolean(), fc.array(byte, { maxLength: 12 }), (bom, tail) => {
+        const arr = bom ? [0xef, 0xbb, 0xbf, ...tail] : tail;
+        const bytes = Uint8Array.from(arr);
+        const s = decodeUtf8(bytes);
+        if (s === null) return;
+        accepted += 1;
+        expect(Array.from(encodeUtf8(s) ?? [-1])).toEqual(arr);
+      }),
+      { numRuns: 5000, seed: 11 },
+    );
+    expect(accepted).toBeGreaterThan(100);
+  });
+
+  it('every well-formed string round trips', () => {
+    fc.assert(
+      fc.property(fc.string({ unit: 'grapheme', maxLength: 16 }), (s) => {
+        const b = encodeUtf8(s);
+        expect(b).not.toBeNull();
+        if (b !== null) expect(decodeUtf8(b)).toBe(s);
+      }),
+      { numRuns: 2000, seed: 11 },
+    );
   });
 });
