@@ -8,26 +8,40 @@ NPM ?= npm
 BIND ?= 127.0.0.1:8080
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
-.PHONY: run test lint test-rust test-ts conformance codegen codegen-check vectors vectors-check \
-        bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check node-deps client-build help fuzz fuzz-smoke
+.PHONY: run replay deps test lint wasm-check test-rust test-ts conformance codegen codegen-check vectors \
+        vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check \
+        node-deps client-build help fuzz fuzz-smoke
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
 	@echo "make test   — every lint and test (what CI runs)"
 	@echo "make bench  — the benchmarks, printing their figures"
+	@echo "make replay FILE=x.kreplay — re-run a match's replay and print its final state hash"
+	@echo "make deps   — install what make test needs and this machine lacks (tools/ensure-deps.sh)"
 
-## The product: the built client served by the authoritative server.
+## The product: the built client served by the authoritative server. It also builds the replay
+## tool the README names (`$(TARGET_DIR)/release/kappa-sim replay FILE`, or `make replay FILE=…`).
 run: client-build
+	$(CARGO) build --release -q -p kappa-sim --bin kappa-sim
 	$(CARGO) run --release -p kappa-server -- --bind $(BIND) --static client/dist
 
+replay:
+	@[ -n "$(FILE)" ] || { echo "usage: make replay FILE=path/to/match.kreplay"; exit 2; }
+	$(CARGO) run --release -q -p kappa-sim --bin kappa-sim -- replay $(FILE)
+
+## What the checks need and this machine lacks (apt, rustup, cargo install, npm ci, pip): one
+## script, also run by .ci/run; a quick no-op when everything is present.
+deps:
+	@tools/ensure-deps.sh
+
 node-deps:
-	@[ -d node_modules ] || $(NPM) ci --no-audit --no-fund
+	@tools/ensure-deps.sh node
 
 client-build: node-deps
 	$(NPM) run -s build -w client
 
 ## Every check, in the order that fails fastest.
-test: lint codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke compose-check soak
+test: deps lint wasm-check codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke compose-check soak
 	@echo "make test: all checks passed"
 
 lint: node-deps
@@ -36,6 +50,10 @@ lint: node-deps
 	$(CARGO) clippy --all-targets -q -p kappa-server --features agones -- -D warnings
 	$(NPM) run -s typecheck -w client
 	$(NPM) run -s typecheck -w shared-proto/ts
+
+## The simulation and the codec build for the browser (the replay viewer runs the sim there).
+wasm-check:
+	$(CARGO) build -q -p kappa-sim -p kappa-proto --target wasm32-unknown-unknown
 
 test-rust:
 	$(CARGO) test --workspace -q

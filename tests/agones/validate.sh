@@ -6,24 +6,12 @@
 #  2. the SDK protos vendored for the test sidecar are still the `agones` crate's;
 #  3. deploy/agones/host-match.sh (the lobby's allocate-then-create flow) passes shellcheck and
 #     does the right thing against a stand-in kubectl and curl.
-# Installs what it lacks (pip: kubernetes-validate; Debian: jq, shellcheck). Exits non-zero on
-# any problem.
+# Installs what it lacks (tools/ensure-deps.sh agones: kubernetes-validate from PyPI, Debian's jq
+# and shellcheck). Exits non-zero on any problem.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-KUBERNETES_VALIDATE_VERSION=1.37.0
-if ! python3 -c 'import kubernetes_validate, jsonschema, yaml' 2>/dev/null; then
-  echo "agones: installing kubernetes-validate $KUBERNETES_VALIDATE_VERSION (PyPI)"
-  python3 -m pip install -q --disable-pip-version-check "kubernetes-validate==$KUBERNETES_VALIDATE_VERSION"
-fi
-need_apt=()
-command -v jq >/dev/null 2>&1 || need_apt+=(jq)
-command -v shellcheck >/dev/null 2>&1 || need_apt+=(shellcheck)
-if [ ${#need_apt[@]} -gt 0 ]; then
-  echo "agones: installing ${need_apt[*]} (Debian)"
-  apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need_apt[@]}" >/dev/null
-fi
+tools/ensure-deps.sh agones
 
 # 1. The manifests.
 python3 tests/agones/validate.py

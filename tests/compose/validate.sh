@@ -1,16 +1,13 @@
 #!/usr/bin/env bash
 # Validate docker-compose.yml and the Dockerfile without a Docker engine (CI has none):
 #   bash tests/compose/validate.sh
-# Installs Debian's docker-compose (1.29) when it is missing, then checks that the file parses
-# with and without the `bots` profile, and that the Dockerfile keeps the promised shape.
+# Installs Debian's docker-compose (1.29) when it is missing (tools/ensure-deps.sh compose), then
+# checks that the file parses with and without the `bots` profile, and that the Dockerfile keeps
+# the promised shape.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 
-if ! command -v docker-compose >/dev/null 2>&1; then
-  echo "compose: installing docker-compose (Debian package)"
-  apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq docker-compose >/dev/null
-fi
+tools/ensure-deps.sh compose
 
 docker-compose -f docker-compose.yml config -q
 docker-compose -f docker-compose.yml --profile bots config -q

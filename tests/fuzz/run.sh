@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Run every cargo-fuzz target of the project for RUNS executions each (default 20000: the CI
-# smoke). Needs nightly Rust and cargo-fuzz (`cargo install cargo-fuzz`). Prints one line per
+# smoke). Needs nightly Rust and cargo-fuzz (`tools/ensure-deps.sh fuzz`). Prints one line per
 # target with the executions done, and fails on the first crash or timeout.
 #
 #   tests/fuzz/run.sh            # smoke (make fuzz-smoke, part of make test)
