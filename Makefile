@@ -8,7 +8,7 @@ NPM ?= npm
 BIND ?= 127.0.0.1:8080
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
-.PHONY: run replay deps test lint wasm-check test-rust test-ts conformance codegen codegen-check vectors \
+.PHONY: run replay deps test lint lint-ts wasm-check test-rust test-ts conformance codegen codegen-check vectors \
         vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check \
         node-deps client-build help fuzz fuzz-smoke
 
@@ -44,12 +44,17 @@ client-build: node-deps
 test: deps lint wasm-check codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke compose-check soak
 	@echo "make test: all checks passed"
 
-lint: node-deps
+lint: node-deps lint-ts
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --workspace --all-targets -q -- -D warnings
 	$(CARGO) clippy --all-targets -q -p kappa-server --features agones -- -D warnings
 	$(NPM) run -s typecheck -w client
 	$(NPM) run -s typecheck -w shared-proto/ts
+
+## ESLint (eslint.config.mjs): typescript-eslint's recommended rules and no import cycles, over
+## client/, shared-proto/ts/ and tests/.
+lint-ts: node-deps
+	$(NPM) run -s lint
 
 ## The simulation and the codec build for the browser (the replay viewer runs the sim there).
 wasm-check:

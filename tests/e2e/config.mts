@@ -75,6 +75,7 @@ export async function startServer(): Promise<{ base: string; proc: ChildProcess;
     const onData = (d: Buffer): void => {
       buf += d.toString();
       // strip ANSI colours, then find "listening: open http://127.0.0.1:PORT/"
+      // eslint-disable-next-line no-control-regex -- an ANSI colour code starts with ESC (\x1b)
       const m = /http:\/\/(127\.0\.0\.1:\d+)\//.exec(buf.replace(/\x1b\[[0-9;]*m/g, ''));
       if (m !== null) {
         clearTimeout(timer);

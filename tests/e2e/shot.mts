@@ -19,7 +19,8 @@ for (const s of shots) {
   await waitForHook(page);
   await page.waitForTimeout(1200);
   const info = await page.evaluate(() => {
-    const k = (window as any).__kappa;
+    type Hook = { pixels(): unknown; drawCalls: number; instances: number; fps: number; cpuMs: number; entities(): unknown[] };
+    const k = (window as unknown as { __kappa: Hook }).__kappa;
     return { px: k.pixels(), dc: k.drawCalls, inst: k.instances, fps: Math.round(k.fps), cpu: k.cpuMs, n: k.entities().length };
   });
   console.log(name, JSON.stringify(info));
