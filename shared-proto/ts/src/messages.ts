@@ -65,7 +65,7 @@ export interface Welcome {
   readonly snapshotRate: number;
   readonly maxPlayers: number;
   readonly options: number;
-  /** Simulation constants in kappa_sim::constants::WIRE_ORDER order. */
+  /** Simulation constants in the order of `kappa_net::wire_constants()` (SPEC §4.1). */
   readonly constants: readonly number[];
   /** Outlines (ship, rock small/medium/large, bullet): vertices ×127 of the body radius. */
   readonly shapes: readonly (readonly Vertex[])[];
