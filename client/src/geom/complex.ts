@@ -1,16 +1,22 @@
 /**
- * Complex numbers: immutable `{ re, im }` values and a few operations with a fixed operation
- * order (each written out in real arithmetic, no `Math.hypot`, no fused tricks), so that results
- * are reproducible and close to the Rust kernel's (`server/kappa-geom/src/complex.rs`).
+ * Complex numbers: `{ re, im }` values (`Complex` to read, `MutComplex` for caller-owned outputs)
+ * and a few operations with a fixed operation order (each written out in real arithmetic, no
+ * `Math.hypot`, no fused tricks), as the Rust kernel's (`server/kappa-geom/src/complex.rs`).
  *
- * Hot paths (isometry products, reduction loops) do not call these helpers; they work on
- * scalar locals and allocate only their result.
+ * The kernel's hot paths (products, reduction loops) do not call these helpers; they work on
+ * scalar locals and write caller-owned records (`isometry.ts`).
  */
 
 /** A complex number `re + i·im`; also a chart point. Example: `{ re: 0.3, im: 0.2 }`. */
 export interface Complex {
   readonly re: number;
   readonly im: number;
+}
+
+/** A caller-owned complex output (the `*Into` functions write it); readable as a `Complex`. */
+export interface MutComplex {
+  re: number;
+  im: number;
 }
 
 /** `re + i·im`. */

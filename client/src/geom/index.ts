@@ -5,16 +5,19 @@
  * that keeps this kernel equal to the Rust one is `shared-proto/GEOMETRY-CONFORMANCE.md`.
  *
  * ## Layout
- * - `complex`      — `{ re, im }` values and operations with a fixed operation order.
+ * - `complex`      — `{ re, im }` values (`MutComplex` outputs) with a fixed operation order.
  * - `trig`         — κ-trigonometry `tanK sinK cosK arctanK arcsinK`, series near κx² = 0 (§1).
  * - `metric`       — λ, `distance` in the stable forms, `embed` (the model point X), lines (§2, §4).
- * - `isometry`     — `(α, β, ε)`: product with the parity rule, inverse, apply, G', push-forwards (§3).
- * - `pose`         — `{ a, θ, ε }` ↔ isometry, rotations, forward translations, mirrors (§3).
+ * - `isometry`     — the one record type `(α, β, ε)` (`Isometry` / `MutIsometry`): product with
+ *                    the parity rule, inverse, apply, position, G', push-forwards (§3).
+ * - `pose`         — `{ a, θ, ε }` ↔ isometry, heading, rotations, forward translations, mirrors,
+ *                    the rescaling of §8 (i) (§3).
  * - `motion`       — twists `(ω, v)`, `exp`, `log` (§5).
+ * - `integrate`    — the simulation's ship step and drift (`kappa_sim::integrate`), for prediction.
  * - `constructions`— midpoint, half-turn, bisector reflection, geodesic circle, Klein coordinate (§4).
  * - `surface`      — the torus, RP² and the genus-2 octagon from `surfaces.generated.ts`:
  *                    reduction, ghosts, surface distance, nearest lifts (§7).
- * - `interpolate`  — snapshot interpolation on a surface (§5 "Client interpolation").
+ * - `interpolate`  — snapshot interpolation on a surface (§5 "Client interpolation"), the only one.
  * - `conformance-core`, `conformance-compare`, `conformance` — the contract's query process.
  *
  * ## Conventions
@@ -26,6 +29,10 @@
  *   bodies). Products: `(A₁,ε₁)(A₂,ε₂) = (A₁·conj^{ε₁}(A₂), ε₁ ⊕ ε₂)`.
  * - Poses act on the left of body coordinates: `P(0)` is the position, `P·exp(tξ)` the motion;
  *   deck elements act on the left of poses (`P ← g·P`).
+ * - Allocation-free by construction: every operation has an `*Into(…, out)` form that writes a
+ *   caller-owned record in the Rust kernel's operation order (`server/kappa-geom`), so that the
+ *   same functions serve drawing and bit-exact prediction; `out` may alias an input. The
+ *   value-returning forms (`compose`, `exp`, `Surface.reducePose`, …) are thin wrappers.
  * - Kernel functions check no preconditions (they are documented); the conformance dispatcher
  *   validates its inputs.
  */
@@ -36,6 +43,7 @@ export * from './metric';
 export * from './isometry';
 export * from './pose';
 export * from './motion';
+export * from './integrate';
 export * from './constructions';
 export * from './errors';
 export * from './surface';

@@ -1,15 +1,26 @@
 /**
- * Isometries with parity (GEOMETRY.md §3).
+ * Isometries with parity (GEOMETRY.md §3): the kernel's one record type and its group operations.
  *
  * An element `(α, β)` with `|α|² + κ|β|² = 1` is the Möbius map `G(z) = (αz + β)/(−κβ̄z + ᾱ)`,
  * matrix `[[α, β], [−κβ̄, ᾱ]]`; `±(α, β)` is the same map. With parity ε the isometry is
  * `z ↦ G(z̄)` (ε = 1, orientation reversing) or `z ↦ G(z)` (ε = 0).
  *
  * Products follow `(A₁,ε₁)(A₂,ε₂) = (A₁·conj^{ε₁}(A₂), ε₁ ⊕ ε₂)` with `conj(α, β) = (ᾱ, β̄)`,
- * and are renormalised. The functions here work on scalar locals and allocate only the result.
+ * and are renormalised.
+ *
+ * ## Layout
+ * - The record: `Isometry` (read) / `MutIsometry` (caller-owned output), `newIsometry`,
+ *   `setIsometry`, `copyIsometry`, `setIdentity`.
+ * - `*Into(…, out)` operations, allocation-free, in the Rust kernel's operation order
+ *   (`server/kappa-geom/src/isometry.rs`: products as `Complex::mul`, renormalisation by the
+ *   reciprocal of the norm), so that prediction (`net/predict.ts`) gets the server's bits. The
+ *   output comes last (`set…`/`copy…` take it first, like an assignment); each reads all of its
+ *   inputs before writing `out`, so `out` may alias an input.
+ * - The object-style API (`compose`, `inverse`, `apply`, …): thin wrappers that allocate their
+ *   result, for tests, the conformance process and code off the frame loop.
  */
 
-import type { Complex } from './complex';
+import type { Complex, MutComplex } from './complex';
 
 /** 0: orientation preserving, 1: orientation reversing (`z ↦ G(z̄)`). */
 export type Parity = 0 | 1;
@@ -21,15 +32,67 @@ export interface Isometry {
   readonly parity: Parity;
 }
 
-export function isometry(ar: number, ai: number, br: number, bi: number, parity: Parity): Isometry {
+/** A caller-owned isometry record (what `*Into` writes); assignable wherever one is read. */
+export interface MutIsometry {
+  alpha: MutComplex;
+  beta: MutComplex;
+  parity: Parity;
+}
+
+/** A fresh record `(α, β, ε)`. */
+export function isometry(ar: number, ai: number, br: number, bi: number, parity: Parity): MutIsometry {
   return { alpha: { re: ar, im: ai }, beta: { re: br, im: bi }, parity };
 }
 
-export const IDENTITY: Isometry = isometry(1, 0, 0, 0, 0);
+/** A fresh identity record (for scratch and outputs). */
+export function newIsometry(): MutIsometry {
+  return isometry(1, 0, 0, 0, 0);
+}
+
+export const IDENTITY: Isometry = newIsometry();
+
+export function setIsometry(
+  out: MutIsometry,
+  ar: number,
+  ai: number,
+  br: number,
+  bi: number,
+  parity: Parity,
+): MutIsometry {
+  out.alpha.re = ar;
+  out.alpha.im = ai;
+  out.beta.re = br;
+  out.beta.im = bi;
+  out.parity = parity;
+  return out;
+}
+
+export function setIdentity(out: MutIsometry): MutIsometry {
+  return setIsometry(out, 1, 0, 0, 0, 0);
+}
+
+export function copyIsometry(out: MutIsometry, g: Isometry): MutIsometry {
+  return setIsometry(out, g.alpha.re, g.alpha.im, g.beta.re, g.beta.im, g.parity);
+}
+
+/** A fresh copy (for values handed out of a module that reuses its records). */
+export function cloneIsometry(g: Isometry): MutIsometry {
+  return isometry(g.alpha.re, g.alpha.im, g.beta.re, g.beta.im, g.parity);
+}
 
 /** `ε₁ ⊕ ε₂`. */
 export function xorParity(a: Parity, b: Parity): Parity {
   return a === b ? 0 : 1;
+}
+
+/** Whether every part is finite. */
+export function isFiniteIsometry(g: Isometry): boolean {
+  return (
+    Number.isFinite(g.alpha.re) &&
+    Number.isFinite(g.alpha.im) &&
+    Number.isFinite(g.beta.re) &&
+    Number.isFinite(g.beta.im)
+  );
 }
 
 /** `|α|² + κ|β|²` (1 for a normalised element; ≤ 0 means "not an isometry"). */
@@ -38,18 +101,21 @@ export function determinant(kappa: number, g: Isometry): number {
   return a.re * a.re + a.im * a.im + kappa * (b.re * b.re + b.im * b.im);
 }
 
-/** `(α, β)/√(|α|² + κ|β|²)`. Non-finite parts if the determinant is ≤ 0. */
-export function renormalise(kappa: number, g: Isometry): Isometry {
-  const n = Math.sqrt(determinant(kappa, g));
-  const { alpha: a, beta: b } = g;
-  return isometry(a.re / n, a.im / n, b.re / n, b.im / n, g.parity);
+/** Rust `Isometry::renormalized`: `(α, β)·(1/√(|α|² + κ|β|²))`. Non-finite if det ≤ 0. */
+export function renormalizeInto(k: number, g: Isometry, out: MutIsometry): MutIsometry {
+  const ar = g.alpha.re;
+  const ai = g.alpha.im;
+  const br = g.beta.re;
+  const bi = g.beta.im;
+  const s = 1 / Math.sqrt(ar * ar + ai * ai + k * (br * br + bi * bi));
+  return setIsometry(out, ar * s, ai * s, br * s, bi * s, g.parity);
 }
 
 /**
- * The product `g₁·g₂` (g₁ applied after g₂), parity rule of §3, renormalised:
- * `α = α₁α₂' − κβ₁β̄₂'`, `β = α₁β₂' + β₁ᾱ₂'` with `(α₂', β₂') = conj^{ε₁}(α₂, β₂)`.
+ * Rust `Isometry::mul_raw`: `g₁·g₂` with the parity rule, not renormalised:
+ * `(α₁α₂' − κβ₁β̄₂', α₁β₂' + β₁ᾱ₂')`, `(α₂', β₂') = conj^{ε₁}(α₂, β₂)`.
  */
-export function compose(kappa: number, g1: Isometry, g2: Isometry): Isometry {
+export function mulRawInto(k: number, g1: Isometry, g2: Isometry, out: MutIsometry): MutIsometry {
   const a1r = g1.alpha.re;
   const a1i = g1.alpha.im;
   const b1r = g1.beta.re;
@@ -59,40 +125,120 @@ export function compose(kappa: number, g1: Isometry, g2: Isometry): Isometry {
   const a2i = c * g2.alpha.im;
   const b2r = g2.beta.re;
   const b2i = c * g2.beta.im;
-  // α₁α₂ − κ β₁β̄₂
-  const ar = a1r * a2r - a1i * a2i - kappa * (b1r * b2r + b1i * b2i);
-  const ai = a1r * a2i + a1i * a2r - kappa * (b1i * b2r - b1r * b2i);
-  // α₁β₂ + β₁ᾱ₂
-  const br = a1r * b2r - a1i * b2i + (b1r * a2r + b1i * a2i);
-  const bi = a1r * b2i + a1i * b2r + (b1i * a2r - b1r * a2i);
-  const n = Math.sqrt(ar * ar + ai * ai + kappa * (br * br + bi * bi));
-  return isometry(ar / n, ai / n, br / n, bi / n, xorParity(g1.parity, g2.parity));
+  const parity: Parity = g1.parity === g2.parity ? 0 : 1;
+  // α₁·a₂ − (β₁·conj(b₂))·κ, each product as Rust's `Complex::mul`.
+  const ar = a1r * a2r - a1i * a2i - (b1r * b2r - b1i * -b2i) * k;
+  const ai = a1r * a2i + a1i * a2r - (b1r * -b2i + b1i * b2r) * k;
+  // α₁·b₂ + β₁·conj(a₂)
+  const br = a1r * b2r - a1i * b2i + (b1r * a2r - b1i * -a2i);
+  const bi = a1r * b2i + a1i * b2r + (b1r * -a2i + b1i * a2r);
+  return setIsometry(out, ar, ai, br, bi, parity);
+}
+
+/** Rust `Isometry::compose`: `g₁·g₂` (g₁ applied after g₂), `mul_raw` then `renormalized`. */
+export function composeInto(k: number, g1: Isometry, g2: Isometry, out: MutIsometry): MutIsometry {
+  return renormalizeInto(k, mulRawInto(k, g1, g2, out), out);
+}
+
+/** `g⁻¹ = (conj^ε(ᾱ, −β), ε)`. */
+export function inverseInto(g: Isometry, out: MutIsometry): MutIsometry {
+  const ar = g.alpha.re;
+  const ai = g.alpha.im;
+  const br = g.beta.re;
+  const bi = g.beta.im;
+  return g.parity === 0 ? setIsometry(out, ar, -ai, -br, -bi, 0) : setIsometry(out, ar, ai, -br, bi, 1);
+}
+
+/** `g(z) = N/D` kept homogeneous: `N = αζ + β`, `D = ᾱ − κβ̄ζ`, `ζ = conj^ε(z)`. */
+export interface Homogeneous {
+  nr: number;
+  ni: number;
+  dr: number;
+  di: number;
+}
+
+export function newHomogeneous(): Homogeneous {
+  return { nr: 0, ni: 0, dr: 1, di: 0 };
+}
+
+/**
+ * Rust `Isometry::apply_homogeneous` at the chart point `(x, y)`: finite also when `g(z) = ∞`
+ * (D = 0, κ > 0).
+ */
+export function homogeneousInto(k: number, g: Isometry, x: number, y: number, out: Homogeneous): Homogeneous {
+  const zi = g.parity === 1 ? -y : y;
+  const { alpha: a, beta: b } = g;
+  out.nr = a.re * x - a.im * zi + b.re;
+  out.ni = a.re * zi + a.im * x + b.im;
+  out.dr = a.re - k * (b.re * x + b.im * zi);
+  out.di = -a.im - k * (b.re * zi - b.im * x);
+  return out;
+}
+
+const applyScratch = newHomogeneous();
+
+/**
+ * `g(z)` at the chart point `(x, y)`: `N/D` by the textbook division. For κ > 0 a point mapped
+ * to ∞ comes out with non-finite parts (see `homogeneousInto` for a form that keeps ∞).
+ */
+export function applyInto(k: number, g: Isometry, x: number, y: number, out: MutComplex): MutComplex {
+  const h = homogeneousInto(k, g, x, y, applyScratch);
+  const d2 = h.dr * h.dr + h.di * h.di;
+  out.re = (h.nr * h.dr + h.ni * h.di) / d2;
+  out.im = (h.ni * h.dr - h.nr * h.di) / d2;
+  return out;
+}
+
+/** Rust `Isometry::position`: `g(0) = β/ᾱ` by the textbook division (a pose's position). */
+export function positionInto(g: Isometry, out: MutComplex): MutComplex {
+  const ar = g.alpha.re;
+  const ai = -g.alpha.im;
+  const br = g.beta.re;
+  const bi = g.beta.im;
+  const n = ar * ar + ai * ai;
+  out.re = (br * ar + bi * ai) / n;
+  out.im = (bi * ar - br * ai) / n;
+  return out;
+}
+
+/** `|g(0)|² = |β|²/|α|²` (∞ when α = 0). */
+export function positionRadius2(g: Isometry): number {
+  const { alpha: a, beta: b } = g;
+  return (b.re * b.re + b.im * b.im) / (a.re * a.re + a.im * a.im);
+}
+
+/**
+ * The model point of the position, `X(g(0)) = (|α|² − κ|β|², 2 Re αβ, 2 Im αβ)` up to the
+ * positive factor `1/(|α|² + κ|β|²)` (Rust `Isometry::embed_position`), valid also at a = ∞.
+ */
+export function embedPositionInto(k: number, g: Isometry, out: Float64Array): Float64Array {
+  const { alpha: a, beta: b } = g;
+  out[0] = a.re * a.re + a.im * a.im - k * (b.re * b.re + b.im * b.im);
+  out[1] = 2 * (a.re * b.re - a.im * b.im);
+  out[2] = 2 * (a.re * b.im + a.im * b.re);
+  return out;
+}
+
+// ---- object-style wrappers (allocate their result) ----
+
+/** `(α, β)/√(|α|² + κ|β|²)`. Non-finite parts if the determinant is ≤ 0. */
+export function renormalise(kappa: number, g: Isometry): Isometry {
+  return renormalizeInto(kappa, g, newIsometry());
+}
+
+/** The product `g₁·g₂` (g₁ applied after g₂), parity rule of §3, renormalised. */
+export function compose(kappa: number, g1: Isometry, g2: Isometry): Isometry {
+  return composeInto(kappa, g1, g2, newIsometry());
 }
 
 /** The inverse `(conj^ε(ᾱ, −β), ε)`. */
 export function inverse(g: Isometry): Isometry {
-  const { alpha: a, beta: b } = g;
-  return g.parity === 0
-    ? isometry(a.re, -a.im, -b.re, -b.im, 0)
-    : isometry(a.re, a.im, -b.re, b.im, 1);
+  return inverseInto(g, newIsometry());
 }
 
-/**
- * `g(z)`: `G(z)` or `G(z̄)`. For κ > 0 a point mapped to ∞ comes out with non-finite parts
- * (see `applyHomogeneous` for a form that keeps ∞).
- */
+/** `g(z)`: `G(z)` or `G(z̄)`; non-finite parts where `g(z) = ∞`. */
 export function apply(kappa: number, g: Isometry, z: Complex): Complex {
-  const zr = z.re;
-  const zi = g.parity === 1 ? -z.im : z.im;
-  const { alpha: a, beta: b } = g;
-  // N = αζ + β
-  const nr = a.re * zr - a.im * zi + b.re;
-  const ni = a.re * zi + a.im * zr + b.im;
-  // D = −κβ̄ζ + ᾱ
-  const dr = a.re - kappa * (b.re * zr + b.im * zi);
-  const di = -a.im - kappa * (b.re * zi - b.im * zr);
-  const d2 = dr * dr + di * di;
-  return { re: (nr * dr + ni * di) / d2, im: (ni * dr - nr * di) / d2 };
+  return applyInto(kappa, g, z.re, z.im, { re: 0, im: 0 });
 }
 
 /** `g(z) = N/D` as the pair `[N.re, N.im, D.re, D.im]`, finite also when `g(z) = ∞` (D = 0). */
@@ -101,23 +247,13 @@ export function applyHomogeneous(
   g: Isometry,
   z: Complex,
 ): readonly [number, number, number, number] {
-  const zr = z.re;
-  const zi = g.parity === 1 ? -z.im : z.im;
-  const { alpha: a, beta: b } = g;
-  return [
-    a.re * zr - a.im * zi + b.re,
-    a.re * zi + a.im * zr + b.im,
-    a.re - kappa * (b.re * zr + b.im * zi),
-    -a.im - kappa * (b.re * zi - b.im * zr),
-  ];
+  const h = homogeneousInto(kappa, g, z.re, z.im, newHomogeneous());
+  return [h.nr, h.ni, h.dr, h.di];
 }
 
 /** `g(0) = β/ᾱ`, the image of the chart origin (a pose's position). */
 export function origin(g: Isometry): Complex {
-  const { alpha: a, beta: b } = g;
-  const d2 = a.re * a.re + a.im * a.im;
-  // β/ᾱ = β·α/|α|²
-  return { re: (b.re * a.re - b.im * a.im) / d2, im: (b.re * a.im + b.im * a.re) / d2 };
+  return positionInto(g, { re: 0, im: 0 });
 }
 
 /**

@@ -1,20 +1,45 @@
 /**
  * The three closed surfaces (GEOMETRY.md §7) as data plus the algorithms that use it: reduction
- * into the fundamental domain D, ghosts (the images of a body to draw), surface distance, and
- * nearest lifts for interpolation.
+ * into the fundamental domain D, ghosts (the images of a body to draw), surface distance, nearest
+ * lifts for interpolation, and which tile lies across which side.
  *
  * The data (κ, side normals and pairings, the neighbour set N in its order) come only from
  * `surfaces.generated.ts`, generated from the Rust kernel. Everything here is written once against
  * that data; no function knows which surface it is working on.
  *
  * Reduction rule (GEOMETRY-CONFORMANCE.md): while `max_j n_j·X > 1e-12`, take the first j with the
- * largest value and apply `g_j⁻¹` on the left; at most `MAX_REDUCE_STEPS` steps.
+ * largest value and apply `g_j⁻¹` on the left (`composeInto`, Rust's order: prediction reduces
+ * with it too); at most `MAX_REDUCE_STEPS` steps (a caller may ask for fewer).
+ *
+ * ## Layout
+ * - `reducePoseInPlace`, `reducePointInto`, `ghostsInto`, `nearestLiftInto`: allocation-free, on
+ *   caller-owned records (the frame loop, prediction); outputs come last, as in `isometry.ts`.
+ * - `reducePose`, `reducePoint`, `ghosts`, `nearestLift`, `distance…`: value-returning wrappers
+ *   that throw `GeomError` where the `Into` forms return a failure code.
  */
 
-import type { Complex } from './complex';
+import type { Complex, MutComplex } from './complex';
 import { GeomError } from './errors';
-import { type Isometry, type Parity, compose, inverse, isometry, origin } from './isometry';
-import { type ModelPoint, chartRadius, distanceFromOrigin, twoArctanRatio } from './metric';
+import {
+  type Isometry,
+  type MutIsometry,
+  applyInto,
+  cloneIsometry,
+  compose,
+  composeInto,
+  copyIsometry,
+  embedPositionInto,
+  homogeneousInto,
+  inverse,
+  isFiniteIsometry,
+  isometry,
+  isometryGap,
+  newHomogeneous,
+  newIsometry,
+  positionInto,
+  setIdentity,
+} from './isometry';
+import { type ModelPoint, chartRadius, distanceFromOrigin, inChart, twoArctanRatio } from './metric';
 import { SURFACES, type IsometryData, type SurfaceData } from './surfaces.generated';
 import { sinK } from './trig';
 
@@ -23,6 +48,12 @@ export const REDUCE_TOLERANCE = 1e-12;
 
 /** More reduction steps than this is an error (a point too far out, or not finite). */
 export const MAX_REDUCE_STEPS = 10000;
+
+/** What the `reduce…Into` functions return when they give up (too many steps, not finite). */
+export const REDUCE_FAILED = -1;
+
+/** What `reducePointInto` returns when `|z|²` overflows (|z| > 1.3e154, κ ≥ 0). */
+export const REDUCE_OVERFLOW = -2;
 
 export type SurfaceName = SurfaceData['name'];
 
@@ -67,17 +98,28 @@ export class Surface {
   readonly neighbours: readonly Isometry[];
   /** `{id} ∪ N`: the candidates for surface distances and nearest lifts, identity first. */
   readonly lifts: readonly Isometry[];
-
-  /** Side normals, 3 per side (flat, for the reduction loop). */
-  private readonly normals: Float64Array;
-  /** Inverse pairings `(α.re, α.im, β.re, β.im)`, 4 per side. */
-  private readonly inverses: Float64Array;
-  private readonly inverseParities: Uint8Array;
+  /**
+   * `across[q·sides + j]`: the lift q' whose tile is across side j of lift q's tile
+   * (`lifts[q'] = lifts[q]·pairing_j`), −1 if that tile is not a lift. Empty for RP² (one side).
+   */
+  readonly across: Int16Array;
   /**
    * Chart radius² below which a point is certainly inside D: 0.999² × the inscribed circle, so
    * that skipping the side test there cannot change any answer.
    */
-  private readonly safeRadius2: number;
+  readonly safeRadius2: number;
+
+  /** Side normals, 3 per side (flat, for the reduction loop). */
+  private readonly normals: Float64Array;
+  /** The value `n_j·X` of the side the last `worstSide` picked. */
+  private worstValue = -Infinity;
+  /** Scratch: a pose as it came in (restored when a reduction gives up), the model point. */
+  private readonly saved: MutIsometry = newIsometry();
+  private readonly x3 = new Float64Array(3);
+  private readonly hom = newHomogeneous();
+  private readonly point: MutComplex = { re: 0, im: 0 };
+  private readonly q0: MutComplex = { re: 0, im: 0 };
+  private readonly q1: MutComplex = { re: 0, im: 0 };
 
   constructor(data: SurfaceData) {
     this.name = data.name;
@@ -96,29 +138,22 @@ export class Surface {
       };
     });
     this.neighbours = data.neighbours.map(fromData);
-    this.lifts = [isometry(1, 0, 0, 0, 0), ...this.neighbours];
-    const n = this.sides.length;
-    this.normals = new Float64Array(3 * n);
-    this.inverses = new Float64Array(4 * n);
-    this.inverseParities = new Uint8Array(n);
-    this.sides.forEach((s, j) => {
-      this.normals.set(s.normal, 3 * j);
-      const g = s.pairingInverse;
-      this.inverses.set([g.alpha.re, g.alpha.im, g.beta.re, g.beta.im], 4 * j);
-      this.inverseParities[j] = g.parity;
-    });
+    this.lifts = [newIsometry(), ...this.neighbours];
+    this.normals = new Float64Array(3 * this.sides.length);
+    this.sides.forEach((s, j) => this.normals.set(s.normal, 3 * j));
     const rin = chartRadius(this.kappa, this.inradius);
     this.safeRadius2 = 0.999 * 0.999 * rin * rin;
+    this.across = acrossTable(this.kappa, this.lifts, this.sides);
   }
 
   /**
-   * The side to cross for the model point `(x0, x1, x2)`: the first j with the largest
-   * `n_j·X`, or −1 when every value is ≤ `REDUCE_TOLERANCE` (the point is in D).
+   * The first j with the largest `n_j·X` for the model point `(x0, x1, x2)` (Rust's
+   * `worst_side`; NaN values never win), its value in `worstValue`; −1 if none.
    */
-  private pickSide(x0: number, x1: number, x2: number): number {
+  private worstSide(x0: number, x1: number, x2: number): number {
     const nm = this.normals;
     let best = -1;
-    let bestValue = REDUCE_TOLERANCE;
+    let bestValue = -Infinity;
     for (let j = 0, o = 0; o < nm.length; j++, o += 3) {
       const v = (nm[o] as number) * x0 + (nm[o + 1] as number) * x1 + (nm[o + 2] as number) * x2;
       if (v > bestValue) {
@@ -126,27 +161,117 @@ export class Surface {
         best = j;
       }
     }
+    this.worstValue = bestValue;
     return best;
+  }
+
+  /** The side to cross for the model point: `worstSide` if its value exceeds the tolerance, else −1. */
+  private pickSide(x0: number, x1: number, x2: number): number {
+    const j = this.worstSide(x0, x1, x2);
+    return this.worstValue > REDUCE_TOLERANCE ? j : -1;
+  }
+
+  /** `max_j n_j·X(z)` at the chart point (x, y): > 0 beyond some side. */
+  private excessAt(x: number, y: number): number {
+    const kr2 = this.kappa * (x * x + y * y);
+    const inv = 1 / (1 + kr2);
+    this.worstSide((1 - kr2) * inv, 2 * x * inv, 2 * y * inv);
+    return this.worstValue;
   }
 
   /** `max_j n_j·X(z)`: > 0 beyond some side (sin_κ of the distance past the worst side). */
   sideExcess(z: Complex): number {
-    const kr2 = this.kappa * (z.re * z.re + z.im * z.im);
-    const w = 1 + kr2;
-    const x0 = (1 - kr2) / w;
-    const x1 = (2 * z.re) / w;
-    const x2 = (2 * z.im) / w;
-    let m = -Infinity;
-    for (const s of this.sides) {
-      const n = s.normal;
-      m = Math.max(m, n[0] * x0 + n[1] * x1 + n[2] * x2);
-    }
-    return m;
+    return this.excessAt(z.re, z.im);
   }
 
-  /** Whether z is in D (up to `REDUCE_TOLERANCE`). */
+  /** Whether z is a chart point in D (up to `REDUCE_TOLERANCE`). */
   contains(z: Complex): boolean {
-    return this.sideExcess(z) <= REDUCE_TOLERANCE;
+    return inChart(this.kappa, z) && this.sideExcess(z) <= REDUCE_TOLERANCE;
+  }
+
+  /**
+   * Reduce the pose `p` (a normalised isometry) in place so that its position `P(0)` is in D, by
+   * left multiplication with deck elements (the parity flips when one reverses orientation). The
+   * side test uses `X = (|α|² − κ|β|², 2Re(αβ), 2Im(αβ))`, valid also at a = ∞. The deck element
+   * applied goes to `deck` if one is given. Returns the number of steps, or `REDUCE_FAILED`
+   * (leaving `p` as it came) when `p` is not finite or needs more than `maxSteps` steps — where
+   * Rust's predictor keeps the unreduced pose.
+   */
+  reducePoseInPlace(p: MutIsometry, maxSteps: number = MAX_REDUCE_STEPS, deck: MutIsometry | null = null): number {
+    if (!isFiniteIsometry(p)) {
+      return REDUCE_FAILED;
+    }
+    const k = this.kappa;
+    const x = this.x3;
+    copyIsometry(this.saved, p);
+    if (deck !== null) {
+      setIdentity(deck);
+    }
+    for (let steps = 0; ; steps++) {
+      const a = p.alpha;
+      const b = p.beta;
+      if (b.re * b.re + b.im * b.im < this.safeRadius2 * (a.re * a.re + a.im * a.im)) {
+        return steps; // |P(0)|² = |β|²/|α|² inside the safe disk
+      }
+      embedPositionInto(k, p, x);
+      const j = this.pickSide(x[0] as number, x[1] as number, x[2] as number);
+      if (j < 0) {
+        return steps;
+      }
+      if (steps === maxSteps) {
+        copyIsometry(p, this.saved);
+        return REDUCE_FAILED;
+      }
+      const g = (this.sides[j] as Side).pairingInverse;
+      composeInto(k, g, p, p);
+      if (deck !== null) {
+        composeInto(k, g, deck, deck);
+      }
+    }
+  }
+
+  /**
+   * Reduce the chart point `(x, y)` into D, into `out`; the deck element applied to `deck` if one
+   * is given. Precondition: finite and in the chart (κ < 0: `|z|²(−κ) < 1`). Returns the number
+   * of steps, `REDUCE_FAILED` after `maxSteps` crossings, or `REDUCE_OVERFLOW` when `|z|²` is not
+   * finite (rather than an unreduced point).
+   */
+  reducePointInto(
+    x: number,
+    y: number,
+    out: MutComplex,
+    deck: MutIsometry | null = null,
+    maxSteps: number = MAX_REDUCE_STEPS,
+  ): number {
+    const k = this.kappa;
+    out.re = x;
+    out.im = y;
+    if (deck !== null) {
+      setIdentity(deck);
+    }
+    for (let steps = 0; ; steps++) {
+      const r2 = out.re * out.re + out.im * out.im;
+      if (r2 < this.safeRadius2) {
+        return steps;
+      }
+      if (r2 === Infinity) {
+        return REDUCE_OVERFLOW;
+      }
+      const kr2 = k * r2;
+      const inv = 1 / (1 + kr2);
+      const j = this.pickSide((1 - kr2) * inv, 2 * out.re * inv, 2 * out.im * inv);
+      if (j < 0) {
+        return steps;
+      }
+      if (steps === maxSteps) {
+        return REDUCE_FAILED;
+      }
+      const g = (this.sides[j] as Side).pairingInverse;
+      applyInto(k, g, out.re, out.im, out);
+      if (deck !== null) {
+        composeInto(k, g, deck, deck);
+      }
+    }
   }
 
   /**
@@ -155,206 +280,79 @@ export class Surface {
    * `|z|²` is not finite (rather than returning an unreduced point).
    */
   reducePoint(z: Complex): Reduced<Complex> {
-    const k = this.kappa;
-    const inv = this.inverses;
-    let x = z.re;
-    let y = z.im;
-    // the accumulated deck element h (z_red = h(z)), as scalars
-    let har = 1;
-    let hai = 0;
-    let hbr = 0;
-    let hbi = 0;
-    let hp: Parity = 0;
-    let steps = 0;
-    for (;;) {
-      const r2 = x * x + y * y;
-      if (r2 < this.safeRadius2) {
-        break;
-      }
-      if (r2 === Infinity) {
-        throw new GeomError('overflow', 'point too far out to reduce (|z|² overflows)');
-      }
-      const kr2 = k * r2;
-      const w = 1 + kr2;
-      const j = this.pickSide((1 - kr2) / w, (2 * x) / w, (2 * y) / w);
-      if (j < 0) {
-        break;
-      }
-      if (steps === MAX_REDUCE_STEPS) {
-        throw new GeomError('reduce-steps', `point needs more than ${MAX_REDUCE_STEPS} reduction steps`);
-      }
-      steps++;
-      const o = 4 * j;
-      const ar = inv[o] as number;
-      const ai = inv[o + 1] as number;
-      const br = inv[o + 2] as number;
-      const bi = inv[o + 3] as number;
-      const mirrored = this.inverseParities[j] === 1;
-      // z ← g(ζ), ζ = conj^ε(z): (αζ + β)/(−κβ̄ζ + ᾱ)
-      const zr = x;
-      const zi = mirrored ? -y : y;
-      const nr = ar * zr - ai * zi + br;
-      const ni = ar * zi + ai * zr + bi;
-      const dr = ar - k * (br * zr + bi * zi);
-      const di = -ai - k * (br * zi - bi * zr);
-      const d2 = dr * dr + di * di;
-      x = (nr * dr + ni * di) / d2;
-      y = (ni * dr - nr * di) / d2;
-      // h ← g·h (parity rule), renormalised
-      const c = mirrored ? -1 : 1;
-      const a2r = har;
-      const a2i = c * hai;
-      const b2r = hbr;
-      const b2i = c * hbi;
-      const pr = ar * a2r - ai * a2i - k * (br * b2r + bi * b2i);
-      const pi = ar * a2i + ai * a2r - k * (bi * b2r - br * b2i);
-      const qr = ar * b2r - ai * b2i + (br * a2r + bi * a2i);
-      const qi = ar * b2i + ai * b2r + (bi * a2r - br * a2i);
-      const n = Math.sqrt(pr * pr + pi * pi + k * (qr * qr + qi * qi));
-      har = pr / n;
-      hai = pi / n;
-      hbr = qr / n;
-      hbi = qi / n;
-      hp = mirrored === (hp === 1) ? 0 : 1;
+    const value = { re: 0, im: 0 };
+    const g = newIsometry();
+    const steps = this.reducePointInto(z.re, z.im, value, g);
+    if (steps === REDUCE_OVERFLOW) {
+      throw new GeomError('overflow', 'point too far out to reduce (|z|² overflows)');
     }
-    return { value: { re: x, im: y }, g: isometry(har, hai, hbr, hbi, hp), steps };
+    if (steps === REDUCE_FAILED) {
+      throw new GeomError('reduce-steps', `point needs more than ${MAX_REDUCE_STEPS} reduction steps`);
+    }
+    return { value, g, steps };
   }
 
   /**
-   * Reduce a pose (normalised isometry) so that its position `P(0)` is in D, by left
-   * multiplication with deck elements (the parity flips when one reverses orientation). The side
-   * test uses `X = (|α|² − κ|β|², 2Re(αβ), 2Im(αβ))`, valid also at a = ∞.
-   * Throws `GeomError` ('reduce-steps') after `MAX_REDUCE_STEPS` crossings.
+   * Reduce a pose (normalised isometry): `reducePoseInPlace` on a copy. A pose that is not finite
+   * comes back unchanged. Throws `GeomError` ('reduce-steps') after `MAX_REDUCE_STEPS` crossings.
    */
   reducePose(pose: Isometry): Reduced<Isometry> {
-    const k = this.kappa;
-    const inv = this.inverses;
-    let par = pose.alpha.re;
-    let pai = pose.alpha.im;
-    let pbr = pose.beta.re;
-    let pbi = pose.beta.im;
-    let pp: Parity = pose.parity;
-    let har = 1;
-    let hai = 0;
-    let hbr = 0;
-    let hbi = 0;
-    let hp: Parity = 0;
-    let steps = 0;
-    for (;;) {
-      const a2 = par * par + pai * pai;
-      const b2 = pbr * pbr + pbi * pbi;
-      if (b2 < this.safeRadius2 * a2) {
-        break; // |P(0)|² = |β|²/|α|² inside the safe disk
-      }
-      // αβ
-      const abr = par * pbr - pai * pbi;
-      const abi = par * pbi + pai * pbr;
-      const j = this.pickSide(a2 - k * b2, 2 * abr, 2 * abi);
-      if (j < 0) {
-        break;
-      }
-      if (steps === MAX_REDUCE_STEPS) {
-        throw new GeomError('reduce-steps', `pose needs more than ${MAX_REDUCE_STEPS} reduction steps`);
-      }
-      steps++;
-      const o = 4 * j;
-      const ar = inv[o] as number;
-      const ai = inv[o + 1] as number;
-      const br = inv[o + 2] as number;
-      const bi = inv[o + 3] as number;
-      const mirrored = this.inverseParities[j] === 1;
-      const c = mirrored ? -1 : 1;
-      {
-        // P ← g·P
-        const a2r = par;
-        const a2i = c * pai;
-        const b2r = pbr;
-        const b2i = c * pbi;
-        const pr = ar * a2r - ai * a2i - k * (br * b2r + bi * b2i);
-        const pi = ar * a2i + ai * a2r - k * (bi * b2r - br * b2i);
-        const qr = ar * b2r - ai * b2i + (br * a2r + bi * a2i);
-        const qi = ar * b2i + ai * b2r + (bi * a2r - br * a2i);
-        const n = Math.sqrt(pr * pr + pi * pi + k * (qr * qr + qi * qi));
-        par = pr / n;
-        pai = pi / n;
-        pbr = qr / n;
-        pbi = qi / n;
-        pp = mirrored === (pp === 1) ? 0 : 1;
-      }
-      {
-        // h ← g·h
-        const a2r = har;
-        const a2i = c * hai;
-        const b2r = hbr;
-        const b2i = c * hbi;
-        const pr = ar * a2r - ai * a2i - k * (br * b2r + bi * b2i);
-        const pi = ar * a2i + ai * a2r - k * (bi * b2r - br * b2i);
-        const qr = ar * b2r - ai * b2i + (br * a2r + bi * a2i);
-        const qi = ar * b2i + ai * b2r + (bi * a2r - br * a2i);
-        const n = Math.sqrt(pr * pr + pi * pi + k * (qr * qr + qi * qi));
-        har = pr / n;
-        hai = pi / n;
-        hbr = qr / n;
-        hbi = qi / n;
-        hp = mirrored === (hp === 1) ? 0 : 1;
-      }
+    const value = cloneIsometry(pose);
+    const g = newIsometry();
+    if (!isFiniteIsometry(pose)) {
+      return { value, g, steps: 0 };
     }
-    return {
-      value: isometry(par, pai, pbr, pbi, pp),
-      g: isometry(har, hai, hbr, hbi, hp),
-      steps,
-    };
+    const steps = this.reducePoseInPlace(value, MAX_REDUCE_STEPS, g);
+    if (steps === REDUCE_FAILED) {
+      throw new GeomError('reduce-steps', `pose needs more than ${MAX_REDUCE_STEPS} reduction steps`);
+    }
+    return { value, g, steps };
   }
 
   /**
    * The ghosts of a body: its images `g·P` to draw, for every g ∈ N with
    * `max_j n_j·X(g(c)) < sin_κ(r)` and `d(g(c), 0) < circumradius + r`, where `c = P(0)` and r is
    * the body's metric radius; none when `d(0, c) + r ≤ inradius`. Precondition: P reduced (c ∈ D).
-   * The images are appended to `out` (cleared first), which is returned.
+   * Writes them to `out[first]`, `out[first + 1]`, … (at most `max`); returns how many.
    */
-  ghosts(pose: Isometry, r: number, out: Isometry[] = []): Isometry[] {
-    out.length = 0;
+  ghostsInto(pose: Isometry, r: number, out: readonly MutIsometry[], first: number, max: number): number {
     const k = this.kappa;
-    // c = β/ᾱ
-    const { alpha: a, beta: b } = pose;
-    const a2 = a.re * a.re + a.im * a.im;
-    const cr = (b.re * a.re - b.im * a.im) / a2;
-    const ci = (b.re * a.im + b.im * a.re) / a2;
-    if (distanceFromOrigin(k, { re: cr, im: ci }) + r <= this.inradius) {
-      return out;
+    const c = positionInto(pose, this.point);
+    const cr = c.re;
+    const ci = c.im;
+    if (distanceFromOrigin(k, c) + r <= this.inradius) {
+      return 0;
     }
     const sinR = sinK(k, r);
     const reach = this.circumradius + r;
-    for (const g of this.neighbours) {
-      // g(c) homogeneously: N/D
-      const zr = cr;
-      const zi = g.parity === 1 ? -ci : ci;
-      const ga = g.alpha;
-      const gb = g.beta;
-      const nr = ga.re * zr - ga.im * zi + gb.re;
-      const ni = ga.re * zi + ga.im * zr + gb.im;
-      const dr = ga.re - k * (gb.re * zr + gb.im * zi);
-      const di = -ga.im - k * (gb.re * zi - gb.im * zr);
-      // X(N/D) = (|D|² − κ|N|², 2Re(N D̄), 2Im(N D̄))/(|D|² + κ|N|²)
-      const n2 = nr * nr + ni * ni;
-      const d2 = dr * dr + di * di;
+    const h = this.hom;
+    let n = 0;
+    for (let q = 0; q < this.neighbours.length && n < max; q++) {
+      const g = this.neighbours[q] as Isometry;
+      // g(c) homogeneously: N/D; X(N/D) = (|D|² − κ|N|², 2Re(N D̄), 2Im(N D̄))/(|D|² + κ|N|²)
+      homogeneousInto(k, g, cr, ci, h);
+      const n2 = h.nr * h.nr + h.ni * h.ni;
+      const d2 = h.dr * h.dr + h.di * h.di;
       const w = d2 + k * n2;
-      const x0 = (d2 - k * n2) / w;
-      const x1 = (2 * (nr * dr + ni * di)) / w;
-      const x2 = (2 * (ni * dr - nr * di)) / w;
-      let excess = -Infinity;
-      for (const s of this.sides) {
-        const n = s.normal;
-        excess = Math.max(excess, n[0] * x0 + n[1] * x1 + n[2] * x2);
-      }
-      if (!(excess < sinR)) {
+      this.worstSide((d2 - k * n2) / w, (2 * (h.nr * h.dr + h.ni * h.di)) / w, (2 * (h.ni * h.dr - h.nr * h.di)) / w);
+      if (!(this.worstValue < sinR)) {
         continue;
       }
       if (!(twoArctanRatio(k, Math.sqrt(n2), Math.sqrt(d2)) < reach)) {
         continue;
       }
-      out.push(compose(k, g, pose));
+      composeInto(k, g, pose, out[first + n] as MutIsometry);
+      n++;
     }
+    return n;
+  }
+
+  /** `ghostsInto` as fresh values, appended to `out` (cleared first), which is returned. */
+  ghosts(pose: Isometry, r: number, out: Isometry[] = []): Isometry[] {
+    const images = this.neighbours.map(() => newIsometry());
+    const n = this.ghostsInto(pose, r, images, 0, images.length);
+    out.length = 0;
+    out.push(...images.slice(0, n));
     return out;
   }
 
@@ -364,21 +362,13 @@ export class Surface {
    */
   private liftDistance(g: Isometry, z1: Complex, z2: Complex): number {
     const k = this.kappa;
-    const zr = z2.re;
-    const zi = g.parity === 1 ? -z2.im : z2.im;
-    const ga = g.alpha;
-    const gb = g.beta;
-    // N = αζ + β, D = −κβ̄ζ + ᾱ
-    const nr = ga.re * zr - ga.im * zi + gb.re;
-    const ni = ga.re * zi + ga.im * zr + gb.im;
-    const dr = ga.re - k * (gb.re * zr + gb.im * zi);
-    const di = -ga.im - k * (gb.re * zi - gb.im * zr);
+    const h = homogeneousInto(k, g, z2.re, z2.im, this.hom);
     // z₁D − N
-    const ur = z1.re * dr - z1.im * di - nr;
-    const ui = z1.re * di + z1.im * dr - ni;
+    const ur = z1.re * h.dr - z1.im * h.di - h.nr;
+    const ui = z1.re * h.di + z1.im * h.dr - h.ni;
     // D̄ + κN̄z₁
-    const vr = dr + k * (nr * z1.re + ni * z1.im);
-    const vi = -di + k * (nr * z1.im - ni * z1.re);
+    const vr = h.dr + k * (h.nr * z1.re + h.ni * z1.im);
+    const vi = -h.di + k * (h.nr * z1.im - h.ni * z1.re);
     return twoArctanRatio(k, Math.sqrt(ur * ur + ui * ui), Math.sqrt(vr * vr + vi * vi));
   }
 
@@ -408,12 +398,13 @@ export class Surface {
 
   /**
    * The lift `g·P₁`, g ∈ {id} ∪ N, with the same parity as P₀, whose position `g(P₁(0))` is
-   * nearest `P₀(0)` (the first such g on ties) — §5 "Client interpolation". `null` if no
-   * candidate has P₀'s parity (impossible for reduced poses of one body on these surfaces).
+   * nearest `P₀(0)` (the first such g on ties) — §5 "Client interpolation" — into `out` (which
+   * may be either input). False (`out` untouched) if no candidate has P₀'s parity (impossible for
+   * reduced poses of one body on these surfaces).
    */
-  nearestLift(p0: Isometry, p1: Isometry): Isometry | null {
-    const q0 = origin(p0);
-    const q1 = origin(p1);
+  nearestLiftInto(p0: Isometry, p1: Isometry, out: MutIsometry): boolean {
+    const q0 = positionInto(p0, this.q0);
+    const q1 = positionInto(p1, this.q1);
     let best: Isometry | null = null;
     let bestD = Infinity;
     for (const g of this.lifts) {
@@ -426,8 +417,36 @@ export class Surface {
         bestD = d;
       }
     }
-    return best === null ? null : compose(this.kappa, best, p1);
+    if (best === null) {
+      return false;
+    }
+    composeInto(this.kappa, best, p1, out);
+    return true;
   }
+
+  /** `nearestLiftInto` as a fresh value; `null` if no candidate has P₀'s parity. */
+  nearestLift(p0: Isometry, p1: Isometry): Isometry | null {
+    const out = newIsometry();
+    return this.nearestLiftInto(p0, p1, out) ? out : null;
+  }
+}
+
+/** The `across` table of a surface with three or more sides (see `Surface.across`). */
+function acrossTable(k: number, lifts: readonly Isometry[], sides: readonly Side[]): Int16Array {
+  const n = lifts.length;
+  const m = sides.length;
+  const across = new Int16Array(m >= 3 ? n * m : 0).fill(-1);
+  if (m < 3) {
+    return across;
+  }
+  for (let q = 0; q < n; q++) {
+    for (let j = 0; j < m; j++) {
+      const g = compose(k, lifts[q] as Isometry, (sides[j] as Side).pairing);
+      const r = lifts.findIndex((l) => isometryGap(g, l) < 1e-9);
+      across[q * m + j] = r;
+    }
+  }
+  return across;
 }
 
 export const TORUS: Surface = new Surface(SURFACES.torus);

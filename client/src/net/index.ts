@@ -7,12 +7,12 @@
  *
  * ## Layout
  * - `view`       — the `MatchView` interface the renderer reads (no sockets, no bytes).
- * - `exact`      — the kernel operations of prediction in Rust's operation order (bit-matched).
- * - `predict`    — `Predictor`: dequantization and prediction (mirror of `kappa_net::Predictor`).
- * - `table`      — `Reference`, `Table`, `Assembler` (mirror of `kappa_net::Assembler`).
+ * - `reference`  — `Reference`, `RefBody`: an entity's quantized state at its anchor tick.
+ * - `predict`    — `Predictor`: dequantization and prediction (mirror of `kappa_net::Predictor`),
+ *                  on the geometry kernel (`src/geom`, written in Rust's operation order).
+ * - `table`      — `Table`, `Assembler` (mirror of `kappa_net::Assembler`).
  * - `clock`      — RTT (EWMA) and the server-tick estimate.
  * - `session`    — `Session`: the protocol state machine over an abstract `Transport`.
- * - `interp`     — allocation-free Lie-group interpolation for drawing.
  * - `match-view` — `NetMatchView`: remote entities delayed and blended, own ship predicted.
  * - `ws`         — the WebSocket transport and `connect` (the only DOM-dependent module).
  *
@@ -24,7 +24,8 @@ export type { ConnectionStateName, EntityKindName, MatchView, ViewConnection, Vi
 export { Predictor, constantsFromWire } from './predict';
 export type { MatchConstants, Predicted } from './predict';
 export { Assembler, HISTORY, computeTableCrc, describeApplyError, needsKeyframe } from './table';
-export type { ApplyError, PushResult, RefBody, Reference, Table } from './table';
+export type { ApplyError, PushResult, Table } from './table';
+export type { RefBody, Reference } from './reference';
 export { RttEstimator, ServerClock } from './clock';
 export { CODE_NAMES, Session, codeName, describeProblem } from './session';
 export type {

@@ -11,27 +11,21 @@
  *   prediction). When a new table moves the prediction, the difference to what was drawn is
  *   kept as a body-frame twist and decayed (time constant `correctionMs`), so nothing snaps.
  *
- * Per frame, `entities` evaluates into pooled objects: no allocation except while a blend runs
- * (the nearest lift).
+ * Per frame, `entities` evaluates into pooled objects with the kernel's allocation-free forms
+ * (`src/geom`: `interpolateInto`, `nearestLiftInto`, `reducePoseInPlace`): no allocation.
  */
 
 import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
 import type { Events, Role, Roster, Welcome } from 'kappa-proto';
-import type { Isometry } from '../geom/isometry';
+import { type ShipState, copyShipState, newShipState } from '../geom/integrate';
+import { advanceInto, interpolateInto, relativeTwistInto, smoothstep } from '../geom/interpolate';
+import { type Isometry, type MutIsometry, copyIsometry, newIsometry } from '../geom/isometry';
+import { type MutTwist, newTwist } from '../geom/motion';
 import type { SurfaceName } from '../geom/surface';
-import {
-  type MutIsometry,
-  type ShipState,
-  copyIsometry,
-  copyShipState,
-  newIsometry,
-  newShipState,
-  reduceInPlace,
-} from './exact';
-import { type MutTwist, advanceInto, interpolateInto, newTwist, relativeTwistInto, smoothstep } from './interp';
 import type { Predictor } from './predict';
+import type { Reference } from './reference';
 import type { Session } from './session';
-import type { Reference, Table } from './table';
+import type { Table } from './table';
 import type { EntityKindName, MatchView, ViewConnection, ViewEntity, ViewPlayer } from './view';
 
 export interface MatchViewOptions {
@@ -158,6 +152,8 @@ export class NetMatchView implements MatchView {
   // Scratch.
   private readonly poses: MutIsometry[] = [];
   private readonly tmpPose: MutIsometry = newIsometry();
+  /** The nearest lift of a blend's newer pose (`nearestLiftInto`). */
+  private readonly tmpLift: MutIsometry = newIsometry();
   private readonly ownA: ShipState = newShipState();
   private readonly ownB: ShipState = newShipState();
 
@@ -499,7 +495,7 @@ export class NetMatchView implements MatchView {
     while (e.cacheTick < n) {
       if (e.nextValid) {
         copyShipState(e.cache, e.next);
-        reduceInPlace(p.surface, e.cache.pose);
+        p.surface.reducePoseInPlace(e.cache.pose);
         e.nextValid = false;
       } else {
         p.shipStep(e.cache, buttons);
@@ -516,7 +512,7 @@ export class NetMatchView implements MatchView {
       e.nextValid = true;
     }
     interpolateInto(p.kappa, e.cache.pose, e.next.pose, f, out);
-    reduceInPlace(p.surface, out);
+    p.surface.reducePoseInPlace(out);
   }
 
   /**
@@ -538,13 +534,13 @@ export class NetMatchView implements MatchView {
       const w = smoothstep((t - e.start) / this.blendTicks);
       const next = this.tmpPose;
       this.entryPose(e, t, next);
-      const lifted = p.surface.nearestLift(out, next);
-      if (lifted === null) {
+      const lifted = this.tmpLift;
+      if (!p.surface.nearestLiftInto(out, next, lifted)) {
         if (w >= 0.5) copyIsometry(out, next);
         continue;
       }
       interpolateInto(p.kappa, out, lifted, w, out);
-      reduceInPlace(p.surface, out);
+      p.surface.reducePoseInPlace(out);
     }
     if (!Number.isFinite(out.alpha.re) || !Number.isFinite(out.beta.re)) return null;
     if (prune && j0 > 0) entries.splice(0, j0);
@@ -581,7 +577,7 @@ export class NetMatchView implements MatchView {
       const s2 = copyShipState(this.ownB, s);
       p.shipStepUnreduced(s2, this.buttonsFor(n + 1, own));
       interpolateInto(p.kappa, s.pose, s2.pose, f, out);
-      reduceInPlace(p.surface, out);
+      p.surface.reducePoseInPlace(out);
     }
     return this.buttonsFor(n, own);
   }
@@ -604,8 +600,8 @@ export class NetMatchView implements MatchView {
       // What the new prediction says for the moment last drawn, against what was drawn.
       const then = this.tmpPose;
       if (this.predictOwn(this.ownShownTime, then) !== null) {
-        const lifted = p.surface.nearestLift(then, this.ownShown);
-        if (lifted !== null) {
+        const lifted = this.tmpLift;
+        if (p.surface.nearestLiftInto(then, this.ownShown, lifted)) {
           relativeTwistInto(p.kappa, then, lifted, this.correction);
           const d = Math.hypot(this.correction.vr, this.correction.vi);
           const snap = this.options.snapDistance ?? 0.5;
@@ -629,7 +625,7 @@ export class NetMatchView implements MatchView {
         this.clearCorrection();
       } else {
         advanceInto(p.kappa, out, this.correction, decay, out);
-        reduceInPlace(p.surface, out);
+        p.surface.reducePoseInPlace(out);
       }
     }
     copyIsometry(this.ownShown, out);

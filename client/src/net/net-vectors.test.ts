@@ -10,7 +10,7 @@ import { decodeServerMsg, fromHex } from 'kappa-proto';
 import type { Snapshot } from 'kappa-proto';
 import { Predictor, constantsFromWire } from './predict';
 import { Assembler } from './table';
-import type { Reference } from './table';
+import type { Reference } from './reference';
 
 type Row = readonly number[];
 

@@ -6,12 +6,30 @@
  * - ships: n steps of `kappa_sim::integrate::ship_step` with the reference's buttons held, each
  *   reduced, with the Welcome's constants (turn rate, thrust, speed cap, tick).
  *
- * Every operation on the wire path is Rust's, in Rust's order (`exact.ts`), so the quantized
- * prediction — the base of a residual record — is the server's to the bit.
+ * Every operation on the wire path is the kernel's (`src/geom`), which is written in Rust's
+ * operation order, so the quantized prediction — the base of a residual record — is the
+ * server's to the bit.
  */
 
-import type { Complex } from '../geom/complex';
-import type { Isometry, Parity } from '../geom/isometry';
+import type { Complex, MutComplex } from '../geom/complex';
+import {
+  type ShipState,
+  type TurnStep,
+  newShipState,
+  shipStepInPlace,
+  turnStep,
+} from '../geom/integrate';
+import {
+  type Isometry,
+  type MutIsometry,
+  type Parity,
+  cloneIsometry,
+  composeInto,
+  newIsometry,
+  positionInto,
+} from '../geom/isometry';
+import { expInto } from '../geom/motion';
+import { fromPoseInto, heading } from '../geom/pose';
 import type { Surface } from '../geom/surface';
 import {
   BUTTON_THRUST,
@@ -26,24 +44,7 @@ import {
   quantizeShipVelocity,
 } from 'kappa-proto';
 import type { QuantizedPose } from 'kappa-proto';
-import {
-  type MutComplex,
-  type MutIsometry,
-  type ShipState,
-  type TurnStep,
-  composeInto,
-  expGeodesicInto,
-  freezeIsometry,
-  fromPoseInto,
-  heading,
-  newIsometry,
-  newShipState,
-  positionInto,
-  reduceInPlace,
-  shipStepInPlace,
-  turnStep,
-} from './exact';
-import type { Reference } from './table';
+import type { Reference } from './reference';
 
 /** The simulation constants of the Welcome, in `kappa_net::wire_constants` order. */
 export interface MatchConstants {
@@ -146,13 +147,13 @@ export class Predictor {
     const ay = dequantizeCoordinate(q.qy, this.rho);
     const parity: Parity = q.parity === 0 ? 0 : 1;
     fromPoseInto(this.kappa, ax, ay, dequantizeHeading(q.h), parity, out);
-    reduceInPlace(this.surface, out);
+    this.surface.reducePoseInPlace(out);
     return out;
   }
 
   /** `poseInto` as a fresh value. */
   pose(q: QuantizedPose): Isometry {
-    return freezeIsometry(this.poseInto(q, newIsometry()));
+    return cloneIsometry(this.poseInto(q, newIsometry()));
   }
 
   /** Quantize a pose (in the domain). */
@@ -171,9 +172,9 @@ export class Predictor {
    * (any real number), reduced, into `out` (which may be `pose`).
    */
   bodyInto(pose: Isometry, speed: number, ticks: number, out: MutIsometry): MutIsometry {
-    const step = expGeodesicInto(this.kappa, speed, 0, ticks * this.constants.tick, this.scratchPose);
+    const step = expInto(this.kappa, 0, speed, 0, ticks * this.constants.tick, this.scratchPose);
     composeInto(this.kappa, pose, step, out);
-    reduceInPlace(this.surface, out);
+    this.surface.reducePoseInPlace(out);
     return out;
   }
 
@@ -195,7 +196,7 @@ export class Predictor {
   shipStep(s: ShipState, buttons: number): void {
     const c = this.constants;
     shipStepInPlace(this.kappa, s, this.turnOf(buttons), this.thrustOf(buttons), c.speedCap, c.tick);
-    reduceInPlace(this.surface, s.pose);
+    this.surface.reducePoseInPlace(s.pose);
   }
 
   /** One tick of the ship integrator with `buttons` held, not reduced (for interpolating). */
@@ -229,7 +230,7 @@ export class Predictor {
   /** `predictInto` as fresh values. */
   predict(r: Reference, tick: number): Predicted {
     const s = this.predictInto(r, tick, this.scratchShip);
-    return { pose: freezeIsometry(s.pose), velocity: { re: s.u.re, im: s.u.im } };
+    return { pose: cloneIsometry(s.pose), velocity: { re: s.u.re, im: s.u.im } };
   }
 
   /** The quantized prediction of `r` at `tick` (anchor = tick): the base of a residual record. */

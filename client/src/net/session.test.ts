@@ -10,7 +10,7 @@ import { Predictor, constantsFromWire } from './predict';
 import { Session } from './session';
 import type { Dialer, SessionState, TransportSink } from './session';
 import { computeTableCrc } from './table';
-import type { Reference } from './table';
+import type { Reference } from './reference';
 import { SHAPES, WIRE_CONSTANTS } from './testing/fake-server';
 import { Sim } from './testing/harness';
 

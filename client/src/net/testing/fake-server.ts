@@ -33,7 +33,7 @@ import {
   newIsometry,
   newShipState,
   positionInto,
-} from '../exact';
+} from '../../geom';
 import { Predictor, constantsFromWire } from '../predict';
 import type { Dialer, Transport, TransportSink } from '../session';
 import { computeTableCrc } from '../table';
