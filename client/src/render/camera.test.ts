@@ -1,9 +1,8 @@
 import { describe, expect, it } from 'vitest';
 import { isometryToPose, poseToIsometry } from '../geom/pose';
 import { toKlein } from '../geom/constructions';
-import { isometry } from '../geom/isometry';
+import { applyInto, compose, newIsometry } from '../geom/isometry';
 import { fitChartRadius, followCamera, panelRects, panelTransform, project, projectedRadius } from './camera';
-import { ISO, applyIso, composeIso, storeIso } from './iso';
 
 const out = new Float64Array(3);
 
@@ -38,13 +37,10 @@ describe('the projection family', () => {
   it('Klein keeps geodesics straight: three points of a κ = −1 geodesic project collinear', () => {
     // the geodesic through 0.2+0.3i and −0.5+0.1i, sampled via an isometry moving the real axis
     const g = poseToIsometry(-1, { a: { re: 0.2, im: 0.3 }, theta: 0.7, parity: 0 });
-    const r = new Float64Array(ISO);
-    storeIso(g, r, 0);
     const pts: [number, number][] = [];
     for (const x of [-0.6, 0.1, 0.5]) {
-      const p = new Float64Array(2);
-      applyIso(-1, r, 0, x, 0, p, 0);
-      project(-1, 0, p[0] as number, p[1] as number, out);
+      const p = applyInto(-1, g, x, 0, { re: 0, im: 0 });
+      project(-1, 0, p.re, p.im, out);
       pts.push([out[0] as number, out[1] as number]);
     }
     const [a, b, c] = pts as [[number, number], [number, number], [number, number]];
@@ -58,11 +54,8 @@ describe('cameras and panels', () => {
     for (const k of [-1, 0, 1]) {
       for (const parity of [0, 1] as const) {
         const p = poseToIsometry(k, { a: { re: 0.4, im: -0.3 }, theta: 2.1, parity });
-        const r = new Float64Array(2 * ISO);
-        storeIso(p, r, 0);
-        followCamera(k, r, 0, r, ISO);
-        composeIso(k, r, ISO, r, 0, r, 0);
-        const q = isometryToPose(isometry(r[0] as number, r[1] as number, r[2] as number, r[3] as number, (r[4] as number) > 0.5 ? 1 : 0));
+        const cam = followCamera(k, p, newIsometry());
+        const q = isometryToPose(compose(k, cam, p));
         expect(Math.hypot(q.a.re, q.a.im)).toBeLessThan(1e-12);
         expect(q.theta).toBeCloseTo(Math.PI / 2, 12);
         expect(q.parity).toBe(0); // the own ship is never drawn mirrored in its own frame

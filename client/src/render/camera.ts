@@ -11,7 +11,8 @@
  *   centre with its nose up, the neighbouring tiles around it.
  */
 
-import { ISO, inverseIso, composeIso, rotationIso } from './iso';
+import { type Isometry, type MutIsometry, composeInto, inverseInto } from '../geom/isometry';
+import { rotation } from '../geom/pose';
 
 /** Projected point of the chart point (x, y): `[p.x, p.y, den]` into `out`. */
 export function project(kappa: number, u: number, x: number, y: number, out: Float64Array): void {
@@ -106,11 +107,10 @@ export function panelTransform(
   out[o + 3] = ((rect.y + rect.h / 2) / height) * 2 - 1;
 }
 
-const rot = new Float64Array(ISO);
+/** `R_{π/2}`: the nose up. */
+const NOSE_UP: Isometry = rotation(Math.PI / 2);
 
-/** The follow camera `R_{π/2}·P⁻¹` of the pose record at `i` (curvature k) into `out[o]`. */
-export function followCamera(k: number, pose: Float64Array, i: number, out: Float64Array, o: number): void {
-  inverseIso(pose, i, out, o);
-  rotationIso(Math.PI / 2, rot, 0);
-  composeIso(k, rot, 0, out, o, out, o);
+/** The follow camera `R_{π/2}·P⁻¹` of the pose P (curvature k) into `out` (which may be P). */
+export function followCamera(k: number, pose: Isometry, out: MutIsometry): MutIsometry {
+  return composeInto(k, NOSE_UP, inverseInto(pose, out), out);
 }

@@ -1,4 +1,5 @@
 import { describe, expect, it } from 'vitest';
+import { isometry } from '../geom/isometry';
 import { INSTANCE_FLOATS, InstanceBuffer, ItemBuffer, MAX_PIECES, SegmentBuffer, SEGMENT_INSTANCE_FLOATS, packRgba } from './instances';
 
 describe('the per-frame tables', () => {
@@ -11,12 +12,12 @@ describe('the per-frame tables', () => {
 
   it('instances: pose, parity, scale, panel, width | rgba (alpha × opacity) | fill shade, weight', () => {
     const b = new InstanceBuffer(2);
-    const pose = new Float64Array([0.6, 0.8, 0.1, -0.2, 1]);
-    expect(b.push(pose, 0, 0.06, 2, 1.5, packRgba(0, 0, 1, 1), 0.5, 0.67, 0.25)).toBe(0);
+    const pose = isometry(0.6, 0.8, 0.1, -0.2, 1);
+    expect(b.push(pose, 0.06, 2, 1.5, packRgba(0, 0, 1, 1), 0.5, 0.67, 0.25)).toBe(0);
     const f = [...b.floats.subarray(0, INSTANCE_FLOATS)].map((x) => Math.round(x * 1e6) / 1e6);
     expect(f).toEqual([0.6, 0.8, 0.1, -0.2, 1, 0.06, 2, 1.5, 0, 0, 1, 0.5, 0.67, 0.25, 0, 0]);
-    expect(b.push(pose, 0, 1, 0, 1, 0)).toBe(1);
-    expect(b.push(pose, 0, 1, 0, 1, 0)).toBe(-1);
+    expect(b.push(pose, 1, 0, 1, 0)).toBe(1);
+    expect(b.push(pose, 1, 0, 1, 0)).toBe(-1);
     expect(b.count).toBe(2);
     b.clear();
     expect(b.count).toBe(0);

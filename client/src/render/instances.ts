@@ -14,6 +14,8 @@
  *   `prev`/`next` the offset of the joined neighbour record (0: a capped end).
  */
 
+import type { Isometry } from '../geom/isometry';
+
 /** Floats per body/tile instance. */
 export const INSTANCE_FLOATS = 16;
 /** Floats per free segment. */
@@ -52,14 +54,13 @@ export class InstanceBuffer {
   }
 
   /**
-   * Append an instance: the pose record `g[i..i+5]` (normalised for the panel's κ), the body's
+   * Append an instance: the pose record `g` (normalised for the panel's κ), the body's
    * scale (metric radius; 1 for chart shapes), panel, line width factor, the colour (packed rgba)
    * with its alpha multiplied by `alpha`, and the fill's shade and weight (tiles). Returns the
    * instance's index, or −1 when full (the instance is dropped).
    */
   push(
-    g: Float64Array,
-    i: number,
+    g: Isometry,
     scale: number,
     panel: number,
     width: number,
@@ -73,11 +74,11 @@ export class InstanceBuffer {
     }
     const f = this.floats;
     const o = this.count * INSTANCE_FLOATS;
-    f[o] = g[i] as number;
-    f[o + 1] = g[i + 1] as number;
-    f[o + 2] = g[i + 2] as number;
-    f[o + 3] = g[i + 3] as number;
-    f[o + 4] = g[i + 4] as number;
+    f[o] = g.alpha.re;
+    f[o + 1] = g.alpha.im;
+    f[o + 2] = g.beta.re;
+    f[o + 3] = g.beta.im;
+    f[o + 4] = g.parity;
     f[o + 5] = scale;
     f[o + 6] = panel;
     f[o + 7] = width;

@@ -18,15 +18,27 @@
  *    {@link OVERLAY_STEP_PX}, mitred) and a geodesic circle around it.
  */
 
+import type { MutComplex } from '../geom/complex';
 import { geodesicCircle } from '../geom/constructions';
+import { smoothstep } from '../geom/interpolate';
+import {
+  type Isometry,
+  type MutIsometry,
+  applyInto,
+  composeInto,
+  copyIsometry,
+  newIsometry,
+  positionInto,
+  setIdentity,
+} from '../geom/isometry';
+import { rescalePoseInto, samePlacement } from '../geom/pose';
 import type { Surface } from '../geom/surface';
 import { surface as surfaceOf } from '../geom/surface';
 import { arctanK, tanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
-import { type CameraMode, fitDisplayRadius, followCamera, pixelsPerUnit, project } from './camera';
+import { type CameraMode, fitDisplayRadius, followCamera, pixelsPerUnit, project, projectedRadius } from './camera';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
-import { ISO, applyIso, composeIso, identityIso, originOf, rescaleIso, storeIso } from './iso';
-import { MORPH_BAND, type ViewMapping, ghostImages, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
+import { MORPH_BAND, type ViewMapping, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
 
 /** What one panel shows. */
 export interface PanelView {
@@ -149,14 +161,14 @@ const DEFAULT_PANEL_PX = 720;
  * κ = κs, 0 from |κ − κs| = MORPH_BAND on (smoothstep between).
  */
 export function copyFade(kappa: number, kappaS: number): number {
-  const t = Math.min(1, Math.abs(kappa - kappaS) / MORPH_BAND);
-  return 1 - t * t * (3 - 2 * t);
+  return 1 - smoothstep(Math.min(1, Math.abs(kappa - kappaS) / MORPH_BAND));
 }
 
-/** Signed projected radius of the chart radius r (∞ behind the projection centre). */
-function projectedRadius(k: number, u: number, r: number, tmp: Float64Array): number {
-  project(k, u, r, 0, tmp);
-  return (tmp[2] as number) > 1e-9 ? (tmp[0] as number) : Infinity;
+/** Records compared by `samePlacement`: equal up to this (chart units). */
+const SAME_PLACE_TOLERANCE = 1e-9;
+
+function records(n: number): MutIsometry[] {
+  return Array.from({ length: n }, newIsometry);
 }
 
 export class SceneBuilder {
@@ -187,17 +199,16 @@ export class SceneBuilder {
   readonly displayRadius = [1, 1, 1];
   private readonly mappings: ViewMapping[][] = [[], [], []];
   private readonly mappingKeys = ['', '', ''];
-  private readonly sim = new Float64Array(ISO);
   /** Per layer: the body reduced on the layer's surface. */
-  private readonly base = new Float64Array(ISO * MAX_LAYERS);
+  private readonly base = records(MAX_LAYERS);
   private readonly baseOk = [false, false];
-  private readonly images = new Float64Array(ISO * MAX_IMAGES);
+  private readonly images = records(MAX_IMAGES);
   /** Which lift each image is (follow view), −1 for the body itself and its ghosts. */
   private readonly imageLift = new Int32Array(MAX_IMAGES);
-  private readonly rec = new Float64Array(ISO);
+  private readonly rec = newIsometry();
   /** Per layer: the camera and the followed ship in the shown κ. */
-  private readonly cam = new Float64Array(ISO * MAX_LAYERS);
-  private readonly target = new Float64Array(ISO * MAX_LAYERS);
+  private readonly cam = records(MAX_LAYERS);
+  private readonly target = records(MAX_LAYERS);
   /** Per layer: the opacity of the follow view's tiled copies (`copyFade`). */
   private readonly copyFade = [1, 1];
   /** Per layer × lift: whether the tile is drawn (follow view). */
@@ -207,13 +218,11 @@ export class SceneBuilder {
   /** Per lift of the layer being built: level of detail, placed record. */
   private readonly tileLod = new Int8Array(MAX_IMAGES);
   private readonly tileInst = new Int32Array(MAX_IMAGES);
-  private readonly tileRec = new Float64Array(ISO * MAX_IMAGES);
+  private readonly tileRec = records(MAX_IMAGES);
   /** The largest pixels per metric unit of the last `footprint`. */
   private footprintScale = 0;
-  private readonly pt = new Float64Array(3);
+  private readonly pt: MutComplex = { re: 0, im: 0 };
   private readonly tmp = new Float64Array(3);
-  private readonly placeA = new Float64Array(4);
-  private readonly placeB = new Float64Array(4);
   /** Culling of the current panel: pixels per projected unit, half extents (projected units). */
   private pxPerUnit = 1;
   private halfX = 1;
@@ -264,30 +273,31 @@ export class SceneBuilder {
       }
       let placed = follow >= 0;
       if (follow >= 0) {
-        storeIso((this.entities[follow] as ViewEntity).pose, this.sim, 0);
+        const pose = (this.entities[follow] as ViewEntity).pose;
         for (let l = 0; l < nl && placed; l++) {
+          const base = this.base[l] as MutIsometry;
           placed =
-            mapToViewSurface(layers[l] as ViewMapping, this.sim, 0, this.base, ISO * l) &&
-            rescaleIso(kv, 1, this.base, ISO * l, this.target, ISO * l);
+            mapToViewSurface(layers[l] as ViewMapping, pose, base) &&
+            rescalePoseInto(kv, 1, base, this.target[l] as MutIsometry);
         }
       }
       this.followed[p] = placed ? follow : -1;
       const following = placed && panel.camera === 'follow';
       for (let l = 0; l < nl; l++) {
         if (following) {
-          followCamera(kv, this.target, ISO * l, this.cam, ISO * l);
+          followCamera(kv, this.target[l] as MutIsometry, this.cam[l] as MutIsometry);
         } else {
-          identityIso(this.cam, ISO * l);
+          setIdentity(this.cam[l] as MutIsometry);
         }
       }
       // the tiled copies of the follow view exist only at the surface's own κ (elsewhere the
       // lifts neither tile nor cover the κ-plane: gaps and overlaps that grow with the distance):
       // they fade out over MORPH_BAND from it, and a morph in between shows the home tile only
       for (let l = 0; l < nl; l++) {
-        this.copyFade[l] = following ? copyFade(kv, (layers[l] as ViewMapping).tables.surface.kappa) : 1;
+        this.copyFade[l] = following ? copyFade(kv, (layers[l] as ViewMapping).surface.kappa) : 1;
       }
       // both layers see the followed ship at the same place: their cameras agree
-      const sameCamera = nl < 2 || this.sameRecord(this.cam, 0, this.cam, ISO);
+      const sameCamera = nl < 2 || samePlacement(this.cam[0] as MutIsometry, this.cam[1] as MutIsometry, SAME_PLACE_TOLERANCE);
       const mode: CameraMode = following ? 'follow' : 'domain';
       const dispR = fitDisplayRadius(mode, kv, u, viewChartRadius(kv));
       const w = panel.widthPx ?? DEFAULT_PANEL_PX;
@@ -308,12 +318,16 @@ export class SceneBuilder {
       let drawn = 0;
       for (let i = 0; i < n; i++) {
         const e = this.entities[i] as ViewEntity;
-        storeIso(e.pose, this.sim, 0);
         for (let l = 0; l < nl; l++) {
-          this.baseOk[l] = mapToViewSurface(layers[l] as ViewMapping, this.sim, 0, this.base, ISO * l);
+          this.baseOk[l] = mapToViewSurface(layers[l] as ViewMapping, e.pose, this.base[l] as MutIsometry);
         }
         // drawn once (at full opacity) where both layers put the body at the same place
-        const shared = nl === 2 && this.baseOk[0] === true && this.baseOk[1] === true && sameCamera && this.sameRecord(this.base, 0, this.base, ISO);
+        const shared =
+          nl === 2 &&
+          this.baseOk[0] === true &&
+          this.baseOk[1] === true &&
+          sameCamera &&
+          samePlacement(this.base[0] as MutIsometry, this.base[1] as MutIsometry, SAME_PLACE_TOLERANCE);
         const shape = e.kind === 'ship' ? shapes.ship : e.kind === 'bullet' ? shapes.bullet : (shapes.rocks[Math.min(2, Math.max(0, e.size))] as ShapeRange);
         const size = Math.min(2, Math.max(0, e.size));
         const small = e.kind === 'rock' ? (shapes.rocksLod[size] as ShapeRange) : e.kind === 'bullet' ? shapes.bulletDot : shape;
@@ -334,25 +348,24 @@ export class SceneBuilder {
             continue;
           }
           const m = layers[l] as ViewMapping;
-          const tables = m.tables;
+          const view = m.surface;
+          const base = this.base[l] as MutIsometry;
           let count: number;
           const fade = this.copyFade[l] as number;
           if (following) {
             count = 0;
-            for (let q = 0; q < (fade > 0 ? tables.liftCount : 1) && count < MAX_IMAGES; q++) {
+            for (let q = 0; q < (fade > 0 ? view.lifts.length : 1) && count < MAX_IMAGES; q++) {
               // a copy in tile q is drawn if the tile is, and might be BODY_MIN_PX in radius there
               if (this.tileDrawn[l * MAX_IMAGES + q] !== 0 && (q === 0 || e.radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= minPx)) {
-                composeIso(tables.surface.kappa, tables.lifts, ISO * q, this.base, ISO * l, this.images, ISO * count);
+                composeInto(view.kappa, view.lifts[q] as Isometry, base, this.images[count] as MutIsometry);
                 this.imageLift[count] = q;
                 count++;
               }
             }
           } else {
-            for (let c = 0; c < ISO; c++) {
-              this.images[c] = this.base[ISO * l + c] as number;
-            }
+            copyIsometry(this.images[0] as MutIsometry, base);
             this.imageLift[0] = 0;
-            count = 1 + ghostImages(tables, this.base, ISO * l, e.radius, this.images, ISO, MAX_IMAGES - 1);
+            count = 1 + view.ghostsInto(base, e.radius, this.images, 1, MAX_IMAGES - 1);
             for (let q = 1; q < count; q++) {
               this.imageLift[q] = -1;
             }
@@ -364,12 +377,12 @@ export class SceneBuilder {
               continue;
             }
             const a = alpha * (shared && itself ? 1 : m.weight) * (itself ? 1 : fade);
-            if (!rescaleIso(kv, 1, this.images, ISO * q, this.rec, 0)) {
+            if (!rescalePoseInto(kv, 1, this.images[q] as MutIsometry, this.rec)) {
               continue;
             }
             let use = shape;
             if (following) {
-              composeIso(kv, this.cam, ISO * l, this.rec, 0, this.rec, 0);
+              composeInto(kv, this.cam[l] as MutIsometry, this.rec, this.rec);
             }
             if (following && !itself) {
               const rpx = this.bodyPixels(kv, u, e.radius);
@@ -386,14 +399,14 @@ export class SceneBuilder {
             } else if (dotted && this.bodyPixels(kv, u, e.radius) < DOT_MAX_PX) {
               use = dot;
             }
-            const inst = this.instances.push(this.rec, 0, e.radius, p, width, rgba, a);
+            const inst = this.instances.push(this.rec, e.radius, p, width, rgba, a);
             if (inst < 0 || !this.bodyQuads.push(inst, use.first, use.count)) {
               continue;
             }
             this.bodyCount++;
             drawn++;
             if (e.kind === 'ship' && e.thrusting) {
-              const f = this.instances.push(this.rec, 0, e.radius, p, 1, FLAME_RGBA, a);
+              const f = this.instances.push(this.rec, e.radius, p, 1, FLAME_RGBA, a);
               if (f >= 0 && this.bodyQuads.push(f, shapes.flame.first, shapes.flame.count)) {
                 this.bodyCount++;
               }
@@ -418,18 +431,18 @@ export class SceneBuilder {
    * shared by two drawn tiles is drawn once, by the finer (then the lower-numbered) of the two.
    */
   private tiles(p: number, l: number, m: ViewMapping, kv: number, u: number, following: boolean, shapes: ShapeTable): void {
-    const tables = m.tables;
+    const view = m.surface;
     const lods = shapes.domains[p]?.[l];
     const fade = this.copyFade[l] as number;
-    const count = following && fade > 0 ? Math.min(tables.liftCount, MAX_IMAGES) : 1;
+    const count = following && fade > 0 ? Math.min(view.lifts.length, MAX_IMAGES) : 1;
     const drawn = this.tileDrawn;
     const base = l * MAX_IMAGES;
     drawn.fill(0, base, base + MAX_IMAGES);
     // the drawn domain's metric circumradius in the shown κ (its vertices keep their chart places)
-    const R = 2 * arctanK(kv, tables.surface.chartCircumradius);
+    const R = 2 * arctanK(kv, view.chartCircumradius);
     for (let q = 0; q < count; q++) {
       this.tileInst[q] = -1;
-      if (!rescaleIso(kv, 1, tables.lifts, ISO * q, this.rec, 0)) {
+      if (!rescalePoseInto(kv, 1, view.lifts[q] as Isometry, this.rec)) {
         // a tile around the point at infinity (RP²'s far hemisphere in the follow view): not
         // drawn itself, but the bodies on it are
         if (following) {
@@ -438,7 +451,7 @@ export class SceneBuilder {
         }
         continue;
       }
-      composeIso(kv, this.cam, ISO * l, this.rec, 0, this.rec, 0);
+      composeInto(kv, this.cam[l] as MutIsometry, this.rec, this.rec);
       let lod = 0;
       if (following) {
         const size = this.footprint(kv, u, R);
@@ -450,15 +463,13 @@ export class SceneBuilder {
       drawn[base + q] = 1;
       this.tileScale[base + q] = following ? this.footprintScale : Infinity;
       this.tileLod[q] = lod;
-      for (let c = 0; c < ISO; c++) {
-        this.tileRec[ISO * q + c] = this.rec[c] as number;
-      }
+      copyIsometry(this.tileRec[q] as MutIsometry, this.rec);
     }
     if (lods === undefined || lods.length === 0) {
       return;
     }
-    const sides = tables.sideCount;
-    const dedupe = tables.across.length > 0;
+    const sides = view.sides.length;
+    const dedupe = view.across.length > 0;
     for (let q = 0; q < count; q++) {
       if (drawn[base + q] !== 1) {
         continue;
@@ -468,7 +479,7 @@ export class SceneBuilder {
       const home = q === 0;
       const rgba = home ? TILE_OUTLINE_HOME : dedupe ? TILE_OUTLINE_SHARED : TILE_OUTLINE_OTHER;
       const w = home ? m.weight : m.weight * fade;
-      const inst = this.instances.push(this.tileRec, ISO * q, 1, p, home ? 1.6 : 1.0, rgba, w, home ? SHADE_HOME : SHADE_OTHER, w);
+      const inst = this.instances.push(this.tileRec[q] as MutIsometry, 1, p, home ? 1.6 : 1.0, rgba, w, home ? SHADE_HOME : SHADE_OTHER, w);
       if (inst < 0) {
         continue;
       }
@@ -480,7 +491,7 @@ export class SceneBuilder {
         continue;
       }
       for (let j = 0; j < sides; j++) {
-        const r = tables.across[q * sides + j] as number;
+        const r = view.across[q * sides + j] as number;
         if (r >= 0 && r < count && drawn[base + r] === 1) {
           const lr = this.tileLod[r] as number;
           if (lr < lod || (lr === lod && r < q)) {
@@ -509,9 +520,9 @@ export class SceneBuilder {
    * bound with a margin for the other projections.
    */
   private footprint(k: number, u: number, R: number): number {
-    originOf(this.rec, 0, this.pt, 0);
-    const cx = this.pt[0] as number;
-    const cy = this.pt[1] as number;
+    positionInto(this.rec, this.pt);
+    const cx = this.pt.re;
+    const cy = this.pt.im;
     const rc = Math.hypot(cx, cy);
     if (k < 0 && !(rc * Math.sqrt(-k) < 1)) {
       return 0;
@@ -521,8 +532,8 @@ export class SceneBuilder {
     if (k > 0 && d + R >= (0.999 * Math.PI) / Math.sqrt(k)) {
       return Infinity;
     }
-    const pIn = projectedRadius(k, u, tanK(k, (d - R) / 2), this.tmp);
-    const pOut = projectedRadius(k, u, tanK(k, (d + R) / 2), this.tmp);
+    const pIn = projectedRadius(k, u, tanK(k, (d - R) / 2));
+    const pOut = projectedRadius(k, u, tanK(k, (d + R) / 2));
     if (!Number.isFinite(pIn) || !Number.isFinite(pOut)) {
       return Infinity;
     }
@@ -545,9 +556,9 @@ export class SceneBuilder {
    * outside the panel.
    */
   private bodyPixels(k: number, u: number, r: number): number {
-    originOf(this.rec, 0, this.pt, 0);
-    const cx = this.pt[0] as number;
-    const cy = this.pt[1] as number;
+    positionInto(this.rec, this.pt);
+    const cx = this.pt.re;
+    const cy = this.pt.im;
     const r2 = cx * cx + cy * cy;
     const w = 1 + k * r2;
     if (!(w > 1e-6)) {
@@ -555,12 +566,12 @@ export class SceneBuilder {
     }
     const rc = Math.sqrt(r2);
     const chart = (r * w) / 2; // metric length r at c, in chart units (1/λ = (1 + κ|c|²)/2)
-    const p0 = projectedRadius(k, u, rc, this.tmp);
+    const p0 = projectedRadius(k, u, rc);
     if (!Number.isFinite(p0)) {
       return 0;
     }
     const h = Math.max(1e-6, chart);
-    const p1 = projectedRadius(k, u, rc + h, this.tmp);
+    const p1 = projectedRadius(k, u, rc + h);
     const radial = Number.isFinite(p1) ? Math.abs(p1 - p0) / h : 1;
     const tangential = rc > 1e-9 ? p0 / rc : 1;
     const rad = chart * Math.max(radial, tangential);
@@ -577,45 +588,15 @@ export class SceneBuilder {
    * the projection's larger (radial, tangential) scale there.
    */
   private pixelsPerMetric(k: number, u: number, r: number): number {
-    const p0 = projectedRadius(k, u, r, this.tmp);
+    const p0 = projectedRadius(k, u, r);
     const h = 1e-4;
-    const p1 = projectedRadius(k, u, r + h, this.tmp);
+    const p1 = projectedRadius(k, u, r + h);
     if (!Number.isFinite(p0) || !Number.isFinite(p1)) {
       return Infinity;
     }
     const radial = Math.abs(p1 - p0) / h;
     const tangential = r > 1e-9 ? p0 / r : 1;
     return ((1 + k * r * r) / 2) * Math.max(radial, tangential) * this.pxPerUnit;
-  }
-
-  /**
-   * Whether two records put a body at the same place: the same chart position `β/ᾱ`, heading
-   * `α/|α|` and parity (records normalised for different κ differ in |α| only).
-   */
-  private sameRecord(a: Float64Array, i: number, b: Float64Array, j: number): boolean {
-    if ((a[i + 4] as number) > 0.5 !== (b[j + 4] as number) > 0.5) {
-      return false;
-    }
-    const place = (g: Float64Array, o: number, out: Float64Array): void => {
-      const ar = g[o] as number;
-      const ai = g[o + 1] as number;
-      const br = g[o + 2] as number;
-      const bi = g[o + 3] as number;
-      const m2 = ar * ar + ai * ai;
-      const m = Math.sqrt(m2);
-      out[0] = (br * ar - bi * ai) / m2;
-      out[1] = (br * ai + bi * ar) / m2;
-      out[2] = ar / m;
-      out[3] = ai / m;
-    };
-    place(a, i, this.placeA);
-    place(b, j, this.placeB);
-    const pa = this.placeA;
-    const pb = this.placeB;
-    const dPos = Math.abs((pa[0] as number) - (pb[0] as number)) + Math.abs((pa[1] as number) - (pb[1] as number));
-    const dSame = Math.abs((pa[2] as number) - (pb[2] as number)) + Math.abs((pa[3] as number) - (pb[3] as number));
-    const dFlip = Math.abs((pa[2] as number) + (pb[2] as number)) + Math.abs((pa[3] as number) + (pb[3] as number));
-    return dPos < 1e-9 && Math.min(dSame, dFlip) < 1e-9;
   }
 
   /** A chart circle as one closed, mitred polyline. */
@@ -636,7 +617,7 @@ export class SceneBuilder {
 
   /** The heading geodesic and a geodesic circle of the followed ship. */
   private teaching(p: number, kv: number, u: number, m: ViewMapping, following: boolean): void {
-    const surf = m.tables.surface;
+    const surf = m.surface;
     // the body's forward geodesic: P(tan_κ(t/2)), t ∈ [0, L], sampled finely and drawn in pieces
     // of about OVERLAY_STEP_PX on screen (mitred, so the translucent line has no dots)
     const L = kv > 0.05 ? (0.985 * Math.PI) / Math.sqrt(kv) : 2.4 * surf.circumradius;
@@ -651,14 +632,14 @@ export class SceneBuilder {
     let joined = false;
     for (let s = 0; s <= steps; s++) {
       const t = (L * s) / steps;
-      applyIso(kv, this.target, 0, tanK(kv, t / 2), 0, this.pt, 0);
-      let x = this.pt[0] as number;
-      let y = this.pt[1] as number;
+      applyInto(kv, this.target[0] as MutIsometry, tanK(kv, t / 2), 0, this.pt);
+      let x = this.pt.re;
+      let y = this.pt.im;
       let g = '';
       if (following) {
-        applyIso(kv, this.cam, 0, x, y, this.pt, 0);
-        x = this.pt[0] as number;
-        y = this.pt[1] as number;
+        applyInto(kv, this.cam[0] as MutIsometry, x, y, this.pt);
+        x = this.pt.re;
+        y = this.pt.im;
       } else if (Number.isFinite(x) && Number.isFinite(y) && 1 + kv * (x * x + y * y) > 1e-3) {
         try {
           const r = surf.reducePoint({ re: x, im: y });
@@ -699,9 +680,9 @@ export class SceneBuilder {
       prevPy = qy;
     }
     // the geodesic circle of radius R around the ship (paper III.C)
-    originOf(this.target, 0, this.pt, 0);
-    let cx = this.pt[0] as number;
-    let cy = this.pt[1] as number;
+    positionInto(this.target[0] as MutIsometry, this.pt);
+    let cx = this.pt.re;
+    let cy = this.pt.im;
     if (following) {
       cx = 0;
       cy = 0;
@@ -717,15 +698,13 @@ export class SceneBuilder {
     const out: DebugEntity[] = [];
     for (let i = 0; i < this.entityCount; i++) {
       const e = this.entities[i] as ViewEntity;
-      const a = e.pose.alpha;
-      const b = e.pose.beta;
-      const d2 = a.re * a.re + a.im * a.im;
+      const a = positionInto(e.pose, { re: 0, im: 0 });
       out.push({
         id: e.id,
         kind: e.kind,
-        x: (b.re * a.re - b.im * a.im) / d2,
-        y: (b.re * a.im + b.im * a.re) / d2,
-        theta: 2 * Math.atan2(a.im, a.re),
+        x: a.re,
+        y: a.im,
+        theta: 2 * Math.atan2(e.pose.alpha.im, e.pose.alpha.re),
         parity: e.pose.parity,
         slot: e.slot,
       });

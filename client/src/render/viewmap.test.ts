@@ -1,24 +1,12 @@
 import { describe, expect, it } from 'vitest';
 import fc from 'fast-check';
-import { isometryGap, type Isometry, isometry } from '../geom/isometry';
-import { isometryToPose, poseToIsometry } from '../geom/pose';
+import { apply, isometryGap, type Isometry, newIsometry } from '../geom/isometry';
+import { isometryToPose, poseToIsometry, rescalePoseInto } from '../geom/pose';
 import { ELLIPTIC, GENUS2, TORUS, type Surface } from '../geom/surface';
-import { ISO, composeIso, inverseIso, rescaleIso, storeIso } from './iso';
-import { apply } from '../geom/isometry';
 import { domainShape, geodesicPoint } from './shapes';
-import { MORPH_BAND, ghostImages, mapToViewSurface, reduceIso, surfaceForKappa, tablesOf, viewChartRadius, viewLayers, viewMapping, viewMappings } from './viewmap';
+import { MORPH_BAND, VIEW_REDUCE_STEPS, mapToViewSurface, surfaceForKappa, viewChartRadius, viewLayers, viewMapping, viewMappings } from './viewmap';
 
 const SURFACES: readonly Surface[] = [TORUS, ELLIPTIC, GENUS2];
-
-function rec(g: Isometry): Float64Array {
-  const r = new Float64Array(ISO);
-  storeIso(g, r, 0);
-  return r;
-}
-
-function iso(r: Float64Array, o = 0): Isometry {
-  return isometry(r[o] as number, r[o + 1] as number, r[o + 2] as number, r[o + 3] as number, (r[o + 4] as number) > 0.5 ? 1 : 0);
-}
 
 /** A pose with its position anywhere in (about two domains of) the chart of s. */
 const poseIn = (s: Surface): fc.Arbitrary<Isometry> =>
@@ -31,43 +19,23 @@ const poseIn = (s: Surface): fc.Arbitrary<Isometry> =>
     })
     .map(({ r, phi, theta, parity }) => poseToIsometry(s.kappa, { a: { re: r * Math.cos(phi), im: r * Math.sin(phi) }, theta, parity }));
 
-describe('record arithmetic matches the kernel', () => {
-  it.each(SURFACES.map((s) => [s.name, s] as const))('reduceIso = Surface.reducePose on %s', (_, s) => {
+describe('the view reduction is the kernel\'s, with a step cap', () => {
+  it.each(SURFACES.map((s) => [s.name, s] as const))('within VIEW_REDUCE_STEPS it is Surface.reducePose on %s', (_, s) => {
     fc.assert(
       fc.property(poseIn(s), (p) => {
-        const r = rec(p);
-        expect(reduceIso(tablesOf(s), r, 0)).toBeGreaterThanOrEqual(0);
-        const k = s.reducePose(p).value;
-        expect(isometryGap(iso(r), k)).toBeLessThan(1e-9);
+        const r = newIsometry();
+        expect(mapToViewSurface(viewMapping(s, s.kappa), p, r)).toBe(true);
+        expect(isometryGap(r, s.reducePose(p).value)).toBeLessThan(1e-9);
       }),
       { numRuns: 300 },
     );
   });
 
-  it.each(SURFACES.map((s) => [s.name, s] as const))('ghostImages = Surface.ghosts on %s', (_, s) => {
-    fc.assert(
-      fc.property(poseIn(s), fc.double({ min: 0.01, max: 0.2, noNaN: true }), (p, radius) => {
-        const reduced = s.reducePose(p).value;
-        const want = s.ghosts(reduced, radius);
-        const out = new Float64Array(ISO * 64);
-        const n = ghostImages(tablesOf(s), rec(reduced), 0, radius, out, 0, 64);
-        expect(n).toBe(want.length);
-        want.forEach((g, i) => expect(isometryGap(iso(out, ISO * i), g)).toBeLessThan(1e-9));
-      }),
-      { numRuns: 200 },
-    );
-  });
-
-  it('composeIso and inverseIso give the identity', () => {
-    fc.assert(
-      fc.property(poseIn(GENUS2), (p) => {
-        const r = rec(p);
-        const inv = new Float64Array(ISO);
-        inverseIso(r, 0, inv, 0);
-        composeIso(-1, r, 0, inv, 0, inv, 0);
-        expect(isometryGap(iso(inv), isometry(1, 0, 0, 0, 0))).toBeLessThan(1e-9);
-      }),
-    );
+  it('a pose that needs more steps than the cap is refused, not drawn half reduced', () => {
+    const far = poseToIsometry(0, { a: { re: 2 * VIEW_REDUCE_STEPS, im: 0 }, theta: 0, parity: 0 });
+    expect(TORUS.reducePose(far).steps).toBeGreaterThan(VIEW_REDUCE_STEPS);
+    const out = newIsometry();
+    expect(mapToViewSurface(viewMapping(TORUS, 0), far, out)).toBe(false);
   });
 });
 
@@ -96,18 +64,18 @@ describe('GEOMETRY.md §8 (i): positions × ρ_view/ρ_sim, headings and parity 
     ['elliptic', ELLIPTIC, -1],
   ] as const)('sim %s shown in κ = %d', (_, sim, kappa) => {
     const m = viewMapping(sim, kappa);
-    const view = m.tables.surface;
+    const view = m.surface;
     fc.assert(
       fc.property(poseIn(sim), (p0) => {
         const p = sim.reducePose(p0).value;
         const before = isometryToPose(p);
-        const out = new Float64Array(ISO);
-        expect(mapToViewSurface(m, rec(p), 0, out, 0)).toBe(true);
+        const out = newIsometry();
+        expect(mapToViewSurface(m, p, out)).toBe(true);
         // what the formula says: a' = a·s, θ' = θ, ε' = ε, then the kernel's reduction on the view surface
         const scaled = poseToIsometry(view.kappa, { a: { re: before.a.re * m.scale, im: before.a.im * m.scale }, theta: before.theta, parity: before.parity });
         const want = view.reducePose(scaled).value;
-        expect(isometryGap(iso(out), want)).toBeLessThan(1e-9);
-        expect(view.contains(isometryToPose(iso(out)).a)).toBe(true);
+        expect(isometryGap(out, want)).toBeLessThan(1e-9);
+        expect(view.contains(isometryToPose(out).a)).toBe(true);
       }),
       { numRuns: 200 },
     );
@@ -117,18 +85,18 @@ describe('GEOMETRY.md §8 (i): positions × ρ_view/ρ_sim, headings and parity 
     fc.assert(
       fc.property(poseIn(GENUS2), (p0) => {
         const p = GENUS2.reducePose(p0).value;
-        const out = new Float64Array(ISO);
-        expect(mapToViewSurface(viewMapping(GENUS2, -1), rec(p), 0, out, 0)).toBe(true);
-        expect(isometryGap(iso(out), p)).toBeLessThan(1e-12);
+        const out = newIsometry();
+        expect(mapToViewSurface(viewMapping(GENUS2, -1), p, out)).toBe(true);
+        expect(isometryGap(out, p)).toBeLessThan(1e-12);
       }),
     );
   });
 
   it('RP² re-entry (§7.2): a pose at 1.02 comes back at −0.980392…, mirrored', () => {
     const p = poseToIsometry(1, { a: { re: 1.02, im: 0 }, theta: 0, parity: 0 });
-    const out = new Float64Array(ISO);
-    expect(mapToViewSurface(viewMapping(ELLIPTIC, 1), rec(p), 0, out, 0)).toBe(true);
-    const q = isometryToPose(iso(out));
+    const out = newIsometry();
+    expect(mapToViewSurface(viewMapping(ELLIPTIC, 1), p, out)).toBe(true);
+    const q = isometryToPose(out);
     expect(q.parity).toBe(1);
     expect(q.a.re).toBeCloseTo(-1 / 1.02, 12);
     expect(q.a.im).toBeCloseTo(0, 12);
@@ -140,26 +108,26 @@ describe('GEOMETRY.md §8 (i): positions × ρ_view/ρ_sim, headings and parity 
       for (let i = 0; i < 64; i++) {
         const phi = (2 * Math.PI * i) / 64;
         const p = poseToIsometry(sim.kappa, { a: { re: 0.99 * sim.chartCircumradius * Math.cos(phi), im: 0.99 * sim.chartCircumradius * Math.sin(phi) }, theta: 0, parity: 0 });
-        const out = new Float64Array(ISO);
-        expect(mapToViewSurface(m, rec(p), 0, out, 0)).toBe(true);
-        expect(isometryToPose(iso(out)).parity).toBe(0);
+        const out = newIsometry();
+        expect(mapToViewSurface(m, p, out)).toBe(true);
+        expect(isometryToPose(out).parity).toBe(0);
       }
     }
   });
 
-  it('rescaleIso to another κ keeps chart position and heading', () => {
+  it('rescalePoseInto to another κ keeps chart position and heading', () => {
     const p = poseToIsometry(-1, { a: { re: 0.3, im: -0.2 }, theta: 1.1, parity: 1 });
-    const out = new Float64Array(ISO);
-    expect(rescaleIso(-0.4, 1, rec(p), 0, out, 0)).toBe(true);
-    const q = isometryToPose(iso(out));
+    const out = newIsometry();
+    expect(rescalePoseInto(-0.4, 1, p, out)).toBe(true);
+    const q = isometryToPose(out);
     expect(q.a.re).toBeCloseTo(0.3, 12);
     expect(q.a.im).toBeCloseTo(-0.2, 12);
     expect(q.theta).toBeCloseTo(1.1, 12);
     expect(q.parity).toBe(1);
     // |α|² + κ|β|² = 1 in the new κ
-    expect((out[0] as number) ** 2 + (out[1] as number) ** 2 - 0.4 * ((out[2] as number) ** 2 + (out[3] as number) ** 2)).toBeCloseTo(1, 12);
+    expect(out.alpha.re ** 2 + out.alpha.im ** 2 - 0.4 * (out.beta.re ** 2 + out.beta.im ** 2)).toBeCloseTo(1, 12);
     // outside the chart of κ = −1: refused
-    expect(rescaleIso(-1, 1, rec(poseToIsometry(0, { a: { re: 1.2, im: 0 }, theta: 0, parity: 0 })), 0, out, 0)).toBe(false);
+    expect(rescalePoseInto(-1, 1, poseToIsometry(0, { a: { re: 1.2, im: 0 }, theta: 0, parity: 0 }), out)).toBe(false);
   });
 });
 
@@ -203,13 +171,12 @@ describe('tile adjacency (a shared side is drawn once)', () => {
     ['torus', TORUS],
     ['genus2', GENUS2],
   ] as const)('on %s the tile across side j of lift q shares that side', (_, s) => {
-    const t = tablesOf(s);
     const shape = domainShape(s);
     const k = s.kappa;
     let found = 0;
-    for (let q = 0; q < t.liftCount; q++) {
-      for (let j = 0; j < t.sideCount; j++) {
-        const r = t.across[q * t.sideCount + j]!;
+    for (let q = 0; q < s.lifts.length; q++) {
+      for (let j = 0; j < s.sides.length; j++) {
+        const r = s.across[q * s.sides.length + j]!;
         if (r < 0) continue;
         found++;
         // the midpoint of side j of tile q is the midpoint of some side of tile r
@@ -224,7 +191,7 @@ describe('tile adjacency (a shared side is drawn once)', () => {
         expect(hit).toBe(true);
       }
     }
-    expect(found).toBeGreaterThanOrEqual(2 * t.sideCount);
-    expect(tablesOf(ELLIPTIC).across).toHaveLength(0);
+    expect(found).toBeGreaterThanOrEqual(2 * s.sides.length);
+    expect(ELLIPTIC.across).toHaveLength(0);
   });
 });

@@ -14,13 +14,15 @@
  * both surfaces, drawn once where the two agree and in both places (faded by the weights) where
  * they do not, and both domains are drawn with the weights as opacity.
  *
- * Everything works on isometry records (`iso.ts`) and allocates nothing per call.
+ * The geometry is the kernel's (`src/geom`: `rescalePoseInto`, `Surface.reducePoseInPlace`,
+ * `Surface.ghostsInto`); this module only chooses surfaces, weights and scales, and allocates
+ * nothing per call.
  */
 
-import { chartRadius, twoArctanRatio } from '../geom/metric';
-import { ELLIPTIC, GENUS2, type Surface, TORUS, REDUCE_TOLERANCE } from '../geom/surface';
-import { sinK, arctanK } from '../geom/trig';
-import { ISO, composeIso, rescaleIso, storeIso } from './iso';
+import { smoothstep } from '../geom/interpolate';
+import type { Isometry, MutIsometry } from '../geom/isometry';
+import { rescalePoseInto } from '../geom/pose';
+import { ELLIPTIC, GENUS2, type Surface, TORUS } from '../geom/surface';
 
 /** The surface whose wrapping a view of curvature κ uses. */
 export function surfaceForKappa(kappa: number): Surface {
@@ -54,8 +56,7 @@ export function viewLayers(kappa: number): ViewLayer[] {
   if (k0 >= 1 || w <= 0.5 - MORPH_BAND || w >= 0.5 + MORPH_BAND) {
     return [{ surface: surfaceForKappa(k), weight: 1 }];
   }
-  const t = (w - (0.5 - MORPH_BAND)) / (2 * MORPH_BAND);
-  const wb = t * t * (3 - 2 * t);
+  const wb = smoothstep((w - (0.5 - MORPH_BAND)) / (2 * MORPH_BAND));
   const a = surfaceForKappa(k0);
   const b = surfaceForKappa(k0 + 1);
   return wb < 0.5
@@ -86,89 +87,11 @@ export function kappaOf(name: ViewName): number {
   return name === 'torus' ? 0 : name === 'elliptic' ? 1 : -1;
 }
 
-/** A surface's tables for the frame loop, built once. */
-export interface SurfaceTables {
-  readonly surface: Surface;
-  /** `{id} ∪ N` as records (identity first). */
-  readonly lifts: Float64Array;
-  readonly liftCount: number;
-  /** Side normals, 3 per side. */
-  readonly normals: Float64Array;
-  /** Inverse pairings as records, one per side. */
-  readonly sideInverses: Float64Array;
-  readonly sideCount: number;
-  /** Chart radius² inside which a point is certainly in D. */
-  readonly safeRadius2: number;
-  /**
-   * `across[q·sideCount + j]`: the lift q' whose tile is across side j of lift q's tile
-   * (`lifts[q'] = lifts[q]·pairing_j`), −1 if that tile is not a lift. Empty for RP² (one side).
-   */
-  readonly across: Int16Array;
-}
-
-/** Whether two records are the same isometry (α, β and −α, −β are). */
-function sameIso(a: Float64Array, i: number, b: Float64Array, j: number, tol: number): boolean {
-  if ((a[i + 4] as number) > 0.5 !== (b[j + 4] as number) > 0.5) {
-    return false;
-  }
-  let dp = 0;
-  let dm = 0;
-  for (let c = 0; c < 4; c++) {
-    dp += Math.abs((a[i + c] as number) - (b[j + c] as number));
-    dm += Math.abs((a[i + c] as number) + (b[j + c] as number));
-  }
-  return Math.min(dp, dm) < tol;
-}
-
-const TABLES = new Map<Surface, SurfaceTables>();
-
-/** The (cached) tables of a surface. */
-export function tablesOf(s: Surface): SurfaceTables {
-  const cached = TABLES.get(s);
-  if (cached !== undefined) {
-    return cached;
-  }
-  const lifts = new Float64Array(ISO * s.lifts.length);
-  s.lifts.forEach((g, i) => storeIso(g, lifts, ISO * i));
-  const normals = new Float64Array(3 * s.sides.length);
-  const sideInverses = new Float64Array(ISO * s.sides.length);
-  s.sides.forEach((side, j) => {
-    normals.set(side.normal, 3 * j);
-    storeIso(side.pairingInverse, sideInverses, ISO * j);
-  });
-  const rin = chartRadius(s.kappa, s.inradius);
-  const n = s.lifts.length;
-  const sidesN = s.sides.length;
-  const across = new Int16Array(sidesN >= 3 ? n * sidesN : 0).fill(-1);
-  if (sidesN >= 3) {
-    const pairings = new Float64Array(ISO * sidesN);
-    s.sides.forEach((side, j) => storeIso(side.pairing, pairings, ISO * j));
-    const g = new Float64Array(ISO);
-    for (let q = 0; q < n; q++) {
-      for (let j = 0; j < sidesN; j++) {
-        composeIso(s.kappa, lifts, ISO * q, pairings, ISO * j, g, 0);
-        for (let r = 0; r < n; r++) {
-          if (sameIso(g, 0, lifts, ISO * r, 1e-9)) {
-            across[q * sidesN + j] = r;
-            break;
-          }
-        }
-      }
-    }
-  }
-  const t: SurfaceTables = {
-    surface: s,
-    lifts,
-    liftCount: s.lifts.length,
-    normals,
-    sideInverses,
-    sideCount: s.sides.length,
-    safeRadius2: 0.999 * 0.999 * rin * rin,
-    across,
-  };
-  TABLES.set(s, t);
-  return t;
-}
+/**
+ * Most side crossings a drawn pose may need on the view surface (a rescaled pose lies within a
+ * few tiles of D); a pose that needs more is not drawn.
+ */
+export const VIEW_REDUCE_STEPS = 64;
 
 /** How one view maps a simulated match onto one of its layers. */
 export interface ViewMapping {
@@ -176,8 +99,8 @@ export interface ViewMapping {
   readonly simKappa: number;
   /** The curvature shown (continuous). */
   readonly kappa: number;
-  /** The view surface (wrapping) and its tables. */
-  readonly tables: SurfaceTables;
+  /** The view surface (wrapping). */
+  readonly surface: Surface;
   /** `ρ_view/ρ_sim`, ρ_view from {@link viewChartRadius} (the same for every layer of κ). */
   readonly scale: number;
   /** The layer's weight (1 unless κ is in a cross-fade band). */
@@ -192,126 +115,15 @@ export function viewMapping(sim: Surface, kappa: number): ViewMapping {
 /** The mappings onto every layer of `kappa` ({@link viewLayers}), nearest first. */
 export function viewMappings(sim: Surface, kappa: number): ViewMapping[] {
   const scale = viewChartRadius(kappa) / sim.chartCircumradius;
-  return viewLayers(kappa).map((l) => ({ simKappa: sim.kappa, kappa, tables: tablesOf(l.surface), scale, weight: l.weight }));
+  return viewLayers(kappa).map((l) => ({ simKappa: sim.kappa, kappa, surface: l.surface, scale, weight: l.weight }));
 }
 
 /**
- * Reduce the record at `o` in place on the tables' surface (left multiplication by the inverse
- * side pairings while `max_j n_j·X > 1e-12`, first j with the largest value — the kernel's rule,
- * GEOMETRY-CONFORMANCE.md). Returns the number of steps, or −1 after `maxSteps`.
+ * Map the sim pose `g` into the view surface: rescale positions by ρ_view/ρ_sim (normalised for
+ * the view surface's integer κ) and reduce. Writes `out` (which may be `g`); false if the pose
+ * cannot be placed (not finite, outside the chart, or not reducible in `VIEW_REDUCE_STEPS`).
  */
-export function reduceIso(t: SurfaceTables, g: Float64Array, o: number, maxSteps = 64): number {
-  const k = t.surface.kappa;
-  const nm = t.normals;
-  for (let steps = 0; ; steps++) {
-    const ar = g[o] as number;
-    const ai = g[o + 1] as number;
-    const br = g[o + 2] as number;
-    const bi = g[o + 3] as number;
-    const a2 = ar * ar + ai * ai;
-    const b2 = br * br + bi * bi;
-    if (b2 < t.safeRadius2 * a2) {
-      return steps;
-    }
-    const x0 = a2 - k * b2;
-    const x1 = 2 * (ar * br - ai * bi);
-    const x2 = 2 * (ar * bi + ai * br);
-    let best = -1;
-    let bestValue = REDUCE_TOLERANCE;
-    for (let j = 0; j < t.sideCount; j++) {
-      const v = (nm[3 * j] as number) * x0 + (nm[3 * j + 1] as number) * x1 + (nm[3 * j + 2] as number) * x2;
-      if (v > bestValue) {
-        bestValue = v;
-        best = j;
-      }
-    }
-    if (best < 0) {
-      return steps;
-    }
-    if (steps === maxSteps) {
-      return -1;
-    }
-    composeIso(k, t.sideInverses, ISO * best, g, o, g, o);
-  }
-}
-
-/**
- * Map the sim pose record at `i` into the view surface: rescale positions by ρ_view/ρ_sim
- * (normalised for the view surface's integer κ) and reduce. Writes `out[o]`; false if the pose
- * cannot be placed (not finite, or not reducible).
- */
-export function mapToViewSurface(m: ViewMapping, g: Float64Array, i: number, out: Float64Array, o: number): boolean {
-  if (!rescaleIso(m.tables.surface.kappa, m.scale, g, i, out, o)) {
-    return false;
-  }
-  return reduceIso(m.tables, out, o) >= 0;
-}
-
-/**
- * The images of a body (record at `i`, reduced on the view surface, metric radius r) that the
- * domain view draws besides the body itself: `g·P` for g ∈ N with
- * `max_j n_j·X(g(c)) < sin_κ r` and `d(g(c), 0) < circumradius + r` (the kernel's `ghosts`
- * filter, §7). Writes them as records from `out[o]` on; returns how many (at most `max`).
- */
-export function ghostImages(
-  t: SurfaceTables,
-  g: Float64Array,
-  i: number,
-  r: number,
-  out: Float64Array,
-  o: number,
-  max: number,
-): number {
-  const s = t.surface;
-  const k = s.kappa;
-  const ar = g[i] as number;
-  const ai = g[i + 1] as number;
-  const br = g[i + 2] as number;
-  const bi = g[i + 3] as number;
-  const a2 = ar * ar + ai * ai;
-  const cr = (br * ar - bi * ai) / a2;
-  const ci = (br * ai + bi * ar) / a2;
-  const c = Math.sqrt(cr * cr + ci * ci);
-  if (2 * arctanK(k, c) + r <= s.inradius) {
-    return 0;
-  }
-  const sinR = sinK(k, r);
-  const reach = s.circumradius + r;
-  const L = t.lifts;
-  const nm = t.normals;
-  let n = 0;
-  for (let q = 1; q < t.liftCount && n < max; q++) {
-    const b = ISO * q;
-    const gar = L[b] as number;
-    const gai = L[b + 1] as number;
-    const gbr = L[b + 2] as number;
-    const gbi = L[b + 3] as number;
-    const zi = (L[b + 4] as number) > 0.5 ? -ci : ci;
-    const nr = gar * cr - gai * zi + gbr;
-    const ni = gar * zi + gai * cr + gbi;
-    const dr = gar - k * (gbr * cr + gbi * zi);
-    const di = -gai - k * (gbr * zi - gbi * cr);
-    const n2 = nr * nr + ni * ni;
-    const d2 = dr * dr + di * di;
-    const w = d2 + k * n2;
-    const x0 = (d2 - k * n2) / w;
-    const x1 = (2 * (nr * dr + ni * di)) / w;
-    const x2 = (2 * (ni * dr - nr * di)) / w;
-    let excess = -Infinity;
-    for (let j = 0; j < t.sideCount; j++) {
-      const v = (nm[3 * j] as number) * x0 + (nm[3 * j + 1] as number) * x1 + (nm[3 * j + 2] as number) * x2;
-      if (v > excess) {
-        excess = v;
-      }
-    }
-    if (!(excess < sinR)) {
-      continue;
-    }
-    if (!(twoArctanRatio(k, Math.sqrt(n2), Math.sqrt(d2)) < reach)) {
-      continue;
-    }
-    composeIso(k, L, b, g, i, out, o + ISO * n);
-    n++;
-  }
-  return n;
+export function mapToViewSurface(m: ViewMapping, g: Isometry, out: MutIsometry): boolean {
+  const view = m.surface;
+  return rescalePoseInto(view.kappa, m.scale, g, out) && view.reducePoseInPlace(out, VIEW_REDUCE_STEPS) >= 0;
 }
