@@ -1,10 +1,63 @@
 /**
- * Constructions (GEOMETRY.md §4): midpoints, half-turns, reflections, geodesic circles as chart
- * circles, and the projective (Klein / gnomonic) coordinate.
+ * Constructions (GEOMETRY.md §4): the translations `T_a`, `T_a⁻¹` of a chart point, midpoints,
+ * points along a geodesic, half-turns, reflections, geodesic circles as chart circles, and the
+ * projective (Klein / gnomonic) coordinate. `toOriginInto`, `fromOriginInto` and
+ * `geodesicPointInto` write caller-owned outputs (shape tables, overlays); the rest return values.
  */
 
-import type { Complex } from './complex';
-import { tanK } from './trig';
+import type { Complex, MutComplex } from './complex';
+import { arctanK, tanK } from './trig';
+
+/**
+ * `T_a(z) = (z − a)/(1 + κāz)`, the translation taking a to 0, at `z = (x, y)`, into `out`
+ * (which may be either input's storage: all inputs are read first).
+ */
+export function toOriginInto(k: number, ax: number, ay: number, x: number, y: number, out: MutComplex): MutComplex {
+  const nr = x - ax;
+  const ni = y - ay;
+  const dr = 1 + k * (ax * x + ay * y);
+  const di = k * (ax * y - ay * x);
+  const d2 = dr * dr + di * di;
+  out.re = (nr * dr + ni * di) / d2;
+  out.im = (ni * dr - nr * di) / d2;
+  return out;
+}
+
+/** `T_a⁻¹(z) = (z + a)/(1 − κāz)`, the translation taking 0 to a, at `z = (x, y)`, into `out`. */
+export function fromOriginInto(k: number, ax: number, ay: number, x: number, y: number, out: MutComplex): MutComplex {
+  const nr = x + ax;
+  const ni = y + ay;
+  const er = 1 - k * (ax * x + ay * y);
+  const ei = -k * (ax * y - ay * x);
+  const e2 = er * er + ei * ei;
+  out.re = (nr * er + ni * ei) / e2;
+  out.im = (ni * er - nr * ei) / e2;
+  return out;
+}
+
+/**
+ * The point at fraction t ∈ [0, 1] of the geodesic from p₁ to p₂ (metric fraction):
+ * `T_{p₁}⁻¹(w·tan_κ(t·arctan_κ|w|)/|w|)` with `w = T_{p₁}(p₂)`, into `out`.
+ */
+export function geodesicPointInto(
+  k: number,
+  p1x: number,
+  p1y: number,
+  p2x: number,
+  p2y: number,
+  t: number,
+  out: MutComplex,
+): MutComplex {
+  const w = toOriginInto(k, p1x, p1y, p2x, p2y, out);
+  const wl = Math.hypot(w.re, w.im);
+  if (wl === 0) {
+    out.re = p1x;
+    out.im = p1y;
+    return out;
+  }
+  const q = tanK(k, t * arctanK(k, wl)) / wl;
+  return fromOriginInto(k, p1x, p1y, w.re * q, w.im * q, out);
+}
 
 /** `mid(0, a) = a/(1 + √(1 + κ|a|²))`, every κ, no case split (the corrected eq 9). */
 export function midpointFromOrigin(kappa: number, a: Complex): Complex {
@@ -18,31 +71,14 @@ export function midpointFromOrigin(kappa: number, a: Complex): Complex {
  * points (no unique midpoint) the result has non-finite parts.
  */
 export function midpoint(kappa: number, z1: Complex, z2: Complex): Complex {
-  // w = T_{z1}(z2) = (z2 − z1)/(1 + κ z̄1 z2)
-  const nr = z2.re - z1.re;
-  const ni = z2.im - z1.im;
-  const dr = 1 + kappa * (z1.re * z2.re + z1.im * z2.im);
-  const di = kappa * (z1.re * z2.im - z1.im * z2.re);
-  const d2 = dr * dr + di * di;
-  const w = { re: (nr * dr + ni * di) / d2, im: (ni * dr - nr * di) / d2 };
-  const m = midpointFromOrigin(kappa, w);
-  // T_{z1}⁻¹(m) = (m + z1)/(1 − κ z̄1 m)
-  const n2r = m.re + z1.re;
-  const n2i = m.im + z1.im;
-  const e2r = 1 - kappa * (z1.re * m.re + z1.im * m.im);
-  const e2i = -kappa * (z1.re * m.im - z1.im * m.re);
-  const e2 = e2r * e2r + e2i * e2i;
-  return { re: (n2r * e2r + n2i * e2i) / e2, im: (n2i * e2r - n2r * e2i) / e2 };
+  const m = midpointFromOrigin(kappa, toOriginInto(kappa, z1.re, z1.im, z2.re, z2.im, { re: 0, im: 0 }));
+  return fromOriginInto(kappa, z1.re, z1.im, m.re, m.im, { re: 0, im: 0 });
 }
 
-/** The half-turn about `mid(0, a)`, swapping 0 and a: `H_a(z) = (a − z)/(1 + κāz)`. */
+/** The half-turn about `mid(0, a)`, swapping 0 and a: `H_a(z) = (a − z)/(1 + κāz) = −T_a(z)`. */
 export function halfTurn(kappa: number, a: Complex, z: Complex): Complex {
-  const nr = a.re - z.re;
-  const ni = a.im - z.im;
-  const dr = 1 + kappa * (a.re * z.re + a.im * z.im);
-  const di = kappa * (a.re * z.im - a.im * z.re);
-  const d2 = dr * dr + di * di;
-  return { re: (nr * dr + ni * di) / d2, im: (ni * dr - nr * di) / d2 };
+  const t = toOriginInto(kappa, a.re, a.im, z.re, z.im, { re: 0, im: 0 });
+  return { re: -t.re, im: -t.im };
 }
 
 /**

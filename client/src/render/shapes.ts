@@ -19,9 +19,10 @@
  * overlap nor leave a gap).
  */
 
+import { geodesicPointInto, toOriginInto } from '../geom/constructions';
 import { apply } from '../geom/isometry';
 import type { Surface } from '../geom/surface';
-import { arctanK, cosK, tanK } from '../geom/trig';
+import { arctanK, cosK } from '../geom/trig';
 
 /** Floats per segment record. */
 export const SEGMENT_FLOATS = 8;
@@ -67,34 +68,15 @@ export class SegmentList {
   }
 }
 
+const pointScratch = { re: 0, im: 0 };
+
 /**
- * The point at fraction t of the κ-geodesic from p1 to p2 (chart points): translate p1 to 0
- * (`T_{p1}`), where the geodesic is the radial segment to `w = T_{p1}(p2)`, take
- * `tan_κ(t·arctan_κ|w|)·ŵ`, translate back.
+ * The point at fraction t of the κ-geodesic from p1 to p2 (chart points) as a pair: the kernel's
+ * `geodesicPointInto`.
  */
 export function geodesicPoint(k: number, p1x: number, p1y: number, p2x: number, p2y: number, t: number): [number, number] {
-  // w = (p2 − p1)/(1 + κ p̄1 p2)
-  const nr = p2x - p1x;
-  const ni = p2y - p1y;
-  const dr = 1 + k * (p1x * p2x + p1y * p2y);
-  const di = k * (p1x * p2y - p1y * p2x);
-  const d2 = dr * dr + di * di;
-  const wr = (nr * dr + ni * di) / d2;
-  const wi = (ni * dr - nr * di) / d2;
-  const wl = Math.hypot(wr, wi);
-  if (wl === 0) {
-    return [p1x, p1y];
-  }
-  const q = tanK(k, t * arctanK(k, wl)) / wl;
-  const qr = wr * q;
-  const qi = wi * q;
-  // (q + p1)/(1 − κ p̄1 q)
-  const n2r = qr + p1x;
-  const n2i = qi + p1y;
-  const er = 1 - k * (p1x * qr + p1y * qi);
-  const ei = -k * (p1x * qi - p1y * qr);
-  const e2 = er * er + ei * ei;
-  return [(n2r * er + n2i * ei) / e2, (n2i * er - n2r * ei) / e2];
+  const p = geodesicPointInto(k, p1x, p1y, p2x, p2y, t, pointScratch);
+  return [p.re, p.im];
 }
 
 /** A body outline: closed polygon vertices as fractions of the radius. */
@@ -429,11 +411,8 @@ export function gaussBonnet(s: Surface, shape: DomainShape, kappa: number): Gaus
     // the geodesic from v towards p leaves v in the direction of T_v(p) = (p − v)/(1 + κ v̄ p)
     // (T_v⁻¹ has a real positive derivative at 0), so the angle is exact
     const dir = (p: readonly [number, number]): number => {
-      const nr = p[0] - v[0];
-      const ni = p[1] - v[1];
-      const dr = 1 + k * (v[0] * p[0] + v[1] * p[1]);
-      const di = k * (v[0] * p[1] - v[1] * p[0]);
-      return Math.atan2(ni * dr - nr * di, nr * dr + ni * di);
+      const t = toOriginInto(k, v[0], v[1], p[0], p[1], pointScratch);
+      return Math.atan2(t.im, t.re);
     };
     let ang = Math.abs(dir(prev) - dir(next));
     if (ang > Math.PI) {
