@@ -36,8 +36,9 @@ import type { Surface } from '../geom/surface';
 import { surface as surfaceOf } from '../geom/surface';
 import { arctanK, tanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
-import { type CameraMode, fitDisplayRadius, followCamera, pixelsPerUnit, project, projectedRadius } from './camera';
+import { type CameraMode, fitDisplayRadius, followCamera, project } from './camera';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
+import { PanelScale } from './screensize';
 import { MORPH_BAND, type ViewMapping, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
 
 /** What one panel shows. */
@@ -219,14 +220,10 @@ export class SceneBuilder {
   private readonly tileLod = new Int8Array(MAX_IMAGES);
   private readonly tileInst = new Int32Array(MAX_IMAGES);
   private readonly tileRec = records(MAX_IMAGES);
-  /** The largest pixels per metric unit of the last `footprint`. */
-  private footprintScale = 0;
   private readonly pt: MutComplex = { re: 0, im: 0 };
   private readonly tmp = new Float64Array(3);
-  /** Culling of the current panel: pixels per projected unit, half extents (projected units). */
-  private pxPerUnit = 1;
-  private halfX = 1;
-  private halfY = 1;
+  /** Culling of the current panel: pixels per unit, half extents, screen sizes. */
+  private readonly scale = new PanelScale();
 
   /** The mappings of panel `p` onto the layers of κ (cached while κ and the sim surface stay). */
   mappingsOf(p: number, sim: Surface, kappa: number): ViewMapping[] {
@@ -304,9 +301,7 @@ export class SceneBuilder {
       const h = panel.heightPx ?? DEFAULT_PANEL_PX;
       this.modes[p] = mode;
       this.displayRadius[p] = dispR;
-      this.pxPerUnit = pixelsPerUnit(w, h, dispR);
-      this.halfX = w / 2 / this.pxPerUnit;
-      this.halfY = h / 2 / this.pxPerUnit;
+      this.scale.set(w, h, dispR);
 
       // tiles
       for (let l = 0; l < nl; l++) {
@@ -385,7 +380,7 @@ export class SceneBuilder {
               composeInto(kv, this.cam[l] as MutIsometry, this.rec, this.rec);
             }
             if (following && !itself) {
-              const rpx = this.bodyPixels(kv, u, e.radius);
+              const rpx = this.scale.bodyPixels(kv, u, e.radius, this.rec);
               if (!(rpx >= minPx)) {
                 continue;
               }
@@ -396,7 +391,7 @@ export class SceneBuilder {
               } else if (rpx < ROCK_MID_PX) {
                 use = mid;
               }
-            } else if (dotted && this.bodyPixels(kv, u, e.radius) < DOT_MAX_PX) {
+            } else if (dotted && this.scale.bodyPixels(kv, u, e.radius, this.rec) < DOT_MAX_PX) {
               use = dot;
             }
             const inst = this.instances.push(this.rec, e.radius, p, width, rgba, a);
@@ -454,14 +449,14 @@ export class SceneBuilder {
       composeInto(kv, this.cam[l] as MutIsometry, this.rec, this.rec);
       let lod = 0;
       if (following) {
-        const size = this.footprint(kv, u, R);
+        const size = this.scale.footprint(kv, u, R, this.rec);
         if (q > 0 && !(size >= TILE_MIN_PX)) {
           continue;
         }
         lod = size >= LOD0_PX ? 0 : size >= LOD1_PX ? 1 : size >= LOD2_PX ? 2 : 3;
       }
       drawn[base + q] = 1;
-      this.tileScale[base + q] = following ? this.footprintScale : Infinity;
+      this.tileScale[base + q] = following ? this.scale.footprintScale : Infinity;
       this.tileLod[q] = lod;
       copyIsometry(this.tileRec[q] as MutIsometry, this.rec);
     }
@@ -513,92 +508,6 @@ export class SceneBuilder {
     }
   }
 
-  /**
-   * The on-screen diameter (px) of the metric disk of radius R around the centre of the record in
-   * `rec` (curvature k, projection u), 0 if it is outside the panel, ∞ if it reaches past the
-   * projection's horizon. Exact for the conformal chart (a geodesic disk is a chart disk), a
-   * bound with a margin for the other projections.
-   */
-  private footprint(k: number, u: number, R: number): number {
-    positionInto(this.rec, this.pt);
-    const cx = this.pt.re;
-    const cy = this.pt.im;
-    const rc = Math.hypot(cx, cy);
-    if (k < 0 && !(rc * Math.sqrt(-k) < 1)) {
-      return 0;
-    }
-    const d = 2 * arctanK(k, rc);
-    this.footprintScale = Infinity;
-    if (k > 0 && d + R >= (0.999 * Math.PI) / Math.sqrt(k)) {
-      return Infinity;
-    }
-    const pIn = projectedRadius(k, u, tanK(k, (d - R) / 2));
-    const pOut = projectedRadius(k, u, tanK(k, (d + R) / 2));
-    if (!Number.isFinite(pIn) || !Number.isFinite(pOut)) {
-      return Infinity;
-    }
-    // the most pixels per metric unit in the disk, at its nearest or farthest point from the
-    // projection centre (κ < 0: the nearest; κ > 0 the chart stretches outwards)
-    this.footprintScale = 1.05 * Math.max(this.pixelsPerMetric(k, u, d <= R ? 0 : tanK(k, (d - R) / 2)), this.pixelsPerMetric(k, u, tanK(k, (d + R) / 2)));
-    const mid = (pIn + pOut) / 2;
-    const rad = 0.6 * Math.abs(pOut - pIn);
-    const dx = rc > 0 ? cx / rc : 1;
-    const dy = rc > 0 ? cy / rc : 0;
-    if (Math.abs(mid * dx) - rad > this.halfX || Math.abs(mid * dy) - rad > this.halfY) {
-      return 0;
-    }
-    return Math.abs(pOut - pIn) * this.pxPerUnit;
-  }
-
-  /**
-   * The on-screen radius (px) of a body of metric radius r at the centre of `rec` (curvature k,
-   * projection u), the larger of the radial and tangential scales of the projection; 0 if it is
-   * outside the panel.
-   */
-  private bodyPixels(k: number, u: number, r: number): number {
-    positionInto(this.rec, this.pt);
-    const cx = this.pt.re;
-    const cy = this.pt.im;
-    const r2 = cx * cx + cy * cy;
-    const w = 1 + k * r2;
-    if (!(w > 1e-6)) {
-      return 0;
-    }
-    const rc = Math.sqrt(r2);
-    const chart = (r * w) / 2; // metric length r at c, in chart units (1/λ = (1 + κ|c|²)/2)
-    const p0 = projectedRadius(k, u, rc);
-    if (!Number.isFinite(p0)) {
-      return 0;
-    }
-    const h = Math.max(1e-6, chart);
-    const p1 = projectedRadius(k, u, rc + h);
-    const radial = Number.isFinite(p1) ? Math.abs(p1 - p0) / h : 1;
-    const tangential = rc > 1e-9 ? p0 / rc : 1;
-    const rad = chart * Math.max(radial, tangential);
-    const dx = rc > 1e-9 ? cx / rc : 1;
-    const dy = rc > 1e-9 ? cy / rc : 0;
-    if (Math.abs(p0 * dx) - rad > this.halfX || Math.abs(p0 * dy) - rad > this.halfY) {
-      return 0;
-    }
-    return rad * this.pxPerUnit;
-  }
-
-  /**
-   * Pixels per metric unit at chart radius r: a metric unit is (1 + κr²)/2 chart units, times
-   * the projection's larger (radial, tangential) scale there.
-   */
-  private pixelsPerMetric(k: number, u: number, r: number): number {
-    const p0 = projectedRadius(k, u, r);
-    const h = 1e-4;
-    const p1 = projectedRadius(k, u, r + h);
-    if (!Number.isFinite(p0) || !Number.isFinite(p1)) {
-      return Infinity;
-    }
-    const radial = Math.abs(p1 - p0) / h;
-    const tangential = r > 1e-9 ? p0 / r : 1;
-    return ((1 + k * r * r) / 2) * Math.max(radial, tangential) * this.pxPerUnit;
-  }
-
   /** A chart circle as one closed, mitred polyline. */
   private circle(p: number, cx: number, cy: number, r: number, steps: number, width: number, rgba: number): void {
     const first = this.segments.count;
@@ -622,7 +531,7 @@ export class SceneBuilder {
     // of about OVERLAY_STEP_PX on screen (mitred, so the translucent line has no dots)
     const L = kv > 0.05 ? (0.985 * Math.PI) / Math.sqrt(kv) : 2.4 * surf.circumradius;
     const steps = 640;
-    const step2 = (OVERLAY_STEP_PX / this.pxPerUnit) ** 2;
+    const step2 = (OVERLAY_STEP_PX / this.scale.pxPerUnit) ** 2;
     let prevX = 0;
     let prevY = 0;
     let prevPx = 0;
