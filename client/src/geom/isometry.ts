@@ -201,12 +201,6 @@ export function positionInto(g: Isometry, out: MutComplex): MutComplex {
   return out;
 }
 
-/** `|g(0)|² = |β|²/|α|²` (∞ when α = 0). */
-export function positionRadius2(g: Isometry): number {
-  const { alpha: a, beta: b } = g;
-  return (b.re * b.re + b.im * b.im) / (a.re * a.re + a.im * a.im);
-}
-
 /**
  * The model point of the position, `X(g(0)) = (|α|² − κ|β|², 2 Re αβ, 2 Im αβ)` up to the
  * positive factor `1/(|α|² + κ|β|²)` (Rust `Isometry::embed_position`), valid also at a = ∞.

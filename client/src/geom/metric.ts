@@ -69,9 +69,18 @@ export type ModelPoint = readonly [number, number, number];
  * `n·X = 0`; for a unit normal (`n₁² + n₂² + κn₀² = 1`) `n·X(z)` is `sin_κ` of the signed distance.
  */
 export function embed(kappa: number, z: Complex): ModelPoint {
-  const kr2 = kappa * (z.re * z.re + z.im * z.im);
-  const w = 1 + kr2;
-  return [(1 - kr2) / w, (2 * z.re) / w, (2 * z.im) / w];
+  const x = embedInto(kappa, z.re, z.im, new Float64Array(3));
+  return [x[0] as number, x[1] as number, x[2] as number];
+}
+
+/** `X(z)` at `z = (x, y)` into `out` (Rust `Kappa::embed`: one reciprocal, three products). */
+export function embedInto(kappa: number, x: number, y: number, out: Float64Array): Float64Array {
+  const kr2 = kappa * (x * x + y * y);
+  const inv = 1 / (1 + kr2);
+  out[0] = (1 - kr2) * inv;
+  out[1] = 2 * x * inv;
+  out[2] = 2 * y * inv;
+  return out;
 }
 
 /** `n·X`, the dot product of a normal with a model point. */

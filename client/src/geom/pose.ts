@@ -15,7 +15,7 @@
  *   `samePlacement` (two records of one body in different κ).
  */
 
-import type { Complex } from './complex';
+import type { Complex, MutComplex } from './complex';
 import {
   type Isometry,
   type MutIsometry,
@@ -37,6 +37,10 @@ export interface Pose {
 
 const PI = Math.PI;
 const TAU = 2 * Math.PI;
+
+/** Scratch positions of `rescalePoseInto` and `samePlacement` (not reentrant, never exposed). */
+const placeA: MutComplex = { re: 0, im: 0 };
+const placeB: MutComplex = { re: 0, im: 0 };
 
 /** Rust `kappa_geom::wrap_angle`: `x` into (−π, π] (`x − 2π·round(x/2π)`, then one fix-up). */
 export function wrapAngle(t: number): number {
@@ -136,15 +140,13 @@ export const RESCALE_MIN_WEIGHT = 1e-4;
 export function rescalePoseInto(kTo: number, s: number, g: Isometry, out: MutIsometry): boolean {
   const ar = g.alpha.re;
   const ai = g.alpha.im;
-  const br = g.beta.re;
-  const bi = g.beta.im;
   const m2 = ar * ar + ai * ai;
   if (!(m2 > 1e-300)) {
     return false;
   }
-  // a = β/ᾱ = βα/|α|²
-  const xr = (s * (br * ar - bi * ai)) / m2;
-  const xi = (s * (br * ai + bi * ar)) / m2;
+  const a = positionInto(g, placeA);
+  const xr = s * a.re;
+  const xi = s * a.im;
   const w = 1 + kTo * (xr * xr + xi * xi);
   if (!(w > RESCALE_MIN_WEIGHT)) {
     return false;
@@ -167,19 +169,15 @@ export function samePlacement(a: Isometry, b: Isometry, tol: number): boolean {
   if (a.parity !== b.parity) {
     return false;
   }
-  const a2 = a.alpha.re * a.alpha.re + a.alpha.im * a.alpha.im;
-  const b2 = b.alpha.re * b.alpha.re + b.alpha.im * b.alpha.im;
-  const pax = (a.beta.re * a.alpha.re - a.beta.im * a.alpha.im) / a2;
-  const pay = (a.beta.re * a.alpha.im + a.beta.im * a.alpha.re) / a2;
-  const pbx = (b.beta.re * b.alpha.re - b.beta.im * b.alpha.im) / b2;
-  const pby = (b.beta.re * b.alpha.im + b.beta.im * b.alpha.re) / b2;
-  const ma = Math.sqrt(a2);
-  const mb = Math.sqrt(b2);
+  const pa = positionInto(a, placeA);
+  const pb = positionInto(b, placeB);
+  const ma = Math.sqrt(a.alpha.re * a.alpha.re + a.alpha.im * a.alpha.im);
+  const mb = Math.sqrt(b.alpha.re * b.alpha.re + b.alpha.im * b.alpha.im);
   const uar = a.alpha.re / ma;
   const uai = a.alpha.im / ma;
   const ubr = b.alpha.re / mb;
   const ubi = b.alpha.im / mb;
-  const dPos = Math.abs(pax - pbx) + Math.abs(pay - pby);
+  const dPos = Math.abs(pa.re - pb.re) + Math.abs(pa.im - pb.im);
   const dSame = Math.abs(uar - ubr) + Math.abs(uai - ubi);
   const dFlip = Math.abs(uar + ubr) + Math.abs(uai + ubi);
   return dPos < tol && Math.min(dSame, dFlip) < tol;

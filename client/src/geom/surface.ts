@@ -39,7 +39,7 @@ import {
   positionInto,
   setIdentity,
 } from './isometry';
-import { type ModelPoint, chartRadius, distanceFromOrigin, inChart, twoArctanRatio } from './metric';
+import { type ModelPoint, chartRadius, distanceFromOrigin, embedInto, inChart, twoArctanRatio } from './metric';
 import { SURFACES, type IsometryData, type SurfaceData } from './surfaces.generated';
 import { sinK } from './trig';
 
@@ -173,9 +173,8 @@ export class Surface {
 
   /** `max_j n_j·X(z)` at the chart point (x, y): > 0 beyond some side. */
   private excessAt(x: number, y: number): number {
-    const kr2 = this.kappa * (x * x + y * y);
-    const inv = 1 / (1 + kr2);
-    this.worstSide((1 - kr2) * inv, 2 * x * inv, 2 * y * inv);
+    const m = embedInto(this.kappa, x, y, this.x3);
+    this.worstSide(m[0] as number, m[1] as number, m[2] as number);
     return this.worstValue;
   }
 
@@ -257,9 +256,8 @@ export class Surface {
       if (r2 === Infinity) {
         return REDUCE_OVERFLOW;
       }
-      const kr2 = k * r2;
-      const inv = 1 / (1 + kr2);
-      const j = this.pickSide((1 - kr2) * inv, 2 * out.re * inv, 2 * out.im * inv);
+      const m = embedInto(k, out.re, out.im, this.x3);
+      const j = this.pickSide(m[0] as number, m[1] as number, m[2] as number);
       if (j < 0) {
         return steps;
       }
