@@ -11,6 +11,7 @@ import {
   type Isometry,
   type MutIsometry,
   copyIsometry,
+  determinant,
   isometry,
   mulRawInto,
   newIsometry,
@@ -30,16 +31,12 @@ const RENORMALIZE_NEWTON_LIMIT = 1e-8;
  * `s = 1 − (det − 1)/2`; otherwise `renormalizeInto`.
  */
 export function renormalizeNewtonInto(k: number, g: Isometry, out: MutIsometry): MutIsometry {
-  const ar = g.alpha.re;
-  const ai = g.alpha.im;
-  const br = g.beta.re;
-  const bi = g.beta.im;
-  const e = ar * ar + ai * ai + k * (br * br + bi * bi) - 1;
+  const e = determinant(k, g) - 1;
   if (!(Math.abs(e) <= RENORMALIZE_NEWTON_LIMIT)) {
     return renormalizeInto(k, g, out);
   }
   const s = 1 - 0.5 * e;
-  return setIsometry(out, ar * s, ai * s, br * s, bi * s, g.parity);
+  return setIsometry(out, g.alpha.re * s, g.alpha.im * s, g.beta.re * s, g.beta.im * s, g.parity);
 }
 
 /**

@@ -103,12 +103,8 @@ export function determinant(kappa: number, g: Isometry): number {
 
 /** Rust `Isometry::renormalized`: `(α, β)·(1/√(|α|² + κ|β|²))`. Non-finite if det ≤ 0. */
 export function renormalizeInto(k: number, g: Isometry, out: MutIsometry): MutIsometry {
-  const ar = g.alpha.re;
-  const ai = g.alpha.im;
-  const br = g.beta.re;
-  const bi = g.beta.im;
-  const s = 1 / Math.sqrt(ar * ar + ai * ai + k * (br * br + bi * bi));
-  return setIsometry(out, ar * s, ai * s, br * s, bi * s, g.parity);
+  const s = 1 / Math.sqrt(determinant(k, g));
+  return setIsometry(out, g.alpha.re * s, g.alpha.im * s, g.beta.re * s, g.beta.im * s, g.parity);
 }
 
 /**

@@ -27,6 +27,7 @@ import {
   applyInto,
   composeInto,
   copyIsometry,
+  isometryGap,
   newIsometry,
   positionInto,
   setIdentity,
@@ -167,6 +168,8 @@ export function copyFade(kappa: number, kappaS: number): number {
 
 /** Records compared by `samePlacement`: equal up to this (chart units). */
 const SAME_PLACE_TOLERANCE = 1e-9;
+/** Deck elements are discrete: two closer than this (`isometryGap`) are the same one. */
+const SAME_DECK_TOLERANCE = 1e-6;
 
 function records(n: number): MutIsometry[] {
   return Array.from({ length: n }, newIsometry);
@@ -222,6 +225,9 @@ export class SceneBuilder {
   private readonly tileRec = records(MAX_IMAGES);
   private readonly pt: MutComplex = { re: 0, im: 0 };
   private readonly tmp = new Float64Array(3);
+  /** The teaching overlay's deck elements (this sample's, the current piece's). */
+  private readonly deck = newIsometry();
+  private readonly prevDeck = newIsometry();
   /** Culling of the current panel: pixels per unit, half extents, screen sizes. */
   private readonly scale = new PanelScale();
 
@@ -536,7 +542,11 @@ export class SceneBuilder {
     let prevY = 0;
     let prevPx = 0;
     let prevPy = 0;
-    let prevG = '';
+    // the deck element that brought the current sample into D (domain view), and the previous one's
+    const deck = this.deck;
+    const prevDeck = this.prevDeck;
+    let reduced = false;
+    let prevReduced = false;
     let have = false;
     let joined = false;
     for (let s = 0; s <= steps; s++) {
@@ -544,21 +554,19 @@ export class SceneBuilder {
       applyInto(kv, this.target[0] as MutIsometry, tanK(kv, t / 2), 0, this.pt);
       let x = this.pt.re;
       let y = this.pt.im;
-      let g = '';
+      reduced = false;
       if (following) {
         applyInto(kv, this.cam[0] as MutIsometry, x, y, this.pt);
         x = this.pt.re;
         y = this.pt.im;
       } else if (Number.isFinite(x) && Number.isFinite(y) && 1 + kv * (x * x + y * y) > 1e-3) {
-        try {
-          const r = surf.reducePoint({ re: x, im: y });
-          x = r.value.re;
-          y = r.value.im;
-          g = `${r.g.alpha.re.toFixed(5)},${r.g.alpha.im.toFixed(5)},${r.g.beta.re.toFixed(5)},${r.g.beta.im.toFixed(5)}`;
-        } catch {
+        if (surf.reducePointInto(x, y, this.pt, deck) < 0) {
           have = false;
           continue;
         }
+        x = this.pt.re;
+        y = this.pt.im;
+        reduced = true;
       }
       if (!Number.isFinite(x) || !Number.isFinite(y)) {
         have = false;
@@ -567,7 +575,7 @@ export class SceneBuilder {
       project(kv, u, x, y, this.tmp);
       const qx = this.tmp[0] as number;
       const qy = this.tmp[1] as number;
-      if (!have || g !== prevG) {
+      if (!have || reduced !== prevReduced || (reduced && isometryGap(deck, prevDeck) > SAME_DECK_TOLERANCE)) {
         // a new piece of the polyline (the start, or the geodesic re-entered through a glued side)
         have = true;
         joined = false;
@@ -575,7 +583,8 @@ export class SceneBuilder {
         prevY = y;
         prevPx = qx;
         prevPy = qy;
-        prevG = g;
+        prevReduced = reduced;
+        copyIsometry(prevDeck, deck);
         continue;
       }
       if (s < steps && (qx - prevPx) ** 2 + (qy - prevPy) ** 2 < step2) {
