@@ -121,7 +121,7 @@ export function mulRawInto(k: number, g1: Isometry, g2: Isometry, out: MutIsomet
   const a2i = c * g2.alpha.im;
   const b2r = g2.beta.re;
   const b2i = c * g2.beta.im;
-  const parity: Parity = g1.parity === g2.parity ? 0 : 1;
+  const parity = xorParity(g1.parity, g2.parity);
   // α₁·a₂ − (β₁·conj(b₂))·κ, each product as Rust's `Complex::mul`.
   const ar = a1r * a2r - a1i * a2i - (b1r * b2r - b1i * -b2i) * k;
   const ai = a1r * a2i + a1i * a2r - (b1r * -b2i + b1i * b2r) * k;
@@ -229,16 +229,6 @@ export function inverse(g: Isometry): Isometry {
 /** `g(z)`: `G(z)` or `G(z̄)`; non-finite parts where `g(z) = ∞`. */
 export function apply(kappa: number, g: Isometry, z: Complex): Complex {
   return applyInto(kappa, g, z.re, z.im, { re: 0, im: 0 });
-}
-
-/** `g(z) = N/D` as the pair `[N.re, N.im, D.re, D.im]`, finite also when `g(z) = ∞` (D = 0). */
-export function applyHomogeneous(
-  kappa: number,
-  g: Isometry,
-  z: Complex,
-): readonly [number, number, number, number] {
-  const h = homogeneousInto(kappa, g, z.re, z.im, newHomogeneous());
-  return [h.nr, h.ni, h.dr, h.di];
 }
 
 /** `g(0) = β/ᾱ`, the image of the chart origin (a pose's position). */

@@ -38,6 +38,7 @@ import {
   newIsometry,
   positionInto,
   setIdentity,
+  xorParity,
 } from './isometry';
 import { type ModelPoint, chartRadius, distanceFromOrigin, embedInto, inChart, twoArctanRatio } from './metric';
 import { SURFACES, type IsometryData, type SurfaceData } from './surfaces.generated';
@@ -406,7 +407,7 @@ export class Surface {
     let best: Isometry | null = null;
     let bestD = Infinity;
     for (const g of this.lifts) {
-      if ((g.parity === p1.parity ? 0 : 1) !== p0.parity) {
+      if (xorParity(g.parity, p1.parity) !== p0.parity) {
         continue;
       }
       const d = this.liftDistance(g, q0, q1);
