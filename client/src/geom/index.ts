@@ -14,9 +14,10 @@
  *                    the rescaling of §8 (i) (§3).
  * - `motion`       — twists `(ω, v)`, `exp`, `log` (§5).
  * - `integrate`    — the simulation's ship step and drift (`kappa_sim::integrate`), for prediction.
- * - `constructions`— midpoint, half-turn, bisector reflection, geodesic circle, Klein coordinate (§4).
+ * - `constructions`— `T_a`, `T_a⁻¹`, geodesic points, midpoint, half-turn, bisector reflection,
+ *                    geodesic circle, Klein coordinate (§4).
  * - `surface`      — the torus, RP² and the genus-2 octagon from `surfaces.generated.ts`:
- *                    reduction, ghosts, surface distance, nearest lifts (§7).
+ *                    reduction, ghosts, surface distance, nearest lifts, tile adjacency (§7).
  * - `interpolate`  — snapshot interpolation on a surface (§5 "Client interpolation"), the only one.
  * - `conformance-core`, `conformance-compare`, `conformance` — the contract's query process.
  *
@@ -29,10 +30,12 @@
  *   bodies). Products: `(A₁,ε₁)(A₂,ε₂) = (A₁·conj^{ε₁}(A₂), ε₁ ⊕ ε₂)`.
  * - Poses act on the left of body coordinates: `P(0)` is the position, `P·exp(tξ)` the motion;
  *   deck elements act on the left of poses (`P ← g·P`).
- * - Allocation-free by construction: every operation has an `*Into(…, out)` form that writes a
- *   caller-owned record in the Rust kernel's operation order (`server/kappa-geom`), so that the
- *   same functions serve drawing and bit-exact prediction; `out` may alias an input. The
- *   value-returning forms (`compose`, `exp`, `Surface.reducePose`, …) are thin wrappers.
+ * - Allocation-free by construction: every operation on the frame loop or the wire path has an
+ *   `*Into(…, out)` form (or `*InPlace`) that writes a caller-owned record in the Rust kernel's
+ *   operation order (`server/kappa-geom`), so that the same functions serve drawing and
+ *   bit-exact prediction (`net.json`); `out` may alias an input. The value-returning forms
+ *   (`compose`, `exp`, `Surface.reducePose`, …) are thin wrappers. This is the client's only
+ *   copy of products, reductions, exp/log and interpolation: `net/` and `render/` call it.
  * - Kernel functions check no preconditions (they are documented); the conformance dispatcher
  *   validates its inputs.
  */
