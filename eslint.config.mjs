@@ -39,11 +39,4 @@ export default defineConfig(
       'import-x/no-cycle': ['error', { includeTypes: true }],
     },
   },
-  {
-    // The one cycle left, client/src/net/predict.ts ↔ table.ts (type-only imports), goes away
-    // with the client kernel rework of issue #11 §1, which owns those two files: delete this
-    // block when it lands, so that the rule holds everywhere.
-    files: ['client/src/net/predict.ts', 'client/src/net/table.ts'],
-    rules: { 'import-x/no-cycle': 'off' },
-  },
 );
