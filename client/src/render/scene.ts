@@ -545,7 +545,6 @@ export class SceneBuilder {
     // the deck element that brought the current sample into D (domain view), and the previous one's
     const deck = this.deck;
     const prevDeck = this.prevDeck;
-    let reduced = false;
     let prevReduced = false;
     let have = false;
     let joined = false;
@@ -554,7 +553,7 @@ export class SceneBuilder {
       applyInto(kv, this.target[0] as MutIsometry, tanK(kv, t / 2), 0, this.pt);
       let x = this.pt.re;
       let y = this.pt.im;
-      reduced = false;
+      let reduced = false;
       if (following) {
         applyInto(kv, this.cam[0] as MutIsometry, x, y, this.pt);
         x = this.pt.re;
