@@ -6,8 +6,13 @@
 //!
 //! ## Layout
 //! - [`config`]: command-line settings and the server's own limits.
-//! - [`registry`]: the live matches, by id and join code.
-//! - [`game`]: the match task (tick loop, inputs, snapshots per baseline, replay on exit).
+//! - [`registry`]: the live matches, by id and join code, and their lobby counts.
+//! - [`command`]: the messages from the sessions to a match task (join, input, leave).
+//! - [`game`]: one match's rules, sans IO (joins, rejoin grace, inputs, the tick, snapshots
+//!   per baseline and spectator phases, the empty-match timeout); time is an argument.
+//! - [`match_task`]: the tokio loop around a game (60 Hz schedule, commands, lobby counts,
+//!   the replay file at the end).
+//! - [`mailbox`]: what a match and a session share per client (the outbox, the closer).
 //! - [`session`]: one WebSocket session (Join handshake, reader with limits, writer).
 //! - [`metrics`]: Prometheus metrics.
 //! - [`app`] builds the router (tests call it directly); [`run`] serves it until shutdown.
@@ -16,8 +21,11 @@
 //! `anyhow` appears only in [`run`] and `main`, at the edge where any failure ends the process;
 //! everything a peer can cause is a typed protocol error answered on its own connection.
 
+pub mod command;
 pub mod config;
 pub mod game;
+pub mod mailbox;
+pub mod match_task;
 pub mod metrics;
 pub mod registry;
 pub mod session;
@@ -44,8 +52,9 @@ use tokio_util::task::TaskTracker;
 use tower_http::services::{ServeDir, ServeFile};
 use tracing::{info, warn};
 
+use crate::command::Command;
 use crate::config::{MAX_HTTP_BODY_BYTES, ServerConfig, WS_READ_BUFFER_BYTES};
-use crate::game::{Command, MatchSettings};
+use crate::game::MatchSettings;
 use crate::metrics::Metrics;
 use crate::registry::{MatchEntry, Occupancy, Registry, random_bytes};
 
@@ -290,7 +299,7 @@ pub fn spawn_match(
     let id = entry.id.clone();
     state.metrics.matches.inc();
     let task = async move {
-        let result = game::run(settings, rx, occupancy, st.metrics.clone()).await;
+        let result = match_task::run(settings, rx, occupancy, st.metrics.clone()).await;
         st.registry.remove(&id);
         if let Some((replay, tick, hash)) = result {
             // Never poisoned: the lock only guards a push and a drain.

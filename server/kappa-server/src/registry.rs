@@ -8,7 +8,7 @@ use kappa_sim::MatchConfig;
 use serde::Serialize;
 use tokio::sync::mpsc;
 
-use crate::game::Command;
+use crate::command::Command;
 
 /// Characters of a join code: Crockford's base32 without I, L, O, U, easy to read aloud.
 const CODE_ALPHABET: &[u8; 32] = b"0123456789ABCDEFGHJKMNPQRSTVWXYZ";

@@ -20,8 +20,9 @@ use tokio::sync::oneshot;
 use tokio::time::Instant;
 use tracing::{debug, info};
 
+use crate::command::{Command, ConnId, JoinRequest};
 use crate::config::JOIN_TIMEOUT;
-use crate::game::{ClientLink, Closer, Command, ConnId, JoinRequest, Outbox, Pending, Side};
+use crate::mailbox::{ClientLink, Closer, Outbox, Pending, Side};
 use crate::metrics::{ErrorLabel, Metrics, RoleLabel};
 use crate::registry::MatchEntry;
 

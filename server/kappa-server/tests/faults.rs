@@ -21,7 +21,7 @@ use kappa_bot::verify::{SeenHashes, verify};
 use kappa_bot::{Bot, BotConfig, ConnectError, End};
 use kappa_proto::consts::{KICK_SHUTTING_DOWN, PROTOCOL_VERSION, SPECTATOR_BATCH};
 use kappa_proto::msg::{ClientMsg, Role, ServerMsg};
-use kappa_server::game::OUTBOX_BATCHES;
+use kappa_server::mailbox::OUTBOX_BATCHES;
 use kappa_sim::Replay;
 use tokio::time::Instant;
 use tokio_tungstenite::tungstenite::Message;

@@ -1,0 +1,92 @@
+//! Every client's snapshot of an interval (SPEC §4.2): the baseline each one needs (the
+//! snapshot queued just ahead of it, else the newest the writer took or the client
+//! acknowledged, else a keyframe), each distinct delta encoded once and shared, and the
+//! spectators' batches released on their write phase.
+
+use std::collections::HashMap;
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+
+use bytes::Bytes;
+use tracing::warn;
+
+use super::Game;
+use super::wire::wire_tick;
+use crate::mailbox::{Plan, SnapshotSlot};
+
+impl Game {
+    /// Queue the newest published snapshot (with `hash` when it carries the state hash) for
+    /// every client, after the `before` messages (the interval's events and roster).
+    pub(super) fn send_snapshots(&mut self, hash: Option<u64>, before: &[Bytes]) {
+        let mut cache: HashMap<(Option<u64>, u32), Arc<Vec<Bytes>>> = HashMap::new();
+        let latest = self.publisher.latest().map(|t| t.tick);
+        // The snapshot's index: a batched client completes its batch when the index plus its
+        // phase ends a batch. Whatever their phase, the spectators that keep up have the same
+        // baseline, the previous snapshot (queued ahead in their batch, or the last of the
+        // batch they wrote), so each delta is encoded once for all of them (SPEC §4.2).
+        let index = latest.unwrap_or(0) / self.interval;
+        for c in self.clients.values_mut() {
+            let input_ack = c
+                .slot
+                .and_then(|s| self.slots[usize::from(s)].as_ref())
+                .map_or(0, |s| wire_tick(s.input_ack));
+            let outbox = &c.link.outbox;
+            let batch = outbox.batch() as u64;
+            let ends = (index + c.phase / self.interval) % batch == batch - 1;
+            let later = c.phase % self.interval;
+            let release = ends && later == 0;
+            if ends
+                && later > 0
+                && let Some(due) = self.deferred.get_mut(later as usize)
+            {
+                due.push(outbox.clone());
+            }
+            // The baseline: the newest snapshot known to reach the client before this one —
+            // the one queued just ahead of it, else the last one the writer took (TCP delivers
+            // in order) or the last acknowledged; a keyframe when it asked for one or the
+            // baseline left the history.
+            let plan = outbox.plan();
+            let known = match plan {
+                Plan::Chain(t) => t,
+                Plan::Append | Plan::Replace => outbox
+                    .sent
+                    .load(Ordering::Acquire)
+                    .max(outbox.acked.load(Ordering::Acquire)),
+            };
+            let wants_keyframe = outbox.wants_keyframe.swap(false, Ordering::AcqRel);
+            let baseline = (known != 0).then_some(known).filter(|b| {
+                !wants_keyframe && Some(*b) != latest && self.publisher.table_at(*b).is_some()
+            });
+            let parts = cache.entry((baseline, input_ack)).or_insert_with(|| {
+                match self.publisher.encode(baseline, hash, input_ack) {
+                    Ok(parts) => Arc::new(parts.into_iter().map(Bytes::from).collect()),
+                    Err(e) => {
+                        warn!(error = %e, "snapshot encoding failed");
+                        Arc::new(Vec::new())
+                    }
+                }
+            });
+            if parts.is_empty() {
+                let queued = outbox.push_controls(before, release);
+                self.metrics.bytes_out.inc_by(queued);
+                continue;
+            }
+            let bytes: u64 = parts.iter().map(|p| p.len() as u64).sum();
+            let (queued, dropped) = outbox.offer(
+                before,
+                SnapshotSlot {
+                    tick: latest.unwrap_or(0),
+                    parts: parts.clone(),
+                },
+                plan,
+                release,
+            );
+            self.metrics.bytes_out.inc_by(bytes + queued);
+            // A whole batch was never taken: the writer is stuck in a send (a client that
+            // stopped reading), and the newer snapshot replaces the older ones.
+            if dropped > 0 {
+                self.metrics.snapshots_dropped.inc_by(dropped);
+            }
+        }
+    }
+}

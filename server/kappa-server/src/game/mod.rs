@@ -1,0 +1,316 @@
+//! One match's rules, sans IO: a [`Game`] owns the `World`, its recorder and the reference
+//! publisher, and is driven from outside. It reads no clock, opens no socket, spawns no task
+//! and writes no file: the time is an argument (`now`), inputs are method calls, and what it
+//! sends goes into each client's [`Outbox`](crate::mailbox::Outbox) (in-memory mailboxes that
+//! tests read directly); at the end it returns the replay for the caller to store. The tokio
+//! loop that steps it at 60 Hz is [`crate::match_task`].
+//!
+//! - this file: [`MatchSettings`], the [`Game`] state, its tick ([`Game::step`]), the
+//!   empty-match timeout ([`Game::expired`]), the lobby counts and the end ([`Game::finish`]).
+//! - [`players`]: joins (players, spectators, rejoin by token), inputs (late, early), leaves,
+//!   the rejoin grace, house bots.
+//! - [`fanout`]: every client's snapshot of an interval: baselines, spectator batches and
+//!   their write phases (SPEC §4.2).
+//! - [`wire`]: the messages the match builds (Welcome, Roster, Events).
+
+mod fanout;
+mod players;
+#[cfg(test)]
+mod tests;
+mod wire;
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use kappa_net::Publisher;
+use kappa_proto::consts::{KICK_SHUTTING_DOWN, MAX_PLAYERS_PER_MATCH};
+use kappa_proto::msg::{Role, Token};
+use kappa_sim::config::TICKS_PER_SECOND;
+use kappa_sim::{Buttons, Input, MatchConfig, PlayerId, Recorder, World};
+
+use crate::command::ConnId;
+use crate::mailbox::{ClientLink, Outbox, kick};
+use crate::metrics::Metrics;
+use crate::registry::Occupancy;
+
+/// Settings of one match task.
+#[derive(Clone, Debug)]
+pub struct MatchSettings {
+    /// Registry id (for logs and the replay file name).
+    pub id: String,
+    /// The simulation options.
+    pub config: MatchConfig,
+    /// Player slots (≤ 16).
+    pub max_players: u8,
+    /// Snapshots per second.
+    pub snapshot_rate: u16,
+    /// A match with nobody connected ends after this long.
+    pub empty_timeout: Duration,
+    /// Where the replay goes.
+    pub data_dir: PathBuf,
+    /// The world's seed.
+    pub seed: u64,
+    /// House bots (kappa-sim's built-in players) that take the first slots: practice opponents,
+    /// and load for benchmarks. Their inputs are recorded like anyone's.
+    pub bots: u8,
+}
+
+/// One connected client as the match knows it.
+struct Client {
+    role: Role,
+    slot: Option<u8>,
+    link: ClientLink,
+    /// When the client's writes go, in ticks `0..batch × interval` of a batch period: the
+    /// batch ends on the snapshot whose index plus `phase / interval` ends a batch, and is
+    /// written `phase % interval` ticks after it. Spectators are spread evenly over the
+    /// phases, so every tick carries `1/(SPECTATOR_BATCH × interval)` of their writes (SPEC
+    /// §4.2); a player's phase is 0 (every snapshot, at once).
+    phase: u64,
+}
+
+/// One player slot: a connected player, a dropped one within its rejoin grace, or a bot.
+struct Slot {
+    /// A house bot plays this slot (no connection, never expires).
+    bot: Option<kappa_sim::bot::Bot>,
+    token: Token,
+    name: String,
+    conn: Option<ConnId>,
+    /// When the connection dropped (the grace period runs from here).
+    dropped_at: Option<Instant>,
+    /// Buffered inputs by tick.
+    inputs: BTreeMap<u64, Buttons>,
+    /// The buttons held now (repeated while no input arrives).
+    held: Buttons,
+    /// The newest input tick applied.
+    input_ack: u64,
+    /// The newest tick counted as a late input.
+    late_counted: u64,
+}
+
+impl Slot {
+    /// A fresh slot with no inputs yet.
+    fn new(
+        token: Token,
+        name: String,
+        conn: Option<ConnId>,
+        bot: Option<kappa_sim::bot::Bot>,
+    ) -> Self {
+        Self {
+            bot,
+            token,
+            name,
+            conn,
+            dropped_at: None,
+            inputs: BTreeMap::new(),
+            held: Buttons::NONE,
+            input_ack: 0,
+            late_counted: 0,
+        }
+    }
+}
+
+/// What a finished match leaves: the replay to store and the state it ended in.
+#[derive(Debug)]
+pub struct Ending {
+    /// Where the replay belongs (`<data_dir>/<id>-<surface>-<seed>.kreplay`).
+    pub path: PathBuf,
+    /// The replay file's bytes.
+    pub replay: Vec<u8>,
+    /// The last tick.
+    pub tick: u64,
+    /// `World::state_hash()` at that tick (what `kappa-sim replay` of the file prints).
+    pub hash: u64,
+}
+
+/// One match's state (see the module map).
+pub struct Game {
+    settings: MatchSettings,
+    world: World,
+    recorder: Recorder,
+    publisher: Publisher,
+    /// Ticks per snapshot (2 at 30 Hz).
+    interval: u64,
+    clients: HashMap<ConnId, Client>,
+    /// How many of `clients` are spectators (counted per tick otherwise: thousands of them).
+    spectators: usize,
+    slots: [Option<Slot>; MAX_PLAYERS_PER_MATCH],
+    metrics: Metrics,
+    roster_dirty: bool,
+    /// Events since the last snapshot, sent with the next one.
+    pending_events: Vec<kappa_proto::msg::Event>,
+    /// Since when nobody is connected (`None`: someone is).
+    empty_since: Option<Instant>,
+    wire_constants: Vec<f64>,
+    /// The phase of the next spectator to join.
+    next_phase: u64,
+    /// The outboxes to release `k` ticks after a snapshot, `k` in `1..interval`: spectators
+    /// whose batch ended on it and whose write the phase puts off (index `k`; 0 unused).
+    deferred: Vec<Vec<Arc<Outbox>>>,
+}
+
+impl Game {
+    /// A new match at tick 0, created at `now` (the empty-match timeout runs from here until
+    /// someone joins), with its house bots in the first slots.
+    #[must_use]
+    pub fn new(settings: MatchSettings, metrics: Metrics, now: Instant) -> Self {
+        let world = World::new(settings.config, settings.seed);
+        // A fresh world has no players, entities or ticks yet.
+        let recorder = Recorder::start(&world).expect("a fresh world can be recorded");
+        let interval =
+            u64::from(TICKS_PER_SECOND / u32::from(settings.snapshot_rate.max(1))).max(1);
+        let mut game = Self {
+            publisher: Publisher::new(settings.config.surface, interval),
+            interval,
+            settings,
+            world,
+            recorder,
+            clients: HashMap::new(),
+            spectators: 0,
+            slots: Default::default(),
+            metrics,
+            roster_dirty: false,
+            pending_events: Vec::new(),
+            empty_since: Some(now),
+            wire_constants: kappa_net::wire_constants(),
+            next_phase: 0,
+            deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
+        };
+        game.add_bots();
+        game
+    }
+
+    /// The settings it was created with.
+    #[must_use]
+    pub fn settings(&self) -> &MatchSettings {
+        &self.settings
+    }
+
+    /// The world's current tick.
+    #[must_use]
+    pub fn tick(&self) -> u64 {
+        self.world.tick()
+    }
+
+    /// The world's state hash now.
+    #[must_use]
+    pub fn state_hash(&self) -> u64 {
+        self.world.state_hash()
+    }
+
+    /// One tick at `now`: free the slots whose rejoin grace is over, apply each slot's input
+    /// for the tick, step the world and, on a snapshot tick, queue every client's snapshot
+    /// after the interval's events and roster (spectators' put-off batches are released on
+    /// their tick). Returns `(tick, hash)` when a snapshot carried the state hash (once a
+    /// second).
+    pub fn step(&mut self, now: Instant) -> Option<(u64, u64)> {
+        let tick = self.world.tick();
+        self.expire_slots(now);
+        let mut inputs = Vec::with_capacity(MAX_PLAYERS_PER_MATCH);
+        let mut held = [Buttons::NONE; 16];
+        for (i, s) in self.slots.iter_mut().enumerate() {
+            let Some(s) = s else { continue };
+            if let Some(bot) = s.bot.as_mut() {
+                s.held = bot.input(&self.world).buttons;
+            }
+            // Entries for ticks already stepped cannot exist (input() refuses them).
+            if let Some(b) = s.inputs.remove(&(tick + 1)) {
+                s.held = b;
+                s.input_ack = tick + 1;
+            }
+            held[i] = s.held;
+            // i < 16 = MAX_PLAYERS.
+            let player = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
+            inputs.push(Input {
+                tick,
+                player,
+                buttons: s.held,
+            });
+        }
+        let events = self.recorder.step(&mut self.world, &inputs);
+        self.pending_events
+            .extend(events.iter().filter_map(wire::wire_event));
+        let now_tick = self.world.tick();
+        let mut hashed = None;
+        // Spectators' writes put off to this tick of the interval.
+        if let Some(due) = self.deferred.get_mut((now_tick % self.interval) as usize) {
+            for o in due.drain(..) {
+                o.release();
+            }
+        }
+        if now_tick.is_multiple_of(self.interval) {
+            // Events go out once per snapshot interval, just before the snapshot: one message
+            // per client per interval, however busy the tick (SPEC §4.5). The roster too, when
+            // it changed: while thousands of spectators join, a roster per join (or per tick)
+            // to every client would be one more message and write per client each time. Both
+            // travel with the snapshot, in the same write.
+            let mut before = self.events_messages(now_tick);
+            self.pending_events.clear();
+            if self.roster_dirty {
+                self.roster_dirty = false;
+                before.extend(self.roster());
+            }
+            self.publisher.publish(now_tick, &self.world, &held);
+            let hash = now_tick
+                .is_multiple_of(u64::from(TICKS_PER_SECOND))
+                .then(|| self.world.state_hash());
+            if let Some(h) = hash {
+                hashed = Some((now_tick, h));
+            }
+            self.send_snapshots(hash, &before);
+        }
+        hashed
+    }
+
+    /// Whether the match is over at `now`: nobody has been connected for the settings'
+    /// `empty_timeout` (house bots do not count).
+    #[must_use]
+    pub fn expired(&self, now: Instant) -> bool {
+        self.empty_since
+            .is_some_and(|t| now.saturating_duration_since(t) >= self.settings.empty_timeout)
+    }
+
+    /// The counts the lobby shows: connected players (and bots), spectators, the tick.
+    #[must_use]
+    pub fn occupancy(&self) -> Occupancy {
+        let players = self
+            .slots
+            .iter()
+            .flatten()
+            .filter(|s| s.conn.is_some() || s.bot.is_some())
+            .count();
+        Occupancy {
+            players: u32::try_from(players).unwrap_or(u32::MAX),
+            spectators: u32::try_from(self.spectators).unwrap_or(u32::MAX),
+            tick: self.world.tick(),
+        }
+    }
+
+    /// End the match: kick every client with `code` (`KICK_SHUTTING_DOWN` or
+    /// `KICK_MATCH_ENDED`) and return the replay and the final state.
+    #[must_use]
+    pub fn finish(self, code: u16) -> Ending {
+        let text = if code == KICK_SHUTTING_DOWN {
+            "the server is shutting down"
+        } else {
+            "the match is over"
+        };
+        for c in self.clients.values() {
+            kick(&c.link, code, text);
+        }
+        let tick = self.world.tick();
+        let hash = self.world.state_hash();
+        let path = self.settings.data_dir.join(format!(
+            "{}-{}-{}.kreplay",
+            self.settings.id, self.settings.config.surface, self.settings.seed
+        ));
+        let replay = self.recorder.finish().to_bytes();
+        Ending {
+            path,
+            replay,
+            tick,
+            hash,
+        }
+    }
+}
