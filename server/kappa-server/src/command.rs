@@ -1,6 +1,6 @@
 //! The messages between the sessions and a match task: [`Command`]s to the match (join, inputs,
 //! leave, shutdown) and what a join answers ([`Joined`] or a [`Refusal`]). The match task
-//! ([`crate::match_task`]) receives them and hands them to the game ([`crate::game`]).
+//! (`match_task`) receives them and hands them to the game (`game`).
 
 use bytes::Bytes;
 use kappa_proto::msg::{Role, Token};

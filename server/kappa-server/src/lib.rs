@@ -6,13 +6,14 @@
 //!
 //! ## Layout
 //! - [`config`]: command-line settings and the server's own limits.
-//! - [`registry`]: the live matches, by id and join code, and their lobby counts.
+//! - [`registry`]: the live matches, by id and join code.
 //! - [`command`]: the messages from the sessions to a match task (join, input, leave).
 //! - [`game`]: one match's rules, sans IO (joins, rejoin grace, inputs, the tick, snapshots
 //!   per baseline and spectator phases, the empty-match timeout); time is an argument.
 //! - [`match_task`]: the tokio loop around a game (60 Hz schedule, commands, lobby counts,
 //!   the replay file at the end).
 //! - [`mailbox`]: what a match and a session share per client (the outbox, the closer).
+//! - [`random`]: random bytes from the OS (ids, join codes, tokens, seeds).
 //! - [`session`]: one WebSocket session (Join handshake, reader with limits, writer).
 //! - [`metrics`]: Prometheus metrics.
 //! - [`app`] builds the router (tests call it directly); [`run`] serves it until shutdown.
@@ -27,6 +28,7 @@ pub mod game;
 pub mod mailbox;
 pub mod match_task;
 pub mod metrics;
+pub mod random;
 pub mod registry;
 pub mod session;
 
@@ -54,9 +56,10 @@ use tracing::{info, warn};
 
 use crate::command::Command;
 use crate::config::{MAX_HTTP_BODY_BYTES, ServerConfig, WS_READ_BUFFER_BYTES};
-use crate::game::MatchSettings;
+use crate::game::{MatchSettings, Occupancy};
 use crate::metrics::Metrics;
-use crate::registry::{MatchEntry, Occupancy, Registry, random_bytes};
+use crate::random::random_bytes;
+use crate::registry::{MatchEntry, Registry};
 
 /// How long shutdown waits for the sessions to send their Kick and close (a writer gives up on a
 /// peer that does not read after 5 s).

@@ -14,9 +14,8 @@ use tokio::time::Instant;
 use tracing::{info, warn};
 
 use crate::command::{Command, JoinRequest};
-use crate::game::{Ending, Game, MatchSettings};
+use crate::game::{Ending, Game, MatchSettings, Occupancy};
 use crate::metrics::Metrics;
-use crate::registry::Occupancy;
 
 /// At most one overrun warning per match per this long.
 const OVERRUN_LOG_EVERY: Duration = Duration::from_secs(10);

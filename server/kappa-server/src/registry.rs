@@ -9,22 +9,13 @@ use serde::Serialize;
 use tokio::sync::mpsc;
 
 use crate::command::Command;
+use crate::game::Occupancy;
+use crate::random::random_bytes;
 
 /// Characters of a join code: Crockford's base32 without I, L, O, U, easy to read aloud.
 const CODE_ALPHABET: &[u8; 32] = b"0123456789ABCDEFGHJKMNPQRSTVWXYZ";
 /// Length of a join code (30 bits: collisions among ≤ 256 live matches are retried).
 const CODE_LEN: usize = 6;
-
-/// Counts that a match task publishes for the lobby.
-#[derive(Clone, Copy, Debug, Default, Serialize)]
-pub struct Occupancy {
-    /// Connected players.
-    pub players: u32,
-    /// Connected spectators.
-    pub spectators: u32,
-    /// The match's current tick.
-    pub tick: u64,
-}
 
 /// One live match as the registry knows it.
 pub struct MatchEntry {
@@ -90,16 +81,6 @@ impl MatchEntry {
 #[derive(Default)]
 pub struct Registry {
     matches: Mutex<BTreeMap<String, Arc<MatchEntry>>>,
-}
-
-/// Random bytes from the OS.
-///
-/// # Panics
-/// If the OS has no entropy source — the server cannot issue tokens safely without one.
-pub fn random_bytes<const N: usize>() -> [u8; N] {
-    let mut b = [0u8; N];
-    getrandom::fill(&mut b).expect("the OS random number generator is available");
-    b
 }
 
 impl Registry {

@@ -1,17 +1,17 @@
 //! One match's rules, sans IO: a [`Game`] owns the `World`, its recorder and the reference
 //! publisher, and is driven from outside. It reads no clock, opens no socket, spawns no task
 //! and writes no file: the time is an argument (`now`), inputs are method calls, and what it
-//! sends goes into each client's [`Outbox`](crate::mailbox::Outbox) (in-memory mailboxes that
-//! tests read directly); at the end it returns the replay for the caller to store. The tokio
-//! loop that steps it at 60 Hz is [`crate::match_task`].
+//! sends goes into each client's [`Outbox`] (in-memory mailboxes that tests read directly); at
+//! the end it returns the replay for the caller to store. The tokio loop that steps it at
+//! 60 Hz is the match task (`match_task`, above this module).
 //!
 //! - this file: [`MatchSettings`], the [`Game`] state, its tick ([`Game::step`]), the
 //!   empty-match timeout ([`Game::expired`]), the lobby counts and the end ([`Game::finish`]).
-//! - [`players`]: joins (players, spectators, rejoin by token), inputs (late, early), leaves,
+//! - `players.rs`: joins (players, spectators, rejoin by token), inputs (late, early), leaves,
 //!   the rejoin grace, house bots.
-//! - [`fanout`]: every client's snapshot of an interval: baselines, spectator batches and
+//! - `fanout.rs`: every client's snapshot of an interval: baselines, spectator batches and
 //!   their write phases (SPEC §4.2).
-//! - [`wire`]: the messages the match builds (Welcome, Roster, Events).
+//! - `wire.rs`: the messages the match builds (Welcome, Roster, Events).
 
 mod fanout;
 mod players;
@@ -29,11 +29,11 @@ use kappa_proto::consts::{KICK_SHUTTING_DOWN, MAX_PLAYERS_PER_MATCH};
 use kappa_proto::msg::{Role, Token};
 use kappa_sim::config::TICKS_PER_SECOND;
 use kappa_sim::{Buttons, Input, MatchConfig, PlayerId, Recorder, World};
+use serde::Serialize;
 
 use crate::command::ConnId;
 use crate::mailbox::{ClientLink, Outbox, kick};
 use crate::metrics::Metrics;
-use crate::registry::Occupancy;
 
 /// Settings of one match task.
 #[derive(Clone, Debug)]
@@ -109,6 +109,17 @@ impl Slot {
             late_counted: 0,
         }
     }
+}
+
+/// Counts that a match publishes for the lobby (see [`Game::occupancy`]).
+#[derive(Clone, Copy, Debug, Default, Serialize)]
+pub struct Occupancy {
+    /// Connected players.
+    pub players: u32,
+    /// Connected spectators.
+    pub spectators: u32,
+    /// The match's current tick.
+    pub tick: u64,
 }
 
 /// What a finished match leaves: the replay to store and the state it ended in.

@@ -17,7 +17,7 @@ use super::{Client, Game, Slot};
 use crate::command::{ConnId, Joined, Refusal};
 use crate::config::MAX_INPUT_LEAD_TICKS;
 use crate::mailbox::{ClientLink, kick};
-use crate::registry::random_bytes;
+use crate::random::random_bytes;
 
 impl Game {
     /// Seat the settings' house bots in the first slots (at most `max_players`).

@@ -32,7 +32,7 @@ impl TestServer {
         let data_dir = std::env::temp_dir().join(format!(
             "kappa-test-{}-{}",
             std::process::id(),
-            u64::from_le_bytes(kappa_server::registry::random_bytes::<8>())
+            u64::from_le_bytes(kappa_server::random::random_bytes::<8>())
         ));
         let mut config = ServerConfig {
             data_dir: data_dir.clone(),
