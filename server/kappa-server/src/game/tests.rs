@@ -10,7 +10,7 @@ use futures_util::FutureExt;
 use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{
     ERR_BAD_TOKEN, ERR_MATCH_FULL, KICK_MATCH_ENDED, KICK_REPLACED, KICK_SHUTTING_DOWN,
-    REJOIN_GRACE_SECONDS, SPECTATOR_BATCH,
+    MAX_SPECTATORS_PER_MATCH, REJOIN_GRACE_SECONDS, SPECTATOR_BATCH,
 };
 use kappa_proto::msg::{Role, ServerMsg, Token};
 use kappa_proto::snapshot::SnapshotHeader;
@@ -19,7 +19,7 @@ use kappa_sim::{MatchConfig, Replay};
 use super::{Game, MatchSettings};
 use crate::command::{ConnId, Joined, Refusal};
 use crate::config::MAX_INPUT_LEAD_TICKS;
-use crate::mailbox::{ClientLink, Closer, Outbox, Pending};
+use crate::mailbox::{ClientLink, Closer, OUTBOX_BATCHES, Outbox, Pending};
 use crate::metrics::Metrics;
 
 /// The empty-match timeout of these tests.
@@ -417,4 +417,59 @@ fn the_end_kicks_everyone_and_returns_a_replay_of_the_match() {
             .expect("the replay plays");
         assert_eq!((world.tick(), world.state_hash()), (90, hash));
     }
+}
+
+#[test]
+fn a_stuck_spectator_loses_whole_batches_and_restarts_from_a_keyframe() {
+    let t0 = Instant::now();
+    let (mut g, m) = game(2, 0, t0);
+    let (stuck, a) = join(&mut g, 1, Role::Spectator, None);
+    a.expect("spectator joins");
+    // Its writer never takes: at most OUTBOX_BATCHES batches wait (its batches end on ticks
+    // 4, 10, 16: ticks 2..=12 wait), the next snapshot (14) replaces them and starts a new
+    // batch, released when it ends (16).
+    let most = OUTBOX_BATCHES * SPECTATOR_BATCH;
+    assert_eq!(most, 6, "this test counts the ticks of two batches of 3");
+    steps(&mut g, 14, t0);
+    assert_eq!(m.snapshots_dropped.get(), 6);
+    assert!(headers(&stuck).is_empty(), "the new batch is not complete");
+    steps(&mut g, 2, t0);
+    let h = headers(&stuck);
+    assert_eq!(h.iter().map(|h| h.tick).collect::<Vec<_>>(), vec![14, 16]);
+    assert!(
+        h[0].is_keyframe(),
+        "encoded against what the client is known to have: nothing"
+    );
+    assert_eq!(h[1].baseline, 14);
+    // Once its writer takes again, it is back on deltas.
+    steps(&mut g, 2 * 2 * SPECTATOR_BATCH as u64, t0);
+    let h = headers(&stuck);
+    assert!(!h.is_empty());
+    assert!(h.iter().all(|h| !h.is_keyframe()));
+    assert_eq!(
+        m.snapshots_dropped.get(),
+        most as u64,
+        "nothing dropped since"
+    );
+}
+
+#[test]
+fn spectators_are_refused_beyond_the_match_limit() {
+    let t0 = Instant::now();
+    let (mut g, _) = game(1, 0, t0);
+    let limit = u64::from(MAX_SPECTATORS_PER_MATCH);
+    let shared = link(Role::Spectator);
+    for conn in 0..limit {
+        g.join(conn, Role::Spectator, "s", None, shared.clone())
+            .expect("room for a spectator");
+    }
+    assert_eq!(g.occupancy().spectators, MAX_SPECTATORS_PER_MATCH);
+    let (_, over) = join(&mut g, limit, Role::Spectator, None);
+    assert_eq!(refused(over), ERR_MATCH_FULL);
+    // A player still gets its slot, and a spectator that leaves makes room.
+    let (_, p) = join(&mut g, limit + 1, Role::Player, None);
+    assert_eq!(welcomed(p).0, 0);
+    g.leave(t0, 0);
+    let (_, again) = join(&mut g, limit + 2, Role::Spectator, None);
+    assert!(again.is_ok());
 }
