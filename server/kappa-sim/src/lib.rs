@@ -25,11 +25,18 @@
 //!   [`PlayerView`].
 //! - [`event`]: [`Event`]s emitted per step (spawn, destroy, split, death, score, wave, join,
 //!   leave).
-//! - [`world`]: [`World`]: the state, `join`/`leave`/`step`, read access, `state_hash`.
+//! - [`world`]: [`World`]: the state, `join`/`leave`/`step`, read access, `state_hash`; one
+//!   file per concern (players and spawning, motion, collision resolution, waves, views,
+//!   scenario set-up, the state hash).
 //! - [`integrate`]: exact geodesic flow, the ship's Strang splitting (§6.7), VI1 (§6.1),
 //!   VImid (§6.2), RK4; [`Integrator`] selects the free-body scheme.
+//! - `reduce` (private): the step's reduction fast path (inscribed circle, then every side test
+//!   in one pass, then the kernel), bit for bit `Surface::try_reduce_pose`.
+//! - `tables` (private): the per-surface tables built once: the side tests of D (for `reduce`
+//!   and `collide`) and the broad phase's candidate, image-normal, class and grid tables.
 //! - `collide` (private): the broad phase (per-side ghost candidates + chart grid) and the
 //!   naive all-pairs × all-images baseline; [`CollisionMode`] picks one.
+//! - `chart` (private): the chart circles of geodesic disks that the broad phase culls with.
 //! - [`replay`]: the binary replay format (`REPLAY.md`), [`replay::parse`] (never panics),
 //!   [`replay::Recorder`].
 //! - [`bot`]: deterministic built-in bots.
@@ -45,15 +52,18 @@
 
 pub mod accuracy;
 pub mod bot;
+mod chart;
 mod collide;
 pub mod config;
 pub mod entity;
 pub mod event;
 pub mod input;
 pub mod integrate;
+mod reduce;
 pub mod replay;
 mod rng;
 pub mod scenario;
+mod tables;
 pub mod world;
 
 pub use collide::CollisionMode;

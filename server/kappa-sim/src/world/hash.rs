@@ -1,0 +1,100 @@
+//! The state hash: XXH3 over the exact bits of the whole state, in a fixed order.
+
+use kappa_geom::{Complex, Isometry};
+use xxhash_rust::xxh3::Xxh3;
+
+use super::World;
+
+impl World {
+    /// A 64-bit hash of the exact bits of the whole state (every float by `to_bits`, every
+    /// entity in id order, the PRNG's stream position). Caches derived from the state (step
+    /// elements), events and scratch buffers are not state and are not hashed.
+    ///
+    /// Why XXH3 (`xxhash-rust`): its output is fixed by a published, frozen specification
+    /// (stable since xxHash 0.8.0) and identical on every platform, and it is fast. std's
+    /// `DefaultHasher` is explicitly allowed to change between Rust releases, which would break
+    /// stored replay hashes. No adversary picks our inputs, so a cryptographic hash (BLAKE3)
+    /// would buy nothing.
+    #[must_use]
+    pub fn state_hash(&self) -> u64 {
+        let mut h = StateHasher(Xxh3::new());
+        let cfg = &self.config;
+        h.u8(cfg.surface as u8);
+        h.u8(u8::from(cfg.pvp) | u8::from(cfg.friendly_fire) << 1 | u8::from(cfg.waves) << 2);
+        h.u8(cfg.lives);
+        h.u8(cfg.free_motion.code());
+        h.u64(self.seed);
+        h.u64(self.tick);
+        h.0.update(&self.rng.word_pos().to_le_bytes());
+        h.u32(self.next_id);
+        h.u32(self.wave);
+        h.u16(self.wave_timer);
+        for p in &self.players {
+            match p {
+                None => h.u8(0),
+                Some(p) => {
+                    h.u8(1);
+                    h.u8(p.lives);
+                    h.u32(p.score);
+                    h.u32(p.ship.map_or(0, |s| s.0));
+                    h.u16(p.respawn_in);
+                }
+            }
+        }
+        h.u64(self.ships.len() as u64);
+        for s in &self.ships {
+            h.u32(s.id.0);
+            h.u8(s.owner.get());
+            h.pose(s.pose);
+            h.complex(s.vel);
+            h.f64(s.turn_rate);
+            h.u16(s.cooldown);
+            h.u16(s.invulnerable);
+        }
+        h.u64(self.rocks.len() as u64);
+        for r in &self.rocks {
+            h.u32(r.id.0);
+            h.u8(r.size.index() as u8);
+            h.pose(r.pose);
+            h.complex(r.vel);
+        }
+        h.u64(self.bullets.len() as u64);
+        for b in &self.bullets {
+            h.u32(b.id.0);
+            h.u8(b.owner.get());
+            h.pose(b.pose);
+            h.complex(b.vel);
+            h.f64(b.range_left);
+        }
+        h.0.digest()
+    }
+}
+
+struct StateHasher(Xxh3);
+
+impl StateHasher {
+    fn u8(&mut self, x: u8) {
+        self.0.update(&[x]);
+    }
+    fn u16(&mut self, x: u16) {
+        self.0.update(&x.to_le_bytes());
+    }
+    fn u32(&mut self, x: u32) {
+        self.0.update(&x.to_le_bytes());
+    }
+    fn u64(&mut self, x: u64) {
+        self.0.update(&x.to_le_bytes());
+    }
+    fn f64(&mut self, x: f64) {
+        self.u64(x.to_bits());
+    }
+    fn complex(&mut self, z: Complex) {
+        self.f64(z.re);
+        self.f64(z.im);
+    }
+    fn pose(&mut self, p: Isometry) {
+        self.complex(p.alpha);
+        self.complex(p.beta);
+        self.u8(p.parity.bit());
+    }
+}

@@ -1,0 +1,297 @@
+//! The match: [`World`], its state and its fixed-tick step, one code path for every surface.
+//!
+//! A [`World`] is split by concern; each file adds an `impl World` block (child modules see the
+//! private fields):
+//! - `world/mod.rs` (this file): the state ([`World`] and its per-match constants), creation,
+//!   the plain accessors and [`World::step`], which runs motion, resolution, respawns and waves
+//!   in that order.
+//! - `world/players.rs`: join and leave, the player views, respawns and the area-uniform
+//!   safe-place sampling that ships and rocks spawn by.
+//! - `world/motion.rs`: moving rocks, bullets and ships (the exact flow in two passes), firing,
+//!   and making bullets and rocks.
+//! - `world/resolve.rs`: this step's contacts become kills, splits and points.
+//! - `world/waves.rs`: a new wave of rocks when the field is clear.
+//! - `world/views.rs`: read access to the entities.
+//! - `world/setup.rs`: placing bodies for tests and scenarios (not recorded in replays).
+//! - `world/hash.rs`: [`World::state_hash`].
+//!
+//! Contacts come from the crate's `collide` module, pose reduction from its `reduce` module.
+
+use core::fmt;
+
+use kappa_geom::{Complex, Isometry, Kappa, Surface, c};
+
+use crate::collide::{CollisionMode, Scratch};
+use crate::config::{
+    MAX_PLAYERS, MUZZLE_OFFSET, MatchConfig, SHIP_TURN_RATE, SPLIT_ANGLE, SPLIT_SPEEDUP, TICK,
+};
+use crate::entity::{Bullet, EntityId, Rock, Ship};
+use crate::event::Event;
+use crate::input::{Buttons, Input, PlayerId};
+use crate::integrate::TurnStep;
+use crate::reduce::inner_chart_radius_sq;
+use crate::rng::Rng;
+
+mod hash;
+mod motion;
+mod players;
+mod resolve;
+mod setup;
+mod views;
+mod waves;
+
+/// Why a match could not be created.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ConfigError {
+    /// `lives` outside `1..=MAX_LIVES`.
+    Lives(u8),
+}
+
+impl fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Lives(n) => write!(
+                f,
+                "lives must be in 1..={} (got {n})",
+                crate::config::MAX_LIVES
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+/// Why a join or leave was refused.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlayerError {
+    /// The slot is taken.
+    AlreadyJoined(PlayerId),
+    /// The slot is empty.
+    NotJoined(PlayerId),
+}
+
+impl fmt::Display for PlayerError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::AlreadyJoined(p) => write!(f, "{p} has already joined"),
+            Self::NotJoined(p) => write!(f, "{p} is not in the match"),
+        }
+    }
+}
+
+impl std::error::Error for PlayerError {}
+
+/// One player's slot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Player {
+    lives: u8,
+    score: u32,
+    ship: Option<EntityId>,
+    respawn_in: u16,
+    /// This tick's buttons (input, not state: reset every step).
+    buttons: Buttons,
+}
+
+/// Constants derived from the surface once per match (not state, not hashed).
+#[derive(Clone, Copy, Debug)]
+struct Derived {
+    /// Turn factors for right, none, left (index `turn + 1`).
+    turns: [TurnStep; 3],
+    /// The muzzle offset `forward(MUZZLE_OFFSET)`.
+    muzzle: Isometry,
+    /// `SPLIT_SPEEDUP·e^{±i SPLIT_ANGLE}`.
+    split: [Complex; 2],
+    /// Half-width of D's chart bounding box and the largest conformal factor on D (sampling).
+    sample_half: f64,
+    lambda_max: f64,
+    /// See [`inner_chart_radius_sq`].
+    inner_sq: f64,
+}
+
+/// Reused per-step buffers (not state).
+#[derive(Clone, Debug, Default)]
+struct StepScratch {
+    collide: Scratch,
+    dead_ships: Vec<bool>,
+    dead_rocks: Vec<bool>,
+    dead_bullets: Vec<bool>,
+    new_rocks: Vec<Rock>,
+    /// [`exact_flow`]'s bits: which moved bodies may have left the inscribed circle of D.
+    outer: Vec<u64>,
+}
+
+/// A match: the complete deterministic state and its step.
+///
+/// State = config, seed, tick, PRNG position, next entity id, wave counters, player slots, and
+/// the ships, rocks and bullets, each kept in id order (ids only grow, removals keep order). No
+/// hash-map order, clock or I/O anywhere: the same config, seed and inputs give the same
+/// [`World::state_hash`] on every run.
+#[derive(Clone, Debug)]
+pub struct World {
+    config: MatchConfig,
+    surface: &'static Surface,
+    seed: u64,
+    tick: u64,
+    rng: Rng,
+    next_id: u32,
+    wave: u32,
+    wave_timer: u16,
+    players: [Option<Player>; MAX_PLAYERS as usize],
+    ships: Vec<Ship>,
+    rocks: Vec<Rock>,
+    bullets: Vec<Bullet>,
+    derived: Derived,
+    events: Vec<Event>,
+    /// Set when a step has returned the events: the next mutation starts a fresh list.
+    events_delivered: bool,
+    collision_mode: CollisionMode,
+    scratch: StepScratch,
+}
+
+impl World {
+    /// A new, empty match (no players yet; with waves on, the first wave spawns in the first
+    /// step).
+    ///
+    /// # Errors
+    /// [`ConfigError`] if an option is out of range.
+    pub fn try_new(config: MatchConfig, seed: u64) -> Result<Self, ConfigError> {
+        if !config.is_valid() {
+            return Err(ConfigError::Lives(config.lives));
+        }
+        let surface = config.surface.surface();
+        let k = surface.kappa;
+        let turn = |s: f64| TurnStep::new(s * SHIP_TURN_RATE, TICK);
+        let sample_half = match config.surface {
+            kappa_geom::SurfaceKind::Torus => kappa_geom::surface::TORUS_HALF_SIDE,
+            _ => surface.chart_circumradius,
+        };
+        let lambda_max = k
+            .lambda(Complex::ZERO)
+            .max(k.lambda(c(surface.chart_circumradius, 0.0)));
+        Ok(Self {
+            config,
+            surface,
+            seed,
+            tick: 0,
+            rng: Rng::new(seed),
+            next_id: 1,
+            wave: 0,
+            wave_timer: 0,
+            players: [None; MAX_PLAYERS as usize],
+            ships: Vec::new(),
+            rocks: Vec::new(),
+            bullets: Vec::new(),
+            derived: Derived {
+                turns: [turn(-1.0), turn(0.0), turn(1.0)],
+                muzzle: Isometry::forward(k, MUZZLE_OFFSET),
+                split: [
+                    Complex::from_polar(SPLIT_SPEEDUP, SPLIT_ANGLE),
+                    Complex::from_polar(SPLIT_SPEEDUP, -SPLIT_ANGLE),
+                ],
+                sample_half,
+                lambda_max,
+                inner_sq: inner_chart_radius_sq(surface),
+            },
+            events: Vec::new(),
+            events_delivered: false,
+            collision_mode: CollisionMode::BroadPhase,
+            scratch: StepScratch::default(),
+        })
+    }
+
+    /// [`World::try_new`] for a config known to be valid.
+    ///
+    /// # Panics
+    /// If the config is invalid ([`MatchConfig::is_valid`]).
+    #[must_use]
+    pub fn new(config: MatchConfig, seed: u64) -> Self {
+        Self::try_new(config, seed).expect("caller passes a valid MatchConfig")
+    }
+
+    /// The match options.
+    #[must_use]
+    pub const fn config(&self) -> &MatchConfig {
+        &self.config
+    }
+
+    /// The surface.
+    #[must_use]
+    pub const fn surface(&self) -> &'static Surface {
+        self.surface
+    }
+
+    /// The seed.
+    #[must_use]
+    pub const fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The tick the next [`World::step`] simulates (0 for a new match).
+    #[must_use]
+    pub const fn tick(&self) -> u64 {
+        self.tick
+    }
+
+    /// The current wave number (0 before the first).
+    #[must_use]
+    pub const fn wave(&self) -> u32 {
+        self.wave
+    }
+
+    /// The events of the last step (as [`World::step`] returned them), or, before the next
+    /// step, the joins and leaves since.
+    #[must_use]
+    pub fn events(&self) -> &[Event] {
+        &self.events
+    }
+
+    /// Choose the collision detection (not state: both give identical results; the naive one
+    /// exists for benchmarks and tests).
+    pub fn set_collision_mode(&mut self, mode: CollisionMode) {
+        self.collision_mode = mode;
+    }
+
+    fn kappa(&self) -> Kappa {
+        self.surface.kappa
+    }
+
+    fn alloc_id(&mut self) -> EntityId {
+        let id = EntityId(self.next_id);
+        self.next_id += 1;
+        id
+    }
+
+    fn begin_mutation(&mut self) {
+        if self.events_delivered {
+            self.events.clear();
+            self.events_delivered = false;
+        }
+    }
+
+    /// Advance one tick (h = 1/60 s). `inputs` are this tick's buttons (`Input::tick` must equal
+    /// [`World::tick`]; others, and inputs of absent players, are ignored; a later input of the
+    /// same player wins). Returns the events since the previous step: joins and leaves, then
+    /// this step's in order of occurrence.
+    pub fn step(&mut self, inputs: &[Input]) -> &[Event] {
+        self.begin_mutation();
+        for p in self.players.iter_mut().flatten() {
+            p.buttons = Buttons::NONE;
+        }
+        for input in inputs {
+            if input.tick == self.tick
+                && let Some(p) = self.players[input.player.index()].as_mut()
+            {
+                p.buttons = input.buttons;
+            }
+        }
+        self.move_rocks();
+        self.move_bullets();
+        self.move_ships();
+        self.collide();
+        self.respawn();
+        self.waves();
+        self.tick += 1;
+        self.events_delivered = true;
+        &self.events
+    }
+}

@@ -1,0 +1,53 @@
+//! Waves: when waves are on and no rock is left, a delay, then a new wave of large rocks at
+//! places clear of every ship.
+
+use core::f64::consts::PI;
+
+use kappa_geom::{Isometry, Parity, c};
+
+use super::World;
+use crate::config::{
+    ROCK_SPAWN_CLEARANCE, ROCK_SPEED, SHIP_RADIUS, WAVE_BASE_ROCKS, WAVE_DELAY_TICKS,
+    WAVE_EXTRA_ROCKS, WAVE_MAX_ROCKS,
+};
+use crate::entity::RockSize;
+use crate::event::Event;
+
+impl World {
+    pub(super) fn waves(&mut self) {
+        if !self.config.waves || !self.rocks.is_empty() {
+            return;
+        }
+        if self.wave_timer > 0 {
+            self.wave_timer -= 1;
+            return;
+        }
+        self.wave += 1;
+        self.wave_timer = WAVE_DELAY_TICKS;
+        self.events.push(Event::WaveStarted { wave: self.wave });
+        let n = (WAVE_BASE_ROCKS + WAVE_EXTRA_ROCKS * (self.wave - 1)).min(WAVE_MAX_ROCKS);
+        let k = self.kappa();
+        let radius = RockSize::Large.radius();
+        for _ in 0..n {
+            let place = self.find_place(
+                |w, z| {
+                    w.ships
+                        .iter()
+                        .map(|s| w.surface.distance_reduced(z, s.pose.position()) - SHIP_RADIUS)
+                        .fold(f64::INFINITY, f64::min)
+                        - radius
+                },
+                ROCK_SPAWN_CLEARANCE,
+            );
+            let heading = self.rng.range(-PI, PI);
+            // Rocks never spawn on a ship: a place without the clearance is skipped.
+            if let Some((z, d)) = place
+                && d >= ROCK_SPAWN_CLEARANCE
+            {
+                let pose = Isometry::from_pose(k, z, heading, Parity::Even);
+                let rock = self.make_rock(RockSize::Large, pose, c(ROCK_SPEED, 0.0));
+                self.rocks.push(rock);
+            }
+        }
+    }
+}
