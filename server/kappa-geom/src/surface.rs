@@ -178,6 +178,10 @@ pub struct Surface {
     pub inradius: f64,
     /// Chart radius of the farthest point of D (§8's ρ, used to map one surface onto another).
     pub chart_circumradius: f64,
+    /// Half the side of the chart square `|x|, |y| ≤ h` around 0 that holds D, what a sampler
+    /// or a grid over D covers: the torus' half side `2^{−3/4}` (its square is D itself), else
+    /// [`Surface::chart_circumradius`].
+    pub chart_box_half: f64,
     /// `tan_κ(inradius/2)²`: points with `|z|²` below this are inside D, no side test needed.
     inner_chart_radius_sq: f64,
 }
@@ -214,8 +218,10 @@ impl Surface {
         area: f64,
         circumradius: f64,
         inradius: f64,
+        chart_box_half: Option<f64>,
     ) -> Self {
         let rin = kappa.chart_radius(inradius);
+        let chart_circumradius = kappa.chart_radius(circumradius);
         Self {
             kind,
             kappa,
@@ -225,7 +231,8 @@ impl Surface {
             area,
             circumradius,
             inradius,
-            chart_circumradius: kappa.chart_radius(circumradius),
+            chart_circumradius,
+            chart_box_half: chart_box_half.unwrap_or(chart_circumradius),
             inner_chart_radius_sq: rin * rin,
         }
     }
@@ -272,6 +279,7 @@ impl Surface {
             16.0 * s * s,
             2.0 * corner,
             2.0 * s,
+            Some(s),
         )
     }
 
@@ -291,6 +299,7 @@ impl Surface {
             2.0 * PI / k.value(),
             quarter,
             quarter,
+            None,
         )
     }
 
@@ -336,6 +345,7 @@ impl Surface {
             4.0 * PI * s * s,
             libm::acosh(3.0 + 2.0 * SQRT_2) * s,
             libm::acosh(1.0 + SQRT_2) * s,
+            None,
         )
     }
 

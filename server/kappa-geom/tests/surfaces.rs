@@ -70,6 +70,35 @@ fn constants() {
     }
 }
 
+/// `chart_box_half` is a chart square around 0 that holds D: every point of D lies in it, and
+/// it is not loose (D reaches its inscribed circle: the torus' corners, the disk's rim, the
+/// octagon's vertices).
+#[test]
+fn chart_box_holds_the_domain() {
+    let mut rng = Rng(3);
+    for kind in SurfaceKind::ALL {
+        let s = kind.surface();
+        let h = s.chart_box_half;
+        let mut farthest = 0.0_f64;
+        for _ in 0..20_000 {
+            let z = rng.reduced_point(s);
+            assert!(
+                z.re.abs() <= h * (1.0 + 1e-12) && z.im.abs() <= h * (1.0 + 1e-12),
+                "{kind}: {z:?} of D outside the box of half side {h}"
+            );
+            farthest = farthest.max(z.abs());
+        }
+        assert!(
+            farthest > 0.95 * h,
+            "{kind}: D reaches only {farthest} of {h}"
+        );
+    }
+    assert_eq!(
+        SurfaceKind::Torus.surface().chart_box_half,
+        kappa_geom::surface::TORUS_HALF_SIDE
+    );
+}
+
 fn wrap(t: f64) -> f64 {
     kappa_geom::wrap_angle(t)
 }

@@ -40,10 +40,7 @@ pub fn standard_match(kind: SurfaceKind, seed: u64) -> World {
     let mut rng = Rng::new(seed ^ 0x5eed_5eed);
     let k = kind.kappa();
     let s = kind.surface();
-    let half = match kind {
-        SurfaceKind::Torus => kappa_geom::surface::TORUS_HALF_SIDE,
-        _ => s.chart_circumradius,
-    };
+    let half = s.chart_box_half;
     let lambda_max = k
         .lambda(Complex::ZERO)
         .max(k.lambda(c(s.chart_circumradius, 0.0)));

@@ -1,7 +1,6 @@
 //! The broad phase against the naive baseline: the same hit sets on random and crowded
 //! bodies of every surface.
 
-use kappa_geom::surface::TORUS_HALF_SIDE;
 use kappa_geom::{Complex, Isometry, Parity, Surface, SurfaceKind, c};
 
 use super::{Bodies, CollisionMode, Scratch};
@@ -24,10 +23,7 @@ impl Rng {
 /// chart points toward the rim of D's box and rejecting those outside D.
 fn pose_near_edge(s: &Surface, rng: &mut Rng) -> Isometry {
     let k = s.kappa;
-    let half = match s.kind {
-        SurfaceKind::Torus => TORUS_HALF_SIDE,
-        _ => s.chart_circumradius,
-    };
+    let half = s.chart_box_half;
     loop {
         let u = 2.0 * rng.unit() - 1.0;
         let v = 2.0 * rng.unit() - 1.0;

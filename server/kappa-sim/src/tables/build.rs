@@ -2,8 +2,7 @@
 //! neighbour tile, the pulled-back side normals of every image, the candidate lists per side
 //! mask, the radius classes and the grid size.
 
-use kappa_geom::surface::TORUS_HALF_SIDE;
-use kappa_geom::{Complex, Isometry, Surface, SurfaceKind};
+use kappa_geom::{Complex, Isometry, Surface};
 
 use super::{ClassData, MAX_NEIGHBOURS, MAX_SIDES, SLACK, SideTests, Tables, class_radius, dot3};
 use crate::chart::chart_circle;
@@ -138,10 +137,7 @@ impl Tables {
                 p_bullet: k.chart_radius(r + BULLET_RADIUS) * (1.0 + SLACK),
             }
         });
-        let grid_half = match s.kind {
-            SurfaceKind::Torus => TORUS_HALF_SIDE,
-            _ => s.chart_circumradius,
-        } * (1.0 + SLACK)
+        let grid_half = s.chart_box_half * (1.0 + SLACK)
             // A ship's query disk (radius 0.05) may leave D's box; 0.06 chart units cover it
             // wherever λ ≥ 5/6 (everywhere in D and its RP² ghosts' reach).
             + 0.06;

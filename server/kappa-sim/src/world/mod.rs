@@ -101,8 +101,7 @@ struct Derived {
     muzzle: Isometry,
     /// `SPLIT_SPEEDUP·e^{±i SPLIT_ANGLE}`.
     split: [Complex; 2],
-    /// Half-width of D's chart bounding box and the largest conformal factor on D (sampling).
-    sample_half: f64,
+    /// The largest conformal factor on D (sampling).
     lambda_max: f64,
     /// See [`inner_chart_radius_sq`].
     inner_sq: f64,
@@ -161,10 +160,6 @@ impl World {
         let surface = config.surface.surface();
         let k = surface.kappa;
         let turn = |s: f64| TurnStep::new(s * SHIP_TURN_RATE, TICK);
-        let sample_half = match config.surface {
-            kappa_geom::SurfaceKind::Torus => kappa_geom::surface::TORUS_HALF_SIDE,
-            _ => surface.chart_circumradius,
-        };
         let lambda_max = k
             .lambda(Complex::ZERO)
             .max(k.lambda(c(surface.chart_circumradius, 0.0)));
@@ -188,7 +183,6 @@ impl World {
                     Complex::from_polar(SPLIT_SPEEDUP, SPLIT_ANGLE),
                     Complex::from_polar(SPLIT_SPEEDUP, -SPLIT_ANGLE),
                 ],
-                sample_half,
                 lambda_max,
                 inner_sq: inner_chart_radius_sq(surface),
             },

@@ -174,7 +174,7 @@ impl World {
 
     /// An area-uniform point of D by rejection (box, then domain, then `λ²/λ²_max`).
     fn sample_point(&mut self) -> Option<Complex> {
-        let (h, lmax) = (self.derived.sample_half, self.derived.lambda_max);
+        let (h, lmax) = (self.surface.chart_box_half, self.derived.lambda_max);
         for _ in 0..1000 {
             let z = c(self.rng.range(-h, h), self.rng.range(-h, h));
             if !self.surface.contains(z) {
