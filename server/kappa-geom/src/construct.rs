@@ -1,5 +1,7 @@
 //! Constructions: midpoints, half-turns, reflections, bisectors, circles, lines (GEOMETRY.md §4).
 
+use glam::DVec3;
+
 use crate::complex::Complex;
 use crate::isometry::Isometry;
 use crate::kappa::Kappa;
@@ -98,7 +100,7 @@ pub fn geodesic_circle(k: Kappa, o: Complex, r: f64) -> Option<ChartCircle> {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Geodesic {
     /// The normal `n`, scaled so that `√(n₁² + n₂² + κn₀²) = 1`.
-    pub normal: [f64; 3],
+    pub normal: DVec3,
 }
 
 impl Geodesic {
@@ -106,34 +108,25 @@ impl Geodesic {
     /// points coincide (or are antipodal for κ > 0).
     #[must_use]
     pub fn through(k: Kappa, p1: Complex, p2: Complex) -> Option<Self> {
-        let a = k.embed(p1);
-        let b = k.embed(p2);
-        let n = [
-            a[1] * b[2] - a[2] * b[1],
-            a[2] * b[0] - a[0] * b[2],
-            a[0] * b[1] - a[1] * b[0],
-        ];
-        Self::from_normal(k, n)
+        Self::from_normal(k, k.embed(p1).cross(k.embed(p2)))
     }
 
     /// From any normal, normalised; `None` if `n₁² + n₂² + κn₀² ≤ 0` (not a geodesic).
     #[must_use]
-    pub fn from_normal(k: Kappa, n: [f64; 3]) -> Option<Self> {
-        let q = n[1] * n[1] + n[2] * n[2] + k.value() * n[0] * n[0];
+    pub fn from_normal(k: Kappa, n: DVec3) -> Option<Self> {
+        let q = n.y * n.y + n.z * n.z + k.value() * n.x * n.x;
         if !(q > 0.0) || !q.is_finite() {
             return None;
         }
         let s = 1.0 / q.sqrt();
-        Some(Self {
-            normal: [n[0] * s, n[1] * s, n[2] * s],
-        })
+        Some(Self { normal: n * s })
     }
 
     /// `sin_κ` of the signed distance from `z` to this geodesic, from the model point `x = X(z)`.
     #[inline]
     #[must_use]
-    pub fn sin_signed_distance_embedded(self, x: [f64; 3]) -> f64 {
-        self.normal[0] * x[0] + self.normal[1] * x[1] + self.normal[2] * x[2]
+    pub fn sin_signed_distance_embedded(self, x: DVec3) -> f64 {
+        self.normal.dot(x)
     }
 
     /// The signed metric distance from `z` to this geodesic (positive on the side `n` points to).

@@ -66,9 +66,9 @@ fn surface_ts(s: &Surface) -> String {
         let _ = writeln!(
             o,
             "      {{ normal: [{}, {}, {}], pairing: {} }},",
-            num(side.normal[0]),
-            num(side.normal[1]),
-            num(side.normal[2]),
+            num(side.normal.x),
+            num(side.normal.y),
+            num(side.normal.z),
             iso_ts(&side.pairing)
         );
     }

@@ -1,5 +1,7 @@
 //! Isometries with parity and the poses of bodies (GEOMETRY.md §3).
 
+use glam::DVec3;
+
 use crate::complex::{Complex, c};
 use crate::kappa::Kappa;
 
@@ -267,13 +269,13 @@ impl Isometry {
     /// `(|α|² − κ|β|², 2αβ)` (valid for a normalised element, also where `I(0) = ∞`).
     #[inline]
     #[must_use]
-    pub fn embed_position(self, k: Kappa) -> [f64; 3] {
+    pub fn embed_position(self, k: Kappa) -> DVec3 {
         let ab = self.alpha * self.beta;
-        [
+        DVec3::new(
             self.alpha.norm_sqr() - k.value() * self.beta.norm_sqr(),
             2.0 * ab.re,
             2.0 * ab.im,
-        ]
+        )
     }
 
     /// Whether α and β are finite.

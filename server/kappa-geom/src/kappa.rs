@@ -1,5 +1,7 @@
 //! The curvature κ as a value, κ-trigonometry and distance (GEOMETRY.md §1–2).
 
+use glam::DVec3;
+
 use crate::complex::Complex;
 
 /// Below this `|κx²|` the κ-trig functions use their power series: it keeps them smooth and free
@@ -204,10 +206,10 @@ impl Kappa {
     /// The model embedding `X(z) = (1−κ|z|², 2x, 2y)/(1+κ|z|²)`, with `X₀² + κ(X₁²+X₂²) = 1` (§4).
     #[inline]
     #[must_use]
-    pub fn embed(self, z: Complex) -> [f64; 3] {
+    pub fn embed(self, z: Complex) -> DVec3 {
         let kr2 = self.k * z.norm_sqr();
         let inv = 1.0 / (1.0 + kr2);
-        [(1.0 - kr2) * inv, 2.0 * z.re * inv, 2.0 * z.im * inv]
+        DVec3::new((1.0 - kr2) * inv, 2.0 * z.re * inv, 2.0 * z.im * inv)
     }
 
     /// The projective (Klein / gnomonic) coordinate `k = 2z/(1−κ|z|²)`: geodesics are straight.

@@ -13,9 +13,13 @@
 //!   map. Products compose right to left: `(g·h)(z) = g(h(z))`.
 //! - **Poses** are isometries: `P(0)` is the body's position, `2 arg α` its heading, ε whether it
 //!   is mirrored. Body motion multiplies on the right (`P·exp(hξ)`), deck maps on the left (`g·P`).
-//! - **Determinism.** Transcendentals come from the pure-Rust `libm` crate; every formula has a
-//!   fixed operation order and Rust never contracts to FMA, so the same inputs give the same bits
-//!   on every platform.
+//! - **Model space.** The embedding `X(z) = (1−κ|z|², 2x, 2y)/(1+κ|z|²)` and the normals `n` of
+//!   sides and geodesics (`n·X = sin_κ` of the signed distance) are glam's [`DVec3`]; complex
+//!   numbers and Möbius maps use the own [`Complex`] (glam has no complex division).
+//! - **Determinism.** Transcendentals come from the pure-Rust `libm` crate (glam's too, by its
+//!   `libm` feature); every formula has a fixed operation order (glam's `dot` sums `x, y, z` left
+//!   to right) and Rust never contracts to FMA, so the same inputs give the same bits on every
+//!   platform.
 //!
 //! ## Layout
 //! - [`complex`]: the complex number type.
@@ -37,6 +41,8 @@ pub mod lie;
 pub mod surface;
 
 pub use complex::{Complex, c};
+/// glam's `f64` 3-vector: the model points `X(z)` and the side and geodesic normals.
+pub use glam::DVec3;
 pub use isometry::{Isometry, Parity, distance_to_image, wrap_angle};
 pub use kappa::Kappa;
 pub use lie::{Twist, log};

@@ -12,6 +12,8 @@ use core::fmt;
 use core::str::FromStr;
 use std::sync::LazyLock;
 
+use glam::DVec3;
+
 use crate::complex::{Complex, c};
 use crate::isometry::{Isometry, Parity, distance_to_image};
 use crate::kappa::Kappa;
@@ -110,7 +112,7 @@ impl FromStr for SurfaceKind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Side {
     /// Unit normal in the model: `n·X(z) = sin_κ(signed distance to the side)`, > 0 beyond it.
-    pub normal: [f64; 3],
+    pub normal: DVec3,
     /// The deck element that maps D onto the tile across this side.
     pub pairing: Isometry,
     /// Its inverse: what a point beyond this side is mapped back by.
@@ -119,8 +121,9 @@ pub struct Side {
 
 impl Side {
     #[inline]
-    fn test(&self, x: [f64; 3]) -> f64 {
-        self.normal[0] * x[0] + self.normal[1] * x[1] + self.normal[2] * x[2]
+    fn test(&self, x: DVec3) -> f64 {
+        // `n₀x₀ + n₁x₁ + n₂x₂`, in that order (the sim's side tests repeat it bit for bit).
+        self.normal.dot(x)
     }
 }
 
@@ -237,7 +240,7 @@ impl Surface {
         }
     }
 
-    fn side(kappa: Kappa, normal: [f64; 3], pairing: Isometry) -> Side {
+    fn side(kappa: Kappa, normal: DVec3, pairing: Isometry) -> Side {
         let pairing = pairing.renormalized(kappa);
         Side {
             normal,
@@ -256,7 +259,7 @@ impl Surface {
                 // n·X = 2x·cos + 2y·sin − 2s = 2·(signed chart distance) = metric distance.
                 Self::side(
                     k,
-                    [-2.0 * s, cs, sn],
+                    DVec3::new(-2.0 * s, cs, sn),
                     translate(c(2.0 * s * cs, 2.0 * s * sn)),
                 )
             })
@@ -288,7 +291,7 @@ impl Surface {
         // J(z) = −1/(κz̄) = (0, −1/√κ, odd): antipodal map, no fixed point, orientation reversing.
         let j = Isometry::with_parity(Complex::ZERO, c(-r, 0.0), Parity::Odd);
         // Beyond the rim ⇔ X₀ < 0; sin_κ(dist) = −X₀/√κ.
-        let sides = vec![Self::side(k, [-r, 0.0, 0.0], j)];
+        let sides = vec![Self::side(k, DVec3::new(-r, 0.0, 0.0), j)];
         let quarter = FRAC_PI_2 * r;
         Self::finish(
             SurfaceKind::Elliptic,
@@ -313,7 +316,7 @@ impl Surface {
                 // σ_j = (1+√2)Re(e^{−ijπ/4}z)·2/(1−|z|²) − √(2+2√2)·X₀, scaled to curvature κ.
                 Self::side(
                     k,
-                    [-b * scale, a * e.re, a * e.im],
+                    DVec3::new(-b * scale, a * e.re, a * e.im),
                     Isometry::new(c(a, 0.0), e.scale(b * scale)),
                 )
             })
@@ -351,7 +354,7 @@ impl Surface {
 
     /// The largest side test `max_j n_j·X` and its (first) index.
     #[inline]
-    fn worst_side(&self, x: [f64; 3]) -> (usize, f64) {
+    fn worst_side(&self, x: DVec3) -> (usize, f64) {
         let mut best = (0, f64::NEG_INFINITY);
         for (j, side) in self.sides.iter().enumerate() {
             let t = side.test(x);

@@ -65,11 +65,7 @@ fn reduction_margin(s: &Surface, mut p: Isometry) -> f64 {
     let mut margin = f64::INFINITY;
     for _ in 0..kappa_geom::surface::MAX_REDUCE_STEPS {
         let x = p.embed_position(k);
-        let mut tests: Vec<f64> = s
-            .sides
-            .iter()
-            .map(|side| side.normal[0] * x[0] + side.normal[1] * x[1] + side.normal[2] * x[2])
-            .collect();
+        let mut tests: Vec<f64> = s.sides.iter().map(|side| side.normal.dot(x)).collect();
         let (j, t) = tests
             .iter()
             .copied()

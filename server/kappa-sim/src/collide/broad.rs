@@ -8,7 +8,7 @@ use super::grid::LANES;
 use super::{Bodies, Hit, Scratch};
 use crate::chart::{chart_circle, fast_position, pose_chart_circles};
 use crate::config::{BULLET_RADIUS, SHIP_RADIUS};
-use crate::tables::{MAX_NEIGHBOURS, SHIP_CLASS, Tables, class_radius, dot3, tables};
+use crate::tables::{MAX_NEIGHBOURS, SHIP_CLASS, Tables, class_radius, tables};
 
 /// One image of a target body.
 #[derive(Clone, Copy, Debug)]
@@ -82,7 +82,7 @@ impl Scratch {
             let g1 = usize::from(t.image_start[usize::from(g) + 1]);
             let worst = t.image_normals[g0..g1]
                 .iter()
-                .fold(f64::NEG_INFINITY, |w, m| w.max(dot3(*m, x)));
+                .fold(f64::NEG_INFINITY, |w, m| w.max(m.dot(x)));
             pass[n] = g;
             n += usize::from(worst <= cd.far_threshold);
         }

@@ -2,9 +2,9 @@
 //! neighbour tile, the pulled-back side normals of every image, the candidate lists per side
 //! mask, the radius classes and the grid size.
 
-use kappa_geom::{Complex, Isometry, Surface};
+use kappa_geom::{Complex, DVec3, Isometry, Surface};
 
-use super::{ClassData, MAX_NEIGHBOURS, MAX_SIDES, SLACK, SideTests, Tables, class_radius, dot3};
+use super::{ClassData, MAX_NEIGHBOURS, MAX_SIDES, SLACK, SideTests, Tables, class_radius};
 use crate::chart::chart_circle;
 use crate::config::{BULLET_RADIUS, PROBE_MAX_RADIUS, ROCK_RADIUS, SHIP_RADIUS};
 
@@ -14,19 +14,13 @@ pub(super) fn vertices(s: &Surface) -> Vec<Complex> {
     let mut out: Vec<Complex> = Vec::new();
     for (i, a) in s.sides.iter().enumerate() {
         for b in &s.sides[i + 1..] {
-            let (n, m) = (a.normal, b.normal);
-            let x = [
-                n[1] * m[2] - n[2] * m[1],
-                n[2] * m[0] - n[0] * m[2],
-                n[0] * m[1] - n[1] * m[0],
-            ];
-            let q = x[0] * x[0] + k * (x[1] * x[1] + x[2] * x[2]);
+            let x = a.normal.cross(b.normal);
+            let q = x.x * x.x + k * (x.y * x.y + x.z * x.z);
             if !(q > 1e-12) {
                 continue; // parallel (torus) or ideal
             }
-            let t = x[0].signum() / q.sqrt();
-            let x = [x[0] * t, x[1] * t, x[2] * t];
-            let z = kappa_geom::c(x[1], x[2]).scale(1.0 / (1.0 + x[0]));
+            let x = x * (x.x.signum() / q.sqrt());
+            let z = kappa_geom::c(x.y, x.z).scale(1.0 / (1.0 + x.x));
             if s.side_excess(z) <= 1e-9 && !out.iter().any(|v| (*v - z).abs() < 1e-9) {
                 out.push(z);
             }
@@ -37,20 +31,21 @@ pub(super) fn vertices(s: &Surface) -> Vec<Complex> {
 
 /// The vector m with `rows[a]·m = rhs[a]` (Cramer's rule; the rows are the model points of 0,
 /// 0.3 and 0.3i, well conditioned).
-fn solve3(rows: [[f64; 3]; 3], rhs: [f64; 3]) -> [f64; 3] {
+fn solve3(rows: [DVec3; 3], rhs: [f64; 3]) -> DVec3 {
+    let rows = rows.map(<[f64; 3]>::from);
     let det3 = |m: [[f64; 3]; 3]| {
         m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
             - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d = det3(rows);
-    core::array::from_fn(|col| {
+    DVec3::from_array(core::array::from_fn(|col| {
         let mut m = rows;
         for (row, r) in m.iter_mut().zip(rhs) {
             row[col] = r;
         }
         det3(m) / d
-    })
+    }))
 }
 
 impl Tables {
@@ -74,12 +69,12 @@ impl Tables {
             .iter()
             .map(|g| {
                 let gi = g.inverse();
-                let mut points: Vec<[f64; 3]> =
+                let mut points: Vec<DVec3> =
                     verts.iter().map(|v| k.embed(gi.apply(k, *v))).collect();
                 points.push(gi.embed_position(k));
                 let mut mask = 0u16;
                 for (j, side) in s.sides.iter().enumerate() {
-                    if points.iter().all(|x| dot3(side.normal, *x) >= -1e-9) {
+                    if points.iter().all(|x| side.normal.dot(*x) >= -1e-9) {
                         mask |= 1 << j;
                     }
                 }
@@ -92,7 +87,7 @@ impl Tables {
             kappa_geom::c(0.3, 0.0),
             kappa_geom::c(0.0, 0.3),
         ];
-        let xb: Vec<[f64; 3]> = basis.iter().map(|z| k.embed(*z)).collect();
+        let xb: Vec<DVec3> = basis.iter().map(|z| k.embed(*z)).collect();
         let mut image_normals = Vec::with_capacity(s.neighbours.len() * s.sides.len());
         let mut image_start = Vec::with_capacity(s.neighbours.len() + 1);
         for g in &s.neighbours {
@@ -100,15 +95,15 @@ impl Tables {
             // gD's vertices: n·X has the sign of a linear function on the Klein polygon, so
             // they decide on which side of a line the whole tile lies (RP²'s disk has none:
             // keep its side).
-            let tile: Vec<[f64; 3]> = verts.iter().map(|v| k.embed(g.apply(k, *v))).collect();
+            let tile: Vec<DVec3> = verts.iter().map(|v| k.embed(g.apply(k, *v))).collect();
             for side in &s.sides {
-                if !tile.is_empty() && tile.iter().all(|x| dot3(side.normal, *x) <= 1e-9) {
+                if !tile.is_empty() && tile.iter().all(|x| side.normal.dot(*x) <= 1e-9) {
                     continue;
                 }
                 let rhs: [f64; 3] = core::array::from_fn(|a| {
                     // Through the pose g·M_z: fine where g(z) = ∞ (RP²'s J(0)).
                     let image = g.compose(k, Isometry::translation_to(k, basis[a]));
-                    dot3(side.normal, image.embed_position(k))
+                    side.normal.dot(image.embed_position(k))
                 });
                 image_normals.push(solve3([xb[0], xb[1], xb[2]], rhs));
             }

@@ -10,7 +10,7 @@
 
 use std::sync::LazyLock;
 
-use kappa_geom::{Complex, SurfaceKind};
+use kappa_geom::{Complex, DVec3, SurfaceKind};
 
 use crate::config::{ROCK_RADIUS, SHIP_RADIUS};
 
@@ -63,7 +63,7 @@ pub(crate) struct Tables {
     /// passes its test anyway. Flat: g's normals are
     /// `image_normals[image_start[g]..image_start[g+1]]`.
     pub(crate) image_start: Vec<u16>,
-    pub(crate) image_normals: Vec<[f64; 3]>,
+    pub(crate) image_normals: Vec<DVec3>,
     /// The side tests of D (also the reduction fast path's).
     pub(crate) sides: SideTests,
     pub(crate) classes: [ClassData; CLASSES],
@@ -87,11 +87,6 @@ pub(crate) fn tables(kind: SurfaceKind) -> &'static Tables {
         SurfaceKind::Elliptic => &TABLES[1],
         SurfaceKind::Genus2 => &TABLES[2],
     }
-}
-
-#[inline]
-pub(crate) fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 impl Tables {

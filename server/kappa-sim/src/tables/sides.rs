@@ -1,6 +1,6 @@
 //! [`SideTests`]: the side tests `n_j·X` of D for every side in one fixed, branch-free loop.
 
-use kappa_geom::Surface;
+use kappa_geom::{DVec3, Surface};
 
 use super::MAX_SIDES;
 
@@ -39,11 +39,11 @@ impl SideTests {
     /// branch-free loop. Each test is `n₀x₀ + n₁x₁ + n₂x₂` in that order (as
     /// `Surface::try_reduce_pose` computes it); a NaN test is false.
     #[inline]
-    pub(crate) fn above(&self, x: [f64; 3], threshold: f64) -> u32 {
+    pub(crate) fn above(&self, x: DVec3, threshold: f64) -> u32 {
         let mut m = 0u32;
         for (b, c) in self.cols[..self.blocks].iter().enumerate() {
             for (l, ((n0, n1), n2)) in c[0].iter().zip(&c[1]).zip(&c[2]).enumerate() {
-                let d = n0 * x[0] + n1 * x[1] + n2 * x[2];
+                let d = n0 * x.x + n1 * x.y + n2 * x.z;
                 m |= u32::from(d > threshold) << (b * SIDE_LANES + l);
             }
         }
