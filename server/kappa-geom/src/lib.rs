@@ -28,10 +28,12 @@
 //! - [`lie`]: [`Twist`] (body velocity), `exp`, `log` (§5).
 //! - [`construct`]: midpoints, half-turns, reflections, bisectors, circles, lines (§4).
 //! - [`surface`]: the three closed surfaces as data: reduction, ghosts, distance, interpolation (§7).
-//! - [`conformance`]: the JSON-lines query interface shared with the TypeScript kernel.
+//! - `conformance` (feature `json`, on by default): the JSON-lines query interface shared with
+//!   the TypeScript kernel.
 //! - [`generated`]: files generated from the surface data (TypeScript constants).
 
 pub mod complex;
+#[cfg(feature = "json")]
 pub mod conformance;
 pub mod construct;
 pub mod generated;

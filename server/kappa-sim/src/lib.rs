@@ -1,7 +1,8 @@
 //! # kappa-sim: the deterministic κ-generic Asteroids simulation
 //!
 //! A pure library: no async, no clock, no I/O (the `kappa-sim` binary alone reads and writes
-//! files). [`World::step`] advances one fixed tick of 1/60 s on whichever surface the match is
+//! files; it and its argument parser, clap, are the `cli` feature, on by default and off for the
+//! crates that use the library). [`World::step`] advances one fixed tick of 1/60 s on whichever surface the match is
 //! played on — the flat torus (κ = 0), the elliptic plane RP² (κ = +1, non-orientable) or the
 //! genus-2 octagon (κ = −1) — with one code path: the [`kappa_geom::Surface`] is a value. The
 //! math is `shared/GEOMETRY.md` (§5 motion, §6 integrators, §7 surfaces).
