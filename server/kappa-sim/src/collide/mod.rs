@@ -13,7 +13,7 @@
 //!    **chart footprint** (the geodesic disk of radius `r_b + BULLET_RADIUS`, an exact chart
 //!    circle, §4) overlaps. A cell is as wide as the largest footprint over D, so a footprint
 //!    meets at most 2 × 2 cells and goes in with four branch-free inserts; a cell holds
-//!    [`LANES`] images as columns (more spill to a short overflow list).
+//!    [`LANES`](grid::LANES) images as columns (more spill to a short overflow list).
 //! 3. Each **bullet** tests the whole cell it lies in with one fixed loop of chart-circle tests
 //!    (a bit mask, no branch per entry); each **ship** scans the cells its own disk meets. The
 //!    few survivors get the exact distance, computed by the same function as the baseline's
@@ -27,9 +27,9 @@
 //!
 //! - this file: [`CollisionMode`], the [`Hit`] list and its order, the reused [`Scratch`] and
 //!   [`Scratch::detect`].
-//! - [`broad`](self::broad): the targets (own images and ghost candidates) and the two probes.
-//! - [`grid`](self::grid): the uniform grid of target footprints, filled and probed branch-free.
-//! - [`naive`](self::naive): the all-pairs × all-images baseline.
+//! - [`broad`]: the targets (own images and ghost candidates) and the two probes.
+//! - [`grid`]: the uniform grid of target footprints, filled and probed branch-free.
+//! - [`naive`]: the all-pairs × all-images baseline.
 //!
 //! The per-surface tables come from [`crate::tables`], the chart circles from [`crate::chart`].
 
@@ -72,7 +72,7 @@ pub(crate) struct Scratch {
     near: Vec<Near>,
     /// `n² + 1` cells: the last one takes the grid's discarded inserts.
     cells: Vec<Cell>,
-    /// Target images per cell (saturating; above [`LANES`] the rest are in `overflow`).
+    /// Target images per cell (saturating; above [`LANES`](grid::LANES) the rest are in `overflow`).
     counts: Vec<u8>,
     /// `(cell, target)` of the images that did not fit their cell.
     overflow: Vec<(u32, u32)>,

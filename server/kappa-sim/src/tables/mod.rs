@@ -4,8 +4,8 @@
 //!
 //! - this file: [`Tables`], [`tables`] (one lazily built value per surface), the radius classes
 //!   and the table look-ups.
-//! - [`sides`](self::sides): [`SideTests`], every side test of D in one branch-free pass.
-//! - [`build`](self::build): building the tables (vertices of D, separating sides, pulled-back
+//! - [`sides`]: [`SideTests`], every side test of D in one branch-free pass.
+//! - [`build`]: building the tables (vertices of D, separating sides, pulled-back
 //!   normals, grid size).
 
 use std::sync::LazyLock;

@@ -115,7 +115,7 @@ struct StepScratch {
     dead_rocks: Vec<bool>,
     dead_bullets: Vec<bool>,
     new_rocks: Vec<Rock>,
-    /// [`exact_flow`]'s bits: which moved bodies may have left the inscribed circle of D.
+    /// `motion::exact_flow`'s bits: which moved bodies may have left the inscribed circle of D.
     outer: Vec<u64>,
 }
 
