@@ -12,6 +12,8 @@ use core::fmt;
 use core::str::FromStr;
 use std::sync::LazyLock;
 
+use glam::DVec3;
+
 use crate::complex::{Complex, c};
 use crate::isometry::{Isometry, Parity, distance_to_image};
 use crate::kappa::Kappa;
@@ -110,7 +112,7 @@ impl FromStr for SurfaceKind {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Side {
     /// Unit normal in the model: `n·X(z) = sin_κ(signed distance to the side)`, > 0 beyond it.
-    pub normal: [f64; 3],
+    pub normal: DVec3,
     /// The deck element that maps D onto the tile across this side.
     pub pairing: Isometry,
     /// Its inverse: what a point beyond this side is mapped back by.
@@ -119,8 +121,9 @@ pub struct Side {
 
 impl Side {
     #[inline]
-    fn test(&self, x: [f64; 3]) -> f64 {
-        self.normal[0] * x[0] + self.normal[1] * x[1] + self.normal[2] * x[2]
+    fn test(&self, x: DVec3) -> f64 {
+        // `n₀x₀ + n₁x₁ + n₂x₂`, in that order (the sim's side tests repeat it bit for bit).
+        self.normal.dot(x)
     }
 }
 
@@ -178,6 +181,10 @@ pub struct Surface {
     pub inradius: f64,
     /// Chart radius of the farthest point of D (§8's ρ, used to map one surface onto another).
     pub chart_circumradius: f64,
+    /// Half the side of the chart square `|x|, |y| ≤ h` around 0 that holds D, what a sampler
+    /// or a grid over D covers: the torus' half side `2^{−3/4}` (its square is D itself), else
+    /// [`Surface::chart_circumradius`].
+    pub chart_box_half: f64,
     /// `tan_κ(inradius/2)²`: points with `|z|²` below this are inside D, no side test needed.
     inner_chart_radius_sq: f64,
 }
@@ -214,8 +221,10 @@ impl Surface {
         area: f64,
         circumradius: f64,
         inradius: f64,
+        chart_box_half: Option<f64>,
     ) -> Self {
         let rin = kappa.chart_radius(inradius);
+        let chart_circumradius = kappa.chart_radius(circumradius);
         Self {
             kind,
             kappa,
@@ -225,12 +234,13 @@ impl Surface {
             area,
             circumradius,
             inradius,
-            chart_circumradius: kappa.chart_radius(circumradius),
+            chart_circumradius,
+            chart_box_half: chart_box_half.unwrap_or(chart_circumradius),
             inner_chart_radius_sq: rin * rin,
         }
     }
 
-    fn side(kappa: Kappa, normal: [f64; 3], pairing: Isometry) -> Side {
+    fn side(kappa: Kappa, normal: DVec3, pairing: Isometry) -> Side {
         let pairing = pairing.renormalized(kappa);
         Side {
             normal,
@@ -249,7 +259,7 @@ impl Surface {
                 // n·X = 2x·cos + 2y·sin − 2s = 2·(signed chart distance) = metric distance.
                 Self::side(
                     k,
-                    [-2.0 * s, cs, sn],
+                    DVec3::new(-2.0 * s, cs, sn),
                     translate(c(2.0 * s * cs, 2.0 * s * sn)),
                 )
             })
@@ -272,6 +282,7 @@ impl Surface {
             16.0 * s * s,
             2.0 * corner,
             2.0 * s,
+            Some(s),
         )
     }
 
@@ -280,7 +291,7 @@ impl Surface {
         // J(z) = −1/(κz̄) = (0, −1/√κ, odd): antipodal map, no fixed point, orientation reversing.
         let j = Isometry::with_parity(Complex::ZERO, c(-r, 0.0), Parity::Odd);
         // Beyond the rim ⇔ X₀ < 0; sin_κ(dist) = −X₀/√κ.
-        let sides = vec![Self::side(k, [-r, 0.0, 0.0], j)];
+        let sides = vec![Self::side(k, DVec3::new(-r, 0.0, 0.0), j)];
         let quarter = FRAC_PI_2 * r;
         Self::finish(
             SurfaceKind::Elliptic,
@@ -291,6 +302,7 @@ impl Surface {
             2.0 * PI / k.value(),
             quarter,
             quarter,
+            None,
         )
     }
 
@@ -304,7 +316,7 @@ impl Surface {
                 // σ_j = (1+√2)Re(e^{−ijπ/4}z)·2/(1−|z|²) − √(2+2√2)·X₀, scaled to curvature κ.
                 Self::side(
                     k,
-                    [-b * scale, a * e.re, a * e.im],
+                    DVec3::new(-b * scale, a * e.re, a * e.im),
                     Isometry::new(c(a, 0.0), e.scale(b * scale)),
                 )
             })
@@ -336,12 +348,13 @@ impl Surface {
             4.0 * PI * s * s,
             libm::acosh(3.0 + 2.0 * SQRT_2) * s,
             libm::acosh(1.0 + SQRT_2) * s,
+            None,
         )
     }
 
     /// The largest side test `max_j n_j·X` and its (first) index.
     #[inline]
-    fn worst_side(&self, x: [f64; 3]) -> (usize, f64) {
+    fn worst_side(&self, x: DVec3) -> (usize, f64) {
         let mut best = (0, f64::NEG_INFINITY);
         for (j, side) in self.sides.iter().enumerate() {
             let t = side.test(x);

@@ -1,7 +1,8 @@
 //! # kappa-sim: the deterministic κ-generic Asteroids simulation
 //!
 //! A pure library: no async, no clock, no I/O (the `kappa-sim` binary alone reads and writes
-//! files). [`World::step`] advances one fixed tick of 1/60 s on whichever surface the match is
+//! files; it and its argument parser, clap, are the `cli` feature, on by default and off for the
+//! crates that use the library). [`World::step`] advances one fixed tick of 1/60 s on whichever surface the match is
 //! played on — the flat torus (κ = 0), the elliptic plane RP² (κ = +1, non-orientable) or the
 //! genus-2 octagon (κ = −1) — with one code path: the [`kappa_geom::Surface`] is a value. The
 //! math is `shared/GEOMETRY.md` (§5 motion, §6 integrators, §7 surfaces).
@@ -25,11 +26,18 @@
 //!   [`PlayerView`].
 //! - [`event`]: [`Event`]s emitted per step (spawn, destroy, split, death, score, wave, join,
 //!   leave).
-//! - [`world`]: [`World`]: the state, `join`/`leave`/`step`, read access, `state_hash`.
+//! - [`world`]: [`World`]: the state, `join`/`leave`/`step`, read access, `state_hash`; one
+//!   file per concern (players and spawning, motion, collision resolution, waves, views,
+//!   scenario set-up, the state hash).
 //! - [`integrate`]: exact geodesic flow, the ship's Strang splitting (§6.7), VI1 (§6.1),
 //!   VImid (§6.2), RK4; [`Integrator`] selects the free-body scheme.
+//! - `reduce` (private): the step's reduction fast path (inscribed circle, then every side test
+//!   in one pass, then the kernel), bit for bit `Surface::try_reduce_pose`.
+//! - `tables` (private): the per-surface tables built once: the side tests of D (for `reduce`
+//!   and `collide`) and the broad phase's candidate, image-normal, class and grid tables.
 //! - `collide` (private): the broad phase (per-side ghost candidates + chart grid) and the
 //!   naive all-pairs × all-images baseline; [`CollisionMode`] picks one.
+//! - `chart` (private): the chart circles of geodesic disks that the broad phase culls with.
 //! - [`replay`]: the binary replay format (`REPLAY.md`), [`replay::parse`] (never panics),
 //!   [`replay::Recorder`].
 //! - [`bot`]: deterministic built-in bots.
@@ -45,15 +53,18 @@
 
 pub mod accuracy;
 pub mod bot;
+mod chart;
 mod collide;
 pub mod config;
 pub mod entity;
 pub mod event;
 pub mod input;
 pub mod integrate;
+mod reduce;
 pub mod replay;
 mod rng;
 pub mod scenario;
+mod tables;
 pub mod world;
 
 pub use collide::CollisionMode;
