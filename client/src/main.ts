@@ -6,30 +6,19 @@
  * Demo extras for the bench and tests: `ships=`, `rocks=`, `bullets=` (counts), `seed=`.
  */
 
-import type { SurfaceName } from './geom/surface';
 import { DemoMatchView } from './render/demo';
-import { App, type ViewSettings } from './ui/app';
+import { App } from './ui/app';
 import { getMatch, wsUrl } from './ui/api';
 import { installDebugHook } from './ui/debug';
 import { Lobby, savedName } from './ui/lobby';
 import { netAvailable, openConnection } from './ui/net';
-import { type UrlState, parseUrl, shownKappa } from './ui/url';
+import { initialView } from './ui/settings';
+import { parseUrl } from './ui/url';
 import './ui/style.css';
 
 function count(q: URLSearchParams, key: string, fallback: number, max: number): number {
   const v = Number(q.get(key));
   return q.has(key) && Number.isInteger(v) && v >= 0 ? Math.min(v, max) : fallback;
-}
-
-function settingsFrom(url: UrlState, sim: SurfaceName, defaults: Partial<ViewSettings>): Partial<ViewSettings> {
-  return {
-    ...defaults,
-    split: url.view === 'split',
-    kappa: shownKappa(url, sim),
-    ...(url.camera !== null ? { camera: url.camera } : {}),
-    ...(url.projection !== null ? { projection: url.projection } : {}),
-    overlays: url.overlays,
-  };
 }
 
 async function start(): Promise<void> {
@@ -58,7 +47,7 @@ async function start(): Promise<void> {
       seed: count(q, 'seed', 11, 1 << 30),
       mySlot: 0,
     });
-    app.setView(demo, null, settingsFrom(url, url.demo, { camera: 'domain' }), true, (bits) => demo.setButtons(bits));
+    app.setView(demo, null, initialView(url, app.store.value, url.demo), true, (bits) => demo.setButtons(bits));
     return;
   }
   if (url.match === null) {
@@ -90,7 +79,7 @@ async function start(): Promise<void> {
       // a reload of this tab rejoins the same slot
       sessionStorage.setItem(tokenKey, token);
     }
-    app.setView(conn.view, conn, settingsFrom(url, summary.surface, {}), true);
+    app.setView(conn.view, conn, initialView(url, app.store.value, summary.surface), true);
   } catch (e) {
     app.showStatus(`Could not join: ${e instanceof Error ? e.message : String(e)}`);
   }

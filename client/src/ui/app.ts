@@ -1,7 +1,9 @@
 /**
  * The screen: one canvas and renderer for the whole page, a `MatchView` to draw (the demo in the
- * lobby, the live match after joining), the HUD and the view controls. Every frame:
- * buttons → connection, scene build → four draw calls, HUD text at 4 Hz.
+ * lobby, the live match after joining), the HUD and the view controls, the help overlay, the
+ * sound engine and the settings store (view, sound and key choices persist; help.ts, settings.ts).
+ * Every frame: buttons → connection and the own ship's sounds, scene build → four draw calls,
+ * HUD text at 4 Hz.
  */
 
 import { SURFACE_KAPPA, surfaceOfKappa } from '../content.generated';
@@ -13,8 +15,12 @@ import { type PanelView, SceneBuilder } from '../render/scene';
 import { domainShape, gaussBonnet } from '../render/shapes';
 import { surfaceForKappa } from '../render/viewmap';
 import { ShaderError } from '../render/gl';
+import { SoundEngine } from '../audio/engine';
+import { HelpOverlay } from './help';
 import { InputState } from './input';
 import type { Connection } from './net';
+import { type Settings, SettingsStore, browserStorage } from './settings';
+import { LocalShipSounds } from './ship-sounds';
 import { type UrlState, formatUrl, geometryLabel } from './url';
 
 /** How the match is shown. */
@@ -45,7 +51,12 @@ export class App {
   readonly canvas: HTMLCanvasElement;
   readonly renderer: Renderer;
   readonly scene = new SceneBuilder();
-  readonly input = new InputState(window);
+  readonly input: InputState;
+  /** The settings remembered across visits. */
+  readonly store: SettingsStore;
+  readonly sound: SoundEngine;
+  readonly help: HelpOverlay;
+  private readonly shipSounds: LocalShipSounds;
   view: MatchView;
   connection: Connection | null = null;
   settings: ViewSettings;
@@ -81,6 +92,11 @@ export class App {
     this.root = root;
     this.view = view;
     this.url = url;
+    this.store = new SettingsStore(browserStorage());
+    const saved = this.store.value;
+    this.input = new InputState(window, saved.bindings);
+    this.sound = new SoundEngine({ volume: saved.volume, muted: saved.muted });
+    this.shipSounds = new LocalShipSounds(this.sound);
     this.canvas = el('canvas', 'stage');
     this.canvas.id = 'stage';
     root.append(this.canvas);
@@ -106,6 +122,12 @@ export class App {
     root.append(this.labels, this.hud, this.status, this.teach, this.controls, this.touch);
     this.buildControls();
     this.buildTouch();
+    this.help = new HelpOverlay(root, this.store, () => (this.inMatch ? this.view.surface : null), (open) => this.input.setEnabled(!open));
+    this.store.subscribe((s) => this.applySettings(s));
+    // browsers let audio start only from a user gesture: the first key or pointer press unlocks it
+    const unlock = (): void => this.sound.unlock();
+    window.addEventListener('keydown', unlock, { capture: true });
+    window.addEventListener('pointerdown', unlock, { capture: true });
     window.addEventListener('resize', () => this.renderer.resize());
     this.renderer.resize();
     requestAnimationFrame((t) => this.frame(t));
@@ -175,6 +197,26 @@ export class App {
     this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
     this.syncControls();
     this.lastHud = 0; // the HUD follows at the next frame
+    if (inMatch && !this.store.value.helpSeen) {
+      this.help.open(); // the first visit: the controls and the surface, once
+    }
+  }
+
+  /** A settings change (from the help overlay or the controls): keys, sound, the mute button. */
+  private applySettings(s: Settings): void {
+    this.input.setBindings(s.bindings);
+    this.sound.setVolume(s.volume);
+    this.sound.setMuted(s.muted);
+    this.syncControls();
+  }
+
+  /** Whether the own ship is there to fire and thrust (a player in a match, alive). */
+  private canAct(): boolean {
+    const slot = this.view.mySlot;
+    if (!this.inMatch || slot === null || this.help.isOpen) {
+      return false;
+    }
+    return this.view.players().some((p) => p.slot === slot && p.alive);
   }
 
   /** The panels of the current settings. */
@@ -206,6 +248,7 @@ export class App {
       this.demoSteer?.(buttons);
       this.lastButtons = buttons;
     }
+    this.shipSounds.update(t, buttons, buttons !== 0 && this.canAct());
     this.drawNow(performance.now());
     if (this.renderFailed && this.renderer.ready) {
       this.renderFailed = false;
@@ -295,6 +338,7 @@ export class App {
   private projSlider!: HTMLInputElement;
   private camButton!: HTMLButtonElement;
   private overlayButton!: HTMLButtonElement;
+  private muteButton!: HTMLButtonElement;
   private viewButtons: HTMLButtonElement[] = [];
 
   private buildControls(): void {
@@ -323,7 +367,7 @@ export class App {
           this.settings.split = false;
           this.settings.kappa = ch.kappa;
         }
-        this.changed();
+        this.changed({ split: this.settings.split, ...(ch.kappa === null ? {} : { kappa: ch.kappa }) });
       });
       this.viewButtons.push(b);
       views.append(b);
@@ -335,7 +379,7 @@ export class App {
     this.kappaSlider.addEventListener('input', () => {
       this.settings.split = false;
       this.settings.kappa = Number(this.kappaSlider.value);
-      this.changed();
+      this.changed({ split: false, kappa: this.settings.kappa });
     });
     this.kappaValue = el('span', 'value');
     kr.append(this.kappaSlider, this.kappaValue);
@@ -345,7 +389,7 @@ export class App {
     Object.assign(this.projSlider, { type: 'range', min: '0', max: '1', step: '0.01' });
     this.projSlider.addEventListener('input', () => {
       this.settings.projection = Number(this.projSlider.value);
-      this.changed();
+      this.changed({ projection: this.settings.projection });
     });
     pr.append(el('span', 'tick', 'Klein'), this.projSlider, el('span', 'tick', 'Gans'));
     const tr = row('');
@@ -353,13 +397,13 @@ export class App {
     this.camButton.id = 'camera-toggle';
     this.camButton.addEventListener('click', () => {
       this.settings.camera = this.settings.camera === 'domain' ? 'follow' : 'domain';
-      this.changed();
+      this.changed({ camera: this.settings.camera });
     });
     this.overlayButton = el('button', 'toggle');
     this.overlayButton.id = 'overlay-toggle';
     this.overlayButton.addEventListener('click', () => {
       this.settings.overlays = !this.settings.overlays;
-      this.changed();
+      this.changed({ overlays: this.settings.overlays });
     });
     const share = el('button', 'toggle', 'copy link');
     share.id = 'share';
@@ -371,6 +415,15 @@ export class App {
     const lobby = el('a', 'toggle', 'lobby');
     lobby.setAttribute('href', '/');
     tr.append(this.camButton, this.overlayButton, share, lobby);
+    const sr = row('');
+    this.muteButton = el('button', 'toggle');
+    this.muteButton.id = 'mute-toggle';
+    this.muteButton.setAttribute('aria-label', 'Mute');
+    this.muteButton.addEventListener('click', () => this.store.update({ muted: !this.store.value.muted }));
+    const help = el('button', 'toggle', '? help');
+    help.id = 'help-button';
+    help.addEventListener('click', () => this.help.open());
+    sr.append(this.muteButton, help);
     this.syncControls();
   }
 
@@ -388,11 +441,13 @@ export class App {
     }
   }
 
-  private changed(): void {
+  /** A view control changed `remember` (what the user chose, saved for the next visit). */
+  private changed(remember: Partial<Settings>): void {
     this.root.classList.toggle('split', this.settings.split);
     this.syncControls();
     this.lastHud = 0;
     if (this.inMatch) {
+      this.store.update(remember);
       const s = this.settings;
       const named = surfaceOfKappa(s.kappa);
       const url = formatUrl({
@@ -414,6 +469,9 @@ export class App {
     this.projSlider.value = String(s.projection);
     this.camButton.textContent = s.camera === 'domain' ? 'camera: whole domain' : 'camera: follow ship';
     this.overlayButton.textContent = s.overlays ? 'teaching overlays: on' : 'teaching overlays: off';
+    const muted = this.store.value.muted;
+    this.muteButton.textContent = muted ? 'sound: off' : 'sound: on';
+    this.muteButton.setAttribute('aria-pressed', String(muted));
     const named = surfaceOfKappa(s.kappa);
     const active = s.split ? 'view-split' : named !== null ? `view-${named}` : '';
     for (const b of this.viewButtons) {

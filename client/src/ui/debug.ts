@@ -2,9 +2,12 @@
  * The debug hook for tests: `window.__kappa`. Nothing here changes the game; the methods read the
  * current frame (and `pixels()` draws one more to read it back). Two test hooks touch the
  * renderer only: `loseContext()` and `injectShaderModule()` exercise the recovery and the
- * compile-error paths in a real browser.
+ * compile-error paths in a real browser. The sound: the engine's state, and any sound rendered
+ * offline through the game's own synth graph (its loudness), for the audio browser test.
  */
 
+import { type Loudness, type OfflineOptions, renderOffline } from '../audio/offline';
+import { SOUND_NAMES, type SoundName } from '../audio/sounds';
 import { SURFACE_KAPPA } from '../content.generated';
 import type { App } from './app';
 import { ShaderError } from '../render/gl';
@@ -49,6 +52,16 @@ export interface KappaDebug {
    * message to the status line.
    */
   injectShaderModule(source: string | null): void;
+  /** The sound engine: context running, volume, mute, the master gain, voices and shots played. */
+  readonly audio: { running: boolean; volume: number; muted: boolean; gain: number; voices: number; played: number; dropped: number; thrusting: boolean };
+  /** Render a sound offline (an `OfflineAudioContext`, the game's graph) and measure it. */
+  renderSound(name: string, opts?: OfflineOptions): Promise<Loudness>;
+  /** Whether the help overlay is open. */
+  readonly helpOpen: boolean;
+}
+
+function isSoundName(name: string): name is SoundName {
+  return (SOUND_NAMES as readonly string[]).includes(name);
 }
 
 export function installDebugHook(app: App): void {
@@ -111,6 +124,14 @@ export function installDebugHook(app: App): void {
       return null;
     },
     injectShaderModule: (source) => app.renderer.setShaderModules(source === null ? null : [parseModule(source)]),
+    get audio() {
+      const e = app.sound;
+      return { running: e.running, volume: e.volume, muted: e.muted, gain: e.gain, voices: e.voices, played: e.played, dropped: e.dropped, thrusting: e.thrusting };
+    },
+    renderSound: (name, opts) => (isSoundName(name) ? renderOffline(name, opts) : Promise.reject(new Error(`no sound named ${name}`))),
+    get helpOpen() {
+      return app.help.isOpen;
+    },
   };
   Object.defineProperty(window, '__kappa', { value: Object.freeze(hook), configurable: true });
 }
