@@ -48,9 +48,25 @@ export async function launch(): Promise<Browser> {
   return chromium.launch({ executablePath: CHROMIUM, args: CHROMIUM_ARGS, headless: true });
 }
 
-/** A page that records console errors and page errors into `errors`. */
-export async function newPage(browser: Browser, errors: string[], label: string): Promise<Page> {
+/**
+ * A page that records console errors and page errors into `errors`. Its browser profile is fresh,
+ * but (unless `firstVisit`) it has seen the help overlay once, as a returning visitor has: the
+ * overlay would otherwise open by itself over the match the test drives. Only an absent settings
+ * record is seeded, so what the page saves survives its reloads.
+ */
+export async function newPage(browser: Browser, errors: string[], label: string, opts: { firstVisit?: boolean } = {}): Promise<Page> {
   const ctx = await browser.newContext({ viewport: VIEWPORT, deviceScaleFactor: 1 });
+  if (opts.firstVisit !== true) {
+    await ctx.addInitScript(() => {
+      try {
+        if (localStorage.getItem('kappa.settings') === null) {
+          localStorage.setItem('kappa.settings', JSON.stringify({ v: 1, helpSeen: true }));
+        }
+      } catch {
+        // an opaque origin (about:blank) has no storage
+      }
+    });
+  }
   const page = await ctx.newPage();
   page.on('console', (m) => {
     if (m.type() === 'error') {

@@ -197,6 +197,7 @@ export class App {
     this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
     this.syncControls();
     this.lastHud = 0; // the HUD follows at the next frame
+    this.help.sync();
     if (inMatch && !this.store.value.helpSeen) {
       this.help.open(); // the first visit: the controls and the surface, once
     }

@@ -236,8 +236,8 @@ export class HelpOverlay {
     this.keys.querySelector<HTMLElement>(`button[data-action="${action}"][data-index="${index}"]`)?.focus();
   }
 
-  /** Show the current settings. */
-  private sync(): void {
+  /** Show the current settings and surface (the app calls it when the match shown changes). */
+  sync(): void {
     const s = this.store.value;
     const sim = this.surface();
     this.surfaceLine.replaceChildren(
