@@ -82,6 +82,22 @@ export class SoundEngine {
     this.syncThrust();
   }
 
+  /**
+   * Pause the sound while the page is hidden (frames stop, so a held thrust would drone on) and
+   * resume it when shown. Nothing plays while paused.
+   */
+  setPaused(paused: boolean): void {
+    const ctx = this.live?.ctx;
+    if (ctx === undefined || ctx.state === 'closed') {
+      return;
+    }
+    if (paused && ctx.state === 'running') {
+      ctx.suspend().catch(() => undefined);
+    } else if (!paused && ctx.state === 'suspended') {
+      ctx.resume().catch(() => undefined);
+    }
+  }
+
   /** Whether a context exists and is running. */
   get running(): boolean {
     return this.live !== null && this.live.ctx.state === 'running';

@@ -59,6 +59,15 @@ export interface Voice extends PooledVoice {
   release(when?: number): void;
 }
 
+/** Drop a param's automation after `t`, holding the value it has then (where the browser can). */
+function holdAt(param: AudioParam, t: number): void {
+  if (typeof param.cancelAndHoldAtTime === 'function') {
+    param.cancelAndHoldAtTime(t);
+  } else {
+    param.cancelScheduledValues(t);
+  }
+}
+
 function glide(param: AudioParam, g: Glide, t0: number, t1: number, loop: boolean): void {
   param.setValueAtTime(g[0], t0);
   if (!loop && g[1] !== g[0]) {
@@ -86,7 +95,7 @@ export function startSound(ctx: BaseAudioContext, bank: Bank, out: AudioNode, sp
   voiceGain.connect(panner);
   panner.connect(out);
   const sources: AudioScheduledSourceNode[] = [];
-  const envelopes: { gain: GainNode; peak: number; decay: number }[] = [];
+  const envelopes: { gain: GainNode; decay: number }[] = [];
   let end = when;
   for (const layer of spec.layers) {
     const t0 = when + layer.at;
@@ -127,7 +136,7 @@ export function startSound(ctx: BaseAudioContext, bank: Bank, out: AudioNode, sp
     }
     env.connect(voiceGain);
     sources.push(src);
-    envelopes.push({ gain: env, peak: layer.peak, decay: layer.decay });
+    envelopes.push({ gain: env, decay: layer.decay });
   }
   let running = sources.length;
   const done = (): void => {
@@ -155,9 +164,9 @@ export function startSound(ctx: BaseAudioContext, bank: Bank, out: AudioNode, sp
       const t = Math.max(at ?? ctx.currentTime, ctx.currentTime);
       let last = t;
       for (const e of envelopes) {
-        e.gain.gain.cancelScheduledValues(t);
-        e.gain.gain.setValueAtTime(e.peak, t);
-        e.gain.gain.exponentialRampToValueAtTime(FLOOR, t + e.decay);
+        holdAt(e.gain.gain, t);
+        // from wherever the envelope is (a release inside the attack does not jump to the peak)
+        e.gain.gain.setTargetAtTime(0, t, e.decay / 5);
         last = Math.max(last, t + e.decay);
       }
       for (const s of sources) {

@@ -122,12 +122,14 @@ export class App {
     root.append(this.labels, this.hud, this.status, this.teach, this.controls, this.touch);
     this.buildControls();
     this.buildTouch();
-    this.help = new HelpOverlay(root, this.store, () => (this.inMatch ? this.view.surface : null), (open) => this.input.setEnabled(!open));
-    this.store.subscribe((s) => this.applySettings(s));
-    // browsers let audio start only from a user gesture: the first key or pointer press unlocks it
+    // browsers let audio start only from a user gesture: the first key or pointer press unlocks
+    // it (listening before the help overlay, which stops the keys it takes)
     const unlock = (): void => this.sound.unlock();
     window.addEventListener('keydown', unlock, { capture: true });
     window.addEventListener('pointerdown', unlock, { capture: true });
+    this.help = new HelpOverlay(root, this.store, () => (this.inMatch ? this.view.surface : null), (open) => this.input.setEnabled(!open));
+    this.store.subscribe((s) => this.applySettings(s));
+    document.addEventListener('visibilitychange', () => this.sound.setPaused(document.hidden));
     window.addEventListener('resize', () => this.renderer.resize());
     this.renderer.resize();
     requestAnimationFrame((t) => this.frame(t));
@@ -429,14 +431,15 @@ export class App {
   }
 
   private buildTouch(): void {
-    const pads: [string, number][] = [
-      ['◀', 1],
-      ['▶', 2],
-      ['▲', 4],
-      ['●', 8],
+    const pads: [string, number, string][] = [
+      ['◀', 1, 'Turn left'],
+      ['▶', 2, 'Turn right'],
+      ['▲', 4, 'Thrust'],
+      ['●', 8, 'Fire'],
     ];
-    for (const [text, bit] of pads) {
+    for (const [text, bit, label] of pads) {
       const b = el('button', 'pad', text);
+      b.setAttribute('aria-label', label);
       this.input.bindTouch(b, bit);
       this.touch.append(b);
     }
