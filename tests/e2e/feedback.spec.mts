@@ -44,10 +44,13 @@ interface AudioState {
   muted: boolean;
   gain: number;
   voices: number;
+  maxVoices: number;
   played: number;
+  dropped: number;
   thrusting: boolean;
 }
 type AudioHook = {
+  playSound(name: string, bearing?: number, distance?: number): boolean;
   renderSound(name: string, opts?: Record<string, unknown>): Promise<Loudness>;
   audio: AudioState;
   helpOpen: boolean;
@@ -134,7 +137,7 @@ test('a key press unlocks the sound; the own ship fires at the cooldown and thru
   await page.keyboard.down('Space');
   await page.waitForTimeout(1000);
   await page.keyboard.up('Space');
-  const a = await audio(page);
+  let a = await audio(page);
   assert.equal(a.running, true, 'the context runs after the key press');
   // held for ~1 s at one shot per 12 ticks: about 5 shots, however the frames fell
   assert.ok(a.played >= 4 && a.played <= 7, `shots at the fire cooldown (${a.played})`);
@@ -144,6 +147,19 @@ test('a key press unlocks the sound; the own ship fires at the cooldown and thru
   await page.keyboard.up('ArrowUp');
   await page.waitForTimeout(100);
   assert.equal((await audio(page)).thrusting, false, 'and not after');
+  // the event API on the live engine: a burst of explosions keeps to the voice bound
+  const started = await page.evaluate(() => {
+    const k = (window as unknown as { __kappa: AudioHook }).__kappa;
+    let n = 0;
+    for (let i = 0; i < 20; i++) {
+      n += k.playSound(i % 2 === 0 ? 'rockLarge' : 'shipExplosion', i * 0.3, i * 0.05) ? 1 : 0;
+    }
+    return n;
+  });
+  assert.equal(started, 20, 'every explosion started');
+  a = await audio(page);
+  assert.equal(a.voices, a.maxVoices, `at most ${a.maxVoices} voices at once (${a.voices})`);
+  assert.ok(a.dropped >= 20 - a.maxVoices, `the oldest were dropped (${a.dropped})`);
   assert.deepEqual(errors, [], 'no console errors');
   await page.close();
 });

@@ -116,6 +116,11 @@ export class SoundEngine {
     return masterGain(this.volumeValue, this.mutedValue);
   }
 
+  /** One-shot voices sounding at once, at most. */
+  get maxVoices(): number {
+    return this.pool.max;
+  }
+
   /** Voices sounding now (one-shots). */
   get voices(): number {
     if (this.live !== null) {

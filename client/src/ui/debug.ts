@@ -53,7 +53,12 @@ export interface KappaDebug {
    */
   injectShaderModule(source: string | null): void;
   /** The sound engine: context running, volume, mute, the master gain, voices and shots played. */
-  readonly audio: { running: boolean; volume: number; muted: boolean; gain: number; voices: number; played: number; dropped: number; thrusting: boolean };
+  readonly audio: { running: boolean; volume: number; muted: boolean; gain: number; voices: number; maxVoices: number; played: number; dropped: number; thrusting: boolean };
+  /**
+   * Play a one-shot on the live engine, as the match's events will (bearing and distance from
+   * the own ship); whether it started. Nothing in the game changes.
+   */
+  playSound(name: string, bearing?: number, distance?: number): boolean;
   /** Render a sound offline (an `OfflineAudioContext`, the game's graph) and measure it. */
   renderSound(name: string, opts?: OfflineOptions): Promise<Loudness>;
   /** Whether the help overlay is open. */
@@ -126,8 +131,9 @@ export function installDebugHook(app: App): void {
     injectShaderModule: (source) => app.renderer.setShaderModules(source === null ? null : [parseModule(source)]),
     get audio() {
       const e = app.sound;
-      return { running: e.running, volume: e.volume, muted: e.muted, gain: e.gain, voices: e.voices, played: e.played, dropped: e.dropped, thrusting: e.thrusting };
+      return { running: e.running, volume: e.volume, muted: e.muted, gain: e.gain, voices: e.voices, maxVoices: e.maxVoices, played: e.played, dropped: e.dropped, thrusting: e.thrusting };
     },
+    playSound: (name, bearing = 0, distance = 0) => isSoundName(name) && app.sound.play(name, { bearing, distance }),
     renderSound: (name, opts) => (isSoundName(name) ? renderOffline(name, opts) : Promise.reject(new Error(`no sound named ${name}`))),
     get helpOpen() {
       return app.help.isOpen;
