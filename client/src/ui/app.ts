@@ -57,6 +57,8 @@ export class App {
   readonly sound: SoundEngine;
   readonly help: HelpOverlay;
   private readonly shipSounds: LocalShipSounds;
+  /** The bindings the input uses (JSON), to tell a rebinding from other settings changes. */
+  private appliedKeys: string;
   view: MatchView;
   connection: Connection | null = null;
   settings: ViewSettings;
@@ -95,6 +97,7 @@ export class App {
     this.store = new SettingsStore(browserStorage());
     const saved = this.store.value;
     this.input = new InputState(window, saved.bindings);
+    this.appliedKeys = JSON.stringify(saved.bindings);
     this.sound = new SoundEngine({ volume: saved.volume, muted: saved.muted });
     this.shipSounds = new LocalShipSounds(this.sound);
     this.canvas = el('canvas', 'stage');
@@ -207,7 +210,11 @@ export class App {
 
   /** A settings change (from the help overlay or the controls): keys, sound, the mute button. */
   private applySettings(s: Settings): void {
-    this.input.setBindings(s.bindings);
+    const keys = JSON.stringify(s.bindings);
+    if (keys !== this.appliedKeys) {
+      this.appliedKeys = keys; // only a real change releases the keys held
+      this.input.setBindings(s.bindings);
+    }
     this.sound.setVolume(s.volume);
     this.sound.setMuted(s.muted);
     this.syncControls();
