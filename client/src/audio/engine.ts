@@ -61,7 +61,7 @@ export class SoundEngine {
   /** Create (first call) or resume the context. Call from a user gesture's handler. */
   unlock(): void {
     if (this.live === null) {
-      let ctx: AudioContext | null = null;
+      let ctx: AudioContext | null;
       try {
         ctx = this.createContext();
       } catch {

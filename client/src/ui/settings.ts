@@ -226,7 +226,7 @@ export class SettingsStore {
     private readonly storage: Storage | null,
     private readonly key: string = SETTINGS_KEY,
   ) {
-    let text: string | null = null;
+    let text: string | null;
     try {
       text = storage?.getItem(key) ?? null;
     } catch {
