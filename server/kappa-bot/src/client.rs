@@ -293,7 +293,7 @@ impl Bot {
                     Ok(Self {
                         slot: (w.slot != SPECTATOR_SLOT).then_some(w.slot),
                         token: w.token,
-                        asm: Assembler::new(w.surface, interval),
+                        asm: Assembler::new(kappa_net::surface_kind(w.surface), interval),
                         clock: TickClock::new(u64::from(w.tick), std::time::Instant::now()),
                         queue: InputQueue::new(),
                         pilot: Pilot::new(),

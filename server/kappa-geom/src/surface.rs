@@ -78,6 +78,33 @@ impl fmt::Display for SurfaceKind {
     }
 }
 
+/// The byte codes of the surfaces, written once: the wire protocol's `Welcome.surface`
+/// (`kappa-proto`'s `SurfaceCode`) and the replay format both use them.
+impl SurfaceKind {
+    /// The byte code: 0 torus, 1 elliptic, 2 genus2 (the index in [`SurfaceKind::ALL`]).
+    #[inline]
+    #[must_use]
+    pub const fn code(self) -> u8 {
+        match self {
+            Self::Torus => 0,
+            Self::Elliptic => 1,
+            Self::Genus2 => 2,
+        }
+    }
+
+    /// The surface of a byte code; `None` for 3 and above.
+    #[inline]
+    #[must_use]
+    pub const fn from_code(code: u8) -> Option<Self> {
+        match code {
+            0 => Some(Self::Torus),
+            1 => Some(Self::Elliptic),
+            2 => Some(Self::Genus2),
+            _ => None,
+        }
+    }
+}
+
 /// The error of parsing a [`SurfaceKind`].
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct UnknownSurface(pub String);

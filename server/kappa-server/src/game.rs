@@ -753,7 +753,7 @@ impl Game {
             slot: slot.unwrap_or(SPECTATOR_SLOT),
             token,
             tick: wire_tick(self.world.tick()),
-            surface: self.settings.config.surface,
+            surface: kappa_net::surface_code(self.settings.config.surface),
             tick_rate: TICKS_PER_SECOND as u16,
             snapshot_rate: self.settings.snapshot_rate,
             max_players: self.settings.max_players,

@@ -287,14 +287,6 @@ fn put_varint(out: &mut Vec<u8>, mut v: u64) {
     }
 }
 
-fn surface_code(s: SurfaceKind) -> u8 {
-    match s {
-        SurfaceKind::Torus => 0,
-        SurfaceKind::Elliptic => 1,
-        SurfaceKind::Genus2 => 2,
-    }
-}
-
 /// Parse a replay file. Never panics, whatever the bytes; allocates at most in proportion to
 /// the input's length. Accepts exactly the outputs of [`Replay::to_bytes`] for consistent
 /// replays (so `parse(b).map(|r| r.to_bytes()) == Ok(b)`). This is the fuzz target.
@@ -314,12 +306,7 @@ pub fn parse(data: &[u8]) -> Result<Replay, ReplayError> {
     }
     let bad = |offset, field| ReplayError::BadField { offset, field };
     let at = r.pos;
-    let surface = match r.u8()? {
-        0 => SurfaceKind::Torus,
-        1 => SurfaceKind::Elliptic,
-        2 => SurfaceKind::Genus2,
-        _ => return Err(bad(at, Field::Surface)),
-    };
+    let surface = SurfaceKind::from_code(r.u8()?).ok_or(bad(at, Field::Surface))?;
     let at = r.pos;
     let flags = r.u8()?;
     if flags & !(FLAG_PVP | FLAG_FRIENDLY_FIRE | FLAG_WAVES) != 0 {
@@ -442,7 +429,7 @@ impl Replay {
         out.extend_from_slice(&MAGIC);
         out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
         let c = &self.config;
-        out.push(surface_code(c.surface));
+        out.push(c.surface.code());
         out.push(
             if c.pvp { FLAG_PVP } else { 0 }
                 | if c.friendly_fire {

@@ -6,13 +6,12 @@ use serde_json::{Map, Value, json};
 
 use crate::error::DecodeError;
 use crate::list::List;
+use crate::motion::{BodyMotion, PoseResidual, QPose, ShipMotion};
 use crate::msg::{
-    ClientMsg, EntityKind, Event, Role, RosterEntry, ServerMsg, Shape, Token, Welcome,
-    surface_from_u8, surface_to_u8,
+    ClientMsg, EntityKind, Event, Role, RosterEntry, ServerMsg, Shape, SurfaceCode, Token, Welcome,
 };
 use crate::snapshot::{
-    BodyMotion, BulletRecord, PlayerRecord, RockRecord, RockSize, ShipMotion, ShipRecord, Snapshot,
-    SnapshotHeader,
+    BulletRecord, PlayerRecord, RockRecord, RockSize, ShipRecord, Snapshot, SnapshotHeader,
 };
 
 /// A JSON shape error (the vector file or a test is wrong, not a peer).
@@ -57,12 +56,14 @@ const fn role_str(r: Role) -> &'static str {
     }
 }
 
-fn surface_str(v: u8) -> &'static str {
-    match v {
-        0 => "torus",
-        1 => "elliptic",
-        _ => "genus2",
-    }
+/// The JSON names of the surface codes, in code order.
+const SURFACE_NAMES: [&str; 3] = ["torus", "elliptic", "genus2"];
+
+fn surface_str(c: SurfaceCode) -> &'static str {
+    SURFACE_NAMES
+        .get(usize::from(c.get()))
+        .copied()
+        .unwrap_or("genus2")
 }
 
 const fn size_str(s: RockSize) -> &'static str {
@@ -105,25 +106,11 @@ fn ship_json(s: &ShipRecord) -> Value {
     let mut o =
         json!({"id": s.id, "slot": s.slot, "flags": s.flags, "buttons": s.buttons, "age": s.age});
     let m = match s.motion {
-        ShipMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            ux,
-            uy,
-        } => {
-            json!({"mode": "absolute", "qx": qx, "qy": qy, "h": h, "parity": parity, "ux": ux, "uy": uy})
+        ShipMotion::Absolute { pose: p, ux, uy } => {
+            json!({"mode": "absolute", "qx": p.qx, "qy": p.qy, "h": p.h, "parity": p.parity, "ux": ux, "uy": uy})
         }
-        ShipMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dux,
-            duy,
-        } => {
-            json!({"mode": "residual", "dqx": dqx, "dqy": dqy, "dh": dh, "parity": parity, "dux": dux, "duy": duy})
+        ShipMotion::Residual { pose: p, dux, duy } => {
+            json!({"mode": "residual", "dqx": p.dqx, "dqy": p.dqy, "dh": p.dh, "parity": p.parity, "dux": dux, "duy": duy})
         }
     };
     merge(&mut o, m);
@@ -132,23 +119,11 @@ fn ship_json(s: &ShipRecord) -> Value {
 
 fn body_json(m: &BodyMotion) -> Value {
     match *m {
-        BodyMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            speed,
-        } => {
-            json!({"mode": "absolute", "qx": qx, "qy": qy, "h": h, "parity": parity, "speed": speed})
+        BodyMotion::Absolute { pose: p, speed } => {
+            json!({"mode": "absolute", "qx": p.qx, "qy": p.qy, "h": p.h, "parity": p.parity, "speed": speed})
         }
-        BodyMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dspeed,
-        } => {
-            json!({"mode": "residual", "dqx": dqx, "dqy": dqy, "dh": dh, "parity": parity, "dspeed": dspeed})
+        BodyMotion::Residual { pose: p, dspeed } => {
+            json!({"mode": "residual", "dqx": p.dqx, "dqy": p.dqy, "dh": p.dh, "parity": p.parity, "dspeed": dspeed})
         }
     }
 }
@@ -178,7 +153,7 @@ pub fn server_msg_to_json(m: &ServerMsg<'_>) -> Value {
     match m {
         ServerMsg::Welcome(w) => json!({
             "type": "Welcome", "version": w.version, "role": role_str(w.role), "slot": w.slot,
-            "token": hex(&w.token), "tick": w.tick, "surface": surface_str(surface_to_u8(w.surface)),
+            "token": hex(&w.token), "tick": w.tick, "surface": surface_str(w.surface),
             "tickRate": w.tick_rate, "snapshotRate": w.snapshot_rate, "maxPlayers": w.max_players,
             "options": w.options,
             "constants": w.constants.iter().collect::<Vec<_>>(),
@@ -329,23 +304,35 @@ fn is_residual(o: &Obj<'_>) -> Result<bool, JsonError> {
     }
 }
 
+fn pose_of(o: &Obj<'_>) -> Result<QPose, JsonError> {
+    Ok(QPose {
+        qx: o.int("qx")?,
+        qy: o.int("qy")?,
+        h: o.int("h")?,
+        parity: o.int("parity")?,
+    })
+}
+
+fn pose_residual_of(o: &Obj<'_>) -> Result<PoseResidual, JsonError> {
+    Ok(PoseResidual {
+        dqx: o.int("dqx")?,
+        dqy: o.int("dqy")?,
+        dh: o.int("dh")?,
+        parity: o.int("parity")?,
+    })
+}
+
 fn ship_of(v: &Value) -> Result<ShipRecord, JsonError> {
     let o = Obj::of(v)?;
     let motion = if is_residual(&o)? {
         ShipMotion::Residual {
-            dqx: o.int("dqx")?,
-            dqy: o.int("dqy")?,
-            dh: o.int("dh")?,
-            parity: o.int("parity")?,
+            pose: pose_residual_of(&o)?,
             dux: o.int("dux")?,
             duy: o.int("duy")?,
         }
     } else {
         ShipMotion::Absolute {
-            qx: o.int("qx")?,
-            qy: o.int("qy")?,
-            h: o.int("h")?,
-            parity: o.int("parity")?,
+            pose: pose_of(&o)?,
             ux: o.int("ux")?,
             uy: o.int("uy")?,
         }
@@ -363,18 +350,12 @@ fn ship_of(v: &Value) -> Result<ShipRecord, JsonError> {
 fn body_of(o: &Obj<'_>) -> Result<BodyMotion, JsonError> {
     Ok(if is_residual(o)? {
         BodyMotion::Residual {
-            dqx: o.int("dqx")?,
-            dqy: o.int("dqy")?,
-            dh: o.int("dh")?,
-            parity: o.int("parity")?,
+            pose: pose_residual_of(o)?,
             dspeed: o.int("dspeed")?,
         }
     } else {
         BodyMotion::Absolute {
-            qx: o.int("qx")?,
-            qy: o.int("qy")?,
-            h: o.int("h")?,
-            parity: o.int("parity")?,
+            pose: pose_of(o)?,
             speed: o.int("speed")?,
         }
     })
@@ -496,19 +477,19 @@ pub fn with_server_msg_from_json<R>(
                 })
                 .collect::<Result<_, JsonError>>()?;
             let shapes: Vec<Shape<'_>> = vertices.iter().map(|v| List::from_slice(v)).collect();
-            let surface = match o.str("surface")? {
-                "torus" => 0,
-                "elliptic" => 1,
-                "genus2" => 2,
-                s => return Err(format!("bad surface {s}")),
-            };
+            let name = o.str("surface")?;
+            let surface = SURFACE_NAMES
+                .iter()
+                .position(|n| *n == name)
+                .and_then(|i| SurfaceCode::new(u8::try_from(i).ok()?))
+                .ok_or_else(|| format!("bad surface {name}"))?;
             let m = ServerMsg::Welcome(Welcome {
                 version: o.int("version")?,
                 role: role_of(&o)?,
                 slot: o.int("slot")?,
                 token: token_of(&o)?,
                 tick: o.int("tick")?,
-                surface: surface_from_u8(surface).ok_or("bad surface")?,
+                surface,
                 tick_rate: o.int("tickRate")?,
                 snapshot_rate: o.int("snapshotRate")?,
                 max_players: o.int("maxPlayers")?,

@@ -10,6 +10,20 @@ use crate::error::DecodeError;
 /// Parses one item; the `i64` is the previous id (or slot) of the section, −1 at its start.
 pub(crate) type ReadFn<'a, T> = fn(&mut BitReader<'a>, &mut i64) -> Result<T, DecodeError>;
 
+/// Parse and validate `count` items, returning the lazy list over them.
+pub(crate) fn read_list<'a, T: ListItem<'a>>(
+    r: &mut BitReader<'a>,
+    count: usize,
+    read: ReadFn<'a, T>,
+) -> Result<List<'a, T>, DecodeError> {
+    let start = *r;
+    let mut prev = -1;
+    for _ in 0..count {
+        read(r, &mut prev)?;
+    }
+    Ok(List::wire(start, count))
+}
+
 /// An item type of a wire [`List`]: how to parse one from already validated bytes. Implemented
 /// by this crate for every list item of the protocol; the method is an implementation detail.
 pub trait ListItem<'a>: Copy + Sized {

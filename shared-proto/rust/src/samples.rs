@@ -3,9 +3,9 @@
 
 use crate::consts::{KEYFRAME_BASELINE, Q};
 use crate::list::List;
+use crate::motion::{BodyMotion, PoseResidual, QPose, ShipMotion};
 use crate::snapshot::{
-    BodyMotion, BulletRecord, PlayerRecord, RockRecord, RockSize, ShipMotion, ShipRecord, Snapshot,
-    SnapshotHeader,
+    BulletRecord, PlayerRecord, RockRecord, RockSize, ShipRecord, Snapshot, SnapshotHeader,
 };
 
 /// SplitMix64: a tiny fixed generator, enough for reproducible samples.
@@ -59,14 +59,14 @@ impl SampleTable {
     }
 }
 
-fn pose(rng: &mut Rng) -> (i32, i32, u16, u8) {
+fn pose(rng: &mut Rng) -> QPose {
     let q = i64::from(Q);
-    (
-        rng.int(-q, q) as i32,
-        rng.int(-q, q) as i32,
-        rng.int(0, 2047) as u16,
-        rng.int(0, 1) as u8,
-    )
+    QPose {
+        qx: rng.int(-q, q) as i32,
+        qy: rng.int(-q, q) as i32,
+        h: rng.int(0, 2047) as u16,
+        parity: rng.int(0, 1) as u8,
+    }
 }
 
 /// The keyframe table of a standard match: ships 1..=8 (slots 0..7), rocks 9..=56, bullets
@@ -77,7 +77,7 @@ pub fn standard_keyframe() -> SampleTable {
     let mut rng = Rng(0x4B41_5050_4121);
     let mut t = SampleTable::default();
     for i in 0..8u32 {
-        let (qx, qy, h, parity) = pose(&mut rng);
+        let pose = pose(&mut rng);
         t.ships.push(ShipRecord {
             id: 1 + i,
             slot: i as u8,
@@ -85,41 +85,32 @@ pub fn standard_keyframe() -> SampleTable {
             buttons: rng.int(0, 15) as u8,
             age: rng.int(0, 120) as u32,
             motion: ShipMotion::Absolute {
-                qx,
-                qy,
-                h,
-                parity,
+                pose,
                 ux: rng.int(-1024, 1024) as i16,
                 uy: rng.int(-1024, 1024) as i16,
             },
         });
     }
     for i in 0..48u32 {
-        let (qx, qy, h, parity) = pose(&mut rng);
+        let pose = pose(&mut rng);
         t.rocks.push(RockRecord {
             id: 9 + i,
             size: [RockSize::Small, RockSize::Medium, RockSize::Large][(i % 3) as usize],
             age: rng.int(0, 120) as u32,
             motion: BodyMotion::Absolute {
-                qx,
-                qy,
-                h,
-                parity,
+                pose,
                 speed: rng.int(205, 1024) as u16,
             },
         });
     }
     for i in 0..128u32 {
-        let (qx, qy, h, parity) = pose(&mut rng);
+        let pose = pose(&mut rng);
         t.bullets.push(BulletRecord {
             id: 57 + i,
             owner: (i % 8) as u8,
             age: rng.int(0, 120) as u32,
             motion: BodyMotion::Absolute {
-                qx,
-                qy,
-                h,
-                parity,
+                pose,
                 speed: rng.int(2900, 3200) as u16,
             },
         });
@@ -154,10 +145,12 @@ pub fn standard_delta_ships() -> SampleTable {
             buttons: rng.int(0, 15) as u8,
             age: rng.int(0, 4) as u32,
             motion: ShipMotion::Residual {
-                dqx: rng.int(-3, 3) as i32,
-                dqy: rng.int(-3, 3) as i32,
-                dh: rng.int(-3, 3) as i16,
-                parity: 0,
+                pose: PoseResidual {
+                    dqx: rng.int(-3, 3) as i32,
+                    dqy: rng.int(-3, 3) as i32,
+                    dh: rng.int(-3, 3) as i16,
+                    parity: 0,
+                },
                 dux: rng.int(-3, 3) as i32,
                 duy: rng.int(-3, 3) as i32,
             },

@@ -1,20 +1,24 @@
 //! Snapshots at the integer level (SPEC §4.2–4.3): the byte header and the five bit-stream
-//! sections of records, each record's pose and velocity either absolute or residual.
+//! sections of records, each record's motion (`crate::motion`) either absolute or residual.
 //!
-//! Turning floats into these integers (quantization, [`crate::quant`]) and predicting residual
-//! bases (SPEC §6.3) is a layer above this one.
+//! - [`SnapshotHeader`], [`Snapshot`] and the records [`ShipRecord`], [`RockRecord`],
+//!   [`BulletRecord`], [`PlayerRecord`] (with [`RockSize`]).
+//! - The record codecs in SPEC §4.3 field order, and the section/message codecs used by `msg`
+//!   and `parts`.
+//!
+//! Turning floats into these integers (quantization) and predicting residual bases (SPEC §6.3)
+//! is `kappa-net`'s layer, above this one.
 
 use crate::bits::{BitReader, BitWriter};
 use crate::consts::{
-    BUTTONS_BITS, HEADING_BITS, KEYFRAME_BASELINE, LIVES_BITS, MAX_HEADING_RESIDUAL,
-    MAX_PLAYERS_PER_MATCH, MAX_POSITION_RESIDUAL, MAX_SHIP_VELOCITY_RESIDUAL, MAX_SPEED_RESIDUAL,
-    MIN_HEADING_RESIDUAL, OWNER_BITS, POSITION_BITS, Q, ROCK_LARGE, ROCK_MEDIUM, ROCK_SMALL,
-    SHIP_FLAGS_BITS, SHIP_FLAGS_MASK, SHIP_VELOCITY_BITS, SIZE_BITS, SLOT_BITS, SNAPSHOT_FLAG_HASH,
-    SNAPSHOT_FLAG_MORE_PARTS, SNAPSHOT_FLAGS_MASK, SPEED_BITS,
+    BUTTONS_BITS, KEYFRAME_BASELINE, LIVES_BITS, MAX_PLAYERS_PER_MATCH, OWNER_BITS, ROCK_LARGE,
+    ROCK_MEDIUM, ROCK_SMALL, SHIP_FLAGS_BITS, SHIP_FLAGS_MASK, SIZE_BITS, SLOT_BITS,
+    SNAPSHOT_FLAG_HASH, SNAPSHOT_FLAG_MORE_PARTS, SNAPSHOT_FLAGS_MASK,
 };
 use crate::error::{DecodeError, EncodeError};
-use crate::list::{List, ListItem, ReadFn};
-use crate::msg::read_list;
+use crate::list::{List, ListItem, ReadFn, read_list};
+pub use crate::motion::{BodyMotion, ShipMotion};
+use crate::motion::{read_body_motion, read_ship_motion, write_body_motion, write_ship_motion};
 
 /// The byte header of a snapshot (and of each of its parts).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -49,72 +53,6 @@ impl SnapshotHeader {
     pub const fn encoded_len(&self) -> usize {
         if self.hash.is_some() { 27 } else { 19 }
     }
-}
-
-/// A ship's pose and body velocity (SPEC §6.1–6.2).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ShipMotion {
-    /// `mode = 0`: quantized values.
-    Absolute {
-        /// Chart x, ±`Q` (18-bit two's complement; −2¹⁷ is invalid).
-        qx: i32,
-        /// Chart y, ±`Q`.
-        qy: i32,
-        /// Heading, 0..2048.
-        h: u16,
-        /// ε, 0 or 1.
-        parity: u8,
-        /// Body velocity x / `VEL_STEP` (16-bit two's complement).
-        ux: i16,
-        /// Body velocity y / `VEL_STEP`.
-        uy: i16,
-    },
-    /// `mode = 1` (deltas only): `se` differences from the prediction (SPEC §6.3).
-    Residual {
-        /// `qx − px`, |·| ≤ 2Q.
-        dqx: i32,
-        /// `qy − py`, |·| ≤ 2Q.
-        dqy: i32,
-        /// `wrap₂₀₄₈(h − ph)`, −1024..=1023.
-        dh: i16,
-        /// ε, absolute.
-        parity: u8,
-        /// `ux − pux`, |·| ≤ 65 535.
-        dux: i32,
-        /// `uy − puy`, |·| ≤ 65 535.
-        duy: i32,
-    },
-}
-
-/// A rock's or bullet's pose and speed (they move on geodesics along their heading).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum BodyMotion {
-    /// `mode = 0`.
-    Absolute {
-        /// Chart x, ±`Q`.
-        qx: i32,
-        /// Chart y, ±`Q`.
-        qy: i32,
-        /// Heading, 0..2048.
-        h: u16,
-        /// ε, 0 or 1.
-        parity: u8,
-        /// Speed / `VEL_STEP`, 0..=16 383.
-        speed: u16,
-    },
-    /// `mode = 1` (deltas only).
-    Residual {
-        /// `qx − px`, |·| ≤ 2Q.
-        dqx: i32,
-        /// `qy − py`, |·| ≤ 2Q.
-        dqy: i32,
-        /// `wrap₂₀₄₈(h − ph)`, −1024..=1023.
-        dh: i16,
-        /// ε, absolute.
-        parity: u8,
-        /// `speed − pspeed`, |·| ≤ 16 383.
-        dspeed: i32,
-    },
 }
 
 /// `size` of a rock.
@@ -280,115 +218,6 @@ fn small(r: &mut BitReader<'_>, n: u32) -> Result<u8, DecodeError> {
     r.read_bits(n).map(|v| v as u8)
 }
 
-fn read_q(r: &mut BitReader<'_>) -> Result<i32, DecodeError> {
-    let v = r.read_signed(POSITION_BITS)?;
-    if v < -i64::from(Q) {
-        return Err(DecodeError::BadValue);
-    }
-    // 18 bits, sign-extended: fits.
-    Ok(v as i32)
-}
-
-fn write_q(w: &mut BitWriter<'_>, v: i32) -> Result<(), EncodeError> {
-    if v.unsigned_abs() > Q.unsigned_abs() {
-        return Err(DecodeError::BadValue.into());
-    }
-    w.write_signed(i64::from(v), POSITION_BITS)
-}
-
-fn read_bounded_se(r: &mut BitReader<'_>, lo: i32, hi: i32) -> Result<i32, DecodeError> {
-    let v = r.read_se()?;
-    if v < i64::from(lo) || v > i64::from(hi) {
-        return Err(DecodeError::BadValue);
-    }
-    // Within an i32 range by the check.
-    Ok(v as i32)
-}
-
-fn write_bounded_se(w: &mut BitWriter<'_>, v: i32, lo: i32, hi: i32) -> Result<(), EncodeError> {
-    if v < lo || v > hi {
-        return Err(DecodeError::BadValue.into());
-    }
-    w.write_se(i64::from(v))
-}
-
-/// `(qx, qy, h, parity)`.
-fn read_pose_abs(r: &mut BitReader<'_>) -> Result<(i32, i32, u16, u8), DecodeError> {
-    let qx = read_q(r)?;
-    let qy = read_q(r)?;
-    // 11 bits.
-    let h = r.read_bits(HEADING_BITS)? as u16;
-    let parity = small(r, 1)?;
-    Ok((qx, qy, h, parity))
-}
-
-fn write_pose_abs(
-    w: &mut BitWriter<'_>,
-    qx: i32,
-    qy: i32,
-    h: u16,
-    parity: u8,
-) -> Result<(), EncodeError> {
-    if u32::from(h) >= 1 << HEADING_BITS || parity > 1 {
-        return Err(DecodeError::BadValue.into());
-    }
-    write_q(w, qx)?;
-    write_q(w, qy)?;
-    w.write_bits(u64::from(h), HEADING_BITS)?;
-    w.write_bits(u64::from(parity), 1)
-}
-
-/// `(dqx, dqy, dh, parity)`.
-fn read_pose_res(r: &mut BitReader<'_>) -> Result<(i32, i32, i16, u8), DecodeError> {
-    let dqx = read_bounded_se(r, -MAX_POSITION_RESIDUAL, MAX_POSITION_RESIDUAL)?;
-    let dqy = read_bounded_se(r, -MAX_POSITION_RESIDUAL, MAX_POSITION_RESIDUAL)?;
-    // −1024..=1023 by the check.
-    let dh = read_bounded_se(r, MIN_HEADING_RESIDUAL, MAX_HEADING_RESIDUAL)? as i16;
-    let parity = small(r, 1)?;
-    Ok((dqx, dqy, dh, parity))
-}
-
-fn write_pose_res(
-    w: &mut BitWriter<'_>,
-    dqx: i32,
-    dqy: i32,
-    dh: i16,
-    parity: u8,
-) -> Result<(), EncodeError> {
-    if parity > 1 {
-        return Err(DecodeError::BadValue.into());
-    }
-    write_bounded_se(w, dqx, -MAX_POSITION_RESIDUAL, MAX_POSITION_RESIDUAL)?;
-    write_bounded_se(w, dqy, -MAX_POSITION_RESIDUAL, MAX_POSITION_RESIDUAL)?;
-    write_bounded_se(w, i32::from(dh), MIN_HEADING_RESIDUAL, MAX_HEADING_RESIDUAL)?;
-    w.write_bits(u64::from(parity), 1)
-}
-
-fn read_body_motion(r: &mut BitReader<'_>, residual: bool) -> Result<BodyMotion, DecodeError> {
-    Ok(if residual {
-        let (dqx, dqy, dh, parity) = read_pose_res(r)?;
-        let dspeed = read_bounded_se(r, -MAX_SPEED_RESIDUAL, MAX_SPEED_RESIDUAL)?;
-        BodyMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dspeed,
-        }
-    } else {
-        let (qx, qy, h, parity) = read_pose_abs(r)?;
-        // 14 bits.
-        let speed = r.read_bits(SPEED_BITS)? as u16;
-        BodyMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            speed,
-        }
-    })
-}
-
 // ---------------------------------------------------------------------------------------------
 // Records (field order: SPEC §4.3)
 
@@ -405,32 +234,7 @@ fn read_ship<const KEYFRAME: bool>(
     }
     let buttons = small(r, BUTTONS_BITS)?;
     let age = read_u32_ue(r)?;
-    let motion = if residual {
-        let (dqx, dqy, dh, parity) = read_pose_res(r)?;
-        let dux = read_bounded_se(r, -MAX_SHIP_VELOCITY_RESIDUAL, MAX_SHIP_VELOCITY_RESIDUAL)?;
-        let duy = read_bounded_se(r, -MAX_SHIP_VELOCITY_RESIDUAL, MAX_SHIP_VELOCITY_RESIDUAL)?;
-        ShipMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dux,
-            duy,
-        }
-    } else {
-        let (qx, qy, h, parity) = read_pose_abs(r)?;
-        // 16-bit fields, sign-extended.
-        let ux = r.read_signed(SHIP_VELOCITY_BITS)? as i16;
-        let uy = r.read_signed(SHIP_VELOCITY_BITS)? as i16;
-        ShipMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            ux,
-            uy,
-        }
-    };
+    let motion = read_ship_motion(r, residual)?;
     Ok(ShipRecord {
         id,
         slot,
@@ -454,7 +258,7 @@ fn write_ship(
         return Err(DecodeError::ReservedBits.into());
     }
     write_id(w, s.id, prev)?;
-    let residual = matches!(s.motion, ShipMotion::Residual { .. });
+    let residual = s.motion.is_residual();
     if residual && keyframe {
         return Err(DecodeError::BadValue.into());
     }
@@ -463,42 +267,7 @@ fn write_ship(
     w.write_bits(u64::from(s.flags), SHIP_FLAGS_BITS)?;
     w.write_bits(u64::from(s.buttons), BUTTONS_BITS)?;
     w.write_ue(u64::from(s.age))?;
-    match s.motion {
-        ShipMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            ux,
-            uy,
-        } => {
-            write_pose_abs(w, qx, qy, h, parity)?;
-            w.write_signed(i64::from(ux), SHIP_VELOCITY_BITS)?;
-            w.write_signed(i64::from(uy), SHIP_VELOCITY_BITS)
-        }
-        ShipMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dux,
-            duy,
-        } => {
-            write_pose_res(w, dqx, dqy, dh, parity)?;
-            write_bounded_se(
-                w,
-                dux,
-                -MAX_SHIP_VELOCITY_RESIDUAL,
-                MAX_SHIP_VELOCITY_RESIDUAL,
-            )?;
-            write_bounded_se(
-                w,
-                duy,
-                -MAX_SHIP_VELOCITY_RESIDUAL,
-                MAX_SHIP_VELOCITY_RESIDUAL,
-            )
-        }
-    }
+    write_ship_motion(w, &s.motion)
 }
 
 fn read_rock<const KEYFRAME: bool>(
@@ -525,14 +294,14 @@ fn write_rock(
     keyframe: bool,
 ) -> Result<(), EncodeError> {
     write_id(w, s.id, prev)?;
-    let residual = matches!(s.motion, BodyMotion::Residual { .. });
+    let residual = s.motion.is_residual();
     if residual && keyframe {
         return Err(DecodeError::BadValue.into());
     }
     w.write_bit(residual)?;
     w.write_bits(u64::from(s.size.to_u8()), SIZE_BITS)?;
     w.write_ue(u64::from(s.age))?;
-    write_body_fields(w, &s.motion)
+    write_body_motion(w, &s.motion)
 }
 
 fn read_bullet<const KEYFRAME: bool>(
@@ -562,43 +331,14 @@ fn write_bullet(
         return Err(DecodeError::BadValue.into());
     }
     write_id(w, s.id, prev)?;
-    let residual = matches!(s.motion, BodyMotion::Residual { .. });
+    let residual = s.motion.is_residual();
     if residual && keyframe {
         return Err(DecodeError::BadValue.into());
     }
     w.write_bit(residual)?;
     w.write_bits(u64::from(s.owner), OWNER_BITS)?;
     w.write_ue(u64::from(s.age))?;
-    write_body_fields(w, &s.motion)
-}
-
-/// The pose and speed fields of a body record (after its mode bit, size/owner and age).
-fn write_body_fields(w: &mut BitWriter<'_>, m: &BodyMotion) -> Result<(), EncodeError> {
-    match *m {
-        BodyMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            speed,
-        } => {
-            if u32::from(speed) >= 1 << SPEED_BITS {
-                return Err(DecodeError::BadValue.into());
-            }
-            write_pose_abs(w, qx, qy, h, parity)?;
-            w.write_bits(u64::from(speed), SPEED_BITS)
-        }
-        BodyMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dspeed,
-        } => {
-            write_pose_res(w, dqx, dqy, dh, parity)?;
-            write_bounded_se(w, dspeed, -MAX_SPEED_RESIDUAL, MAX_SPEED_RESIDUAL)
-        }
-    }
+    write_body_motion(w, &s.motion)
 }
 
 fn read_removed(r: &mut BitReader<'_>, prev: &mut i64) -> Result<u32, DecodeError> {

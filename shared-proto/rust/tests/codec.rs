@@ -1,15 +1,14 @@
 //! Layer (a) and (b) of STYLE.md 11: a round trip per message variant over a fixed-size buffer,
 //! and exact bytes for known inputs.
 
-use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{MAX_CLIENT_MESSAGE_BYTES, MAX_SERVER_MESSAGE_BYTES};
 use kappa_proto::samples::{
     delta_header, keyframe_header, standard_delta_ships, standard_keyframe,
 };
 use kappa_proto::{
     BodyMotion, BulletRecord, ClientMsg, DecodeError, EncodeError, EntityKind, Event, List,
-    PlayerRecord, RockRecord, RockSize, Role, RosterEntry, ServerMsg, ShipMotion, ShipRecord,
-    Snapshot, SnapshotHeader, Welcome, check_name,
+    PlayerRecord, PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, ServerMsg,
+    ShipMotion, ShipRecord, Snapshot, SnapshotHeader, SurfaceCode, Welcome, check_name,
 };
 
 fn client_round_trip(m: &ClientMsg<'_>) -> usize {
@@ -60,19 +59,23 @@ fn ship(id: u32, residual: bool) -> ShipRecord {
         age: 3,
         motion: if residual {
             ShipMotion::Residual {
-                dqx: -5,
-                dqy: 6,
-                dh: -7,
-                parity: 1,
+                pose: PoseResidual {
+                    dqx: -5,
+                    dqy: 6,
+                    dh: -7,
+                    parity: 1,
+                },
                 dux: 8,
                 duy: -9,
             }
         } else {
             ShipMotion::Absolute {
-                qx: -100,
-                qy: 100,
-                h: 5,
-                parity: 0,
+                pose: QPose {
+                    qx: -100,
+                    qy: 100,
+                    h: 5,
+                    parity: 0,
+                },
                 ux: -3,
                 uy: 3,
             }
@@ -90,7 +93,7 @@ fn every_server_variant_round_trips() {
         slot: 15,
         token: [0xAB; 16],
         tick: 1,
-        surface: SurfaceKind::Elliptic,
+        surface: SurfaceCode::ELLIPTIC,
         tick_rate: 60,
         snapshot_rate: 30,
         max_players: 16,
@@ -104,10 +107,12 @@ fn every_server_variant_round_trips() {
         size: RockSize::Medium,
         age: 0,
         motion: BodyMotion::Residual {
-            dqx: 0,
-            dqy: 0,
-            dh: 0,
-            parity: 0,
+            pose: PoseResidual {
+                dqx: 0,
+                dqy: 0,
+                dh: 0,
+                parity: 0,
+            },
             dspeed: -1,
         },
     }];
@@ -116,10 +121,12 @@ fn every_server_variant_round_trips() {
         owner: 2,
         age: 1,
         motion: BodyMotion::Absolute {
-            qx: 1,
-            qy: 2,
-            h: 3,
-            parity: 1,
+            pose: QPose {
+                qx: 1,
+                qy: 2,
+                h: 3,
+                parity: 1,
+            },
             speed: 4,
         },
     }];

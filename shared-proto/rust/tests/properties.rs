@@ -4,15 +4,14 @@
 
 use std::collections::BTreeSet;
 
-use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{MAX_SERVER_MESSAGE_BYTES, Q};
 use kappa_proto::json::from_hex;
 use kappa_proto::parts::encode_snapshot_parts_vec;
 use kappa_proto::samples::SampleTable;
 use kappa_proto::{
     BodyMotion, BulletRecord, ClientMsg, EncodeError, EntityKind, Event, List, PlayerRecord,
-    RockRecord, RockSize, Role, RosterEntry, ServerMsg, ShipMotion, ShipRecord, SnapshotHeader,
-    Welcome, check_name,
+    PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, ServerMsg, ShipMotion,
+    ShipRecord, SnapshotHeader, SurfaceCode, Welcome, check_name,
 };
 use proptest::prelude::*;
 
@@ -79,63 +78,39 @@ fn age() -> impl Strategy<Value = u32> {
     prop_oneof![0u32..=120, any::<u32>()]
 }
 
-fn abs_pose() -> impl Strategy<Value = (i32, i32, u16, u8)> {
-    (-Q..=Q, -Q..=Q, 0u16..2048, 0u8..2)
+fn abs_pose() -> impl Strategy<Value = QPose> {
+    (-Q..=Q, -Q..=Q, 0u16..2048, 0u8..2).prop_map(|(qx, qy, h, parity)| QPose { qx, qy, h, parity })
 }
 
-fn res_pose() -> impl Strategy<Value = (i32, i32, i16, u8)> {
+fn res_pose() -> impl Strategy<Value = PoseResidual> {
     let d = prop_oneof![-8i32..=8, -2 * Q..=2 * Q];
-    (d.clone(), d, -1024i16..=1023, 0u8..2)
+    (d.clone(), d, -1024i16..=1023, 0u8..2).prop_map(|(dqx, dqy, dh, parity)| PoseResidual {
+        dqx,
+        dqy,
+        dh,
+        parity,
+    })
 }
 
 fn ship_motion(keyframe: bool) -> BoxedStrategy<ShipMotion> {
-    let abs = (abs_pose(), any::<i16>(), any::<i16>()).prop_map(|((qx, qy, h, parity), ux, uy)| {
-        ShipMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            ux,
-            uy,
-        }
-    });
+    let abs = (abs_pose(), any::<i16>(), any::<i16>())
+        .prop_map(|(pose, ux, uy)| ShipMotion::Absolute { pose, ux, uy });
     if keyframe {
         return abs.boxed();
     }
-    let res = (res_pose(), -65_535i32..=65_535, -65_535i32..=65_535).prop_map(
-        |((dqx, dqy, dh, parity), dux, duy)| ShipMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dux,
-            duy,
-        },
-    );
+    let res = (res_pose(), -65_535i32..=65_535, -65_535i32..=65_535)
+        .prop_map(|(pose, dux, duy)| ShipMotion::Residual { pose, dux, duy });
     prop_oneof![abs, res].boxed()
 }
 
 fn body_motion(keyframe: bool) -> BoxedStrategy<BodyMotion> {
     let abs =
-        (abs_pose(), 0u16..16_384).prop_map(|((qx, qy, h, parity), speed)| BodyMotion::Absolute {
-            qx,
-            qy,
-            h,
-            parity,
-            speed,
-        });
+        (abs_pose(), 0u16..16_384).prop_map(|(pose, speed)| BodyMotion::Absolute { pose, speed });
     if keyframe {
         return abs.boxed();
     }
-    let res = (res_pose(), -16_383i32..=16_383).prop_map(|((dqx, dqy, dh, parity), dspeed)| {
-        BodyMotion::Residual {
-            dqx,
-            dqy,
-            dh,
-            parity,
-            dspeed,
-        }
-    });
+    let res = (res_pose(), -16_383i32..=16_383)
+        .prop_map(|(pose, dspeed)| BodyMotion::Residual { pose, dspeed });
     prop_oneof![abs, res].boxed()
 }
 
@@ -279,7 +254,7 @@ struct OwnedWelcome {
     slot: u8,
     token: [u8; 16],
     tick: u32,
-    surface: SurfaceKind,
+    surface: SurfaceCode,
     rates: (u16, u16),
     max_players: u8,
     options: u8,
@@ -325,9 +300,9 @@ fn finite() -> impl Strategy<Value = f64> {
 
 fn server() -> impl Strategy<Value = OwnedServer> {
     let surface = prop_oneof![
-        Just(SurfaceKind::Torus),
-        Just(SurfaceKind::Elliptic),
-        Just(SurfaceKind::Genus2)
+        Just(SurfaceCode::TORUS),
+        Just(SurfaceCode::ELLIPTIC),
+        Just(SurfaceCode::GENUS2)
     ];
     let welcome = (
         role(),

@@ -189,7 +189,10 @@ impl Client {
                 slot: w.slot,
                 token: w.token,
                 tick: w.tick,
-                asm: Assembler::new(w.surface, u64::from(60 / w.snapshot_rate)),
+                asm: Assembler::new(
+                    kappa_net::surface_kind(w.surface),
+                    u64::from(60 / w.snapshot_rate),
+                ),
                 tables: BTreeMap::new(),
                 hashes: Vec::new(),
                 keyframes: 0,

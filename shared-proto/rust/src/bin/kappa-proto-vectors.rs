@@ -15,7 +15,6 @@
 use std::fmt::Write as _;
 use std::process::ExitCode;
 
-use kappa_geom::SurfaceKind;
 use kappa_proto::bits::BitWriter;
 use kappa_proto::consts::{MAX_SERVER_MESSAGE_BYTES, MSG_SNAPSHOT, Q};
 use kappa_proto::json::{
@@ -27,8 +26,8 @@ use kappa_proto::samples::{
 };
 use kappa_proto::{
     BodyMotion, BulletRecord, ClientMsg, DecodeError, EntityKind, Event, List, PlayerRecord,
-    RockRecord, RockSize, Role, RosterEntry, ServerMsg, ShipMotion, ShipRecord, SnapshotHeader,
-    Welcome, encode_snapshot_parts_vec,
+    PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, ServerMsg, ShipMotion,
+    ShipRecord, SnapshotHeader, SurfaceCode, Welcome, encode_snapshot_parts_vec,
 };
 use serde_json::{Value, json};
 
@@ -217,7 +216,7 @@ fn welcome<'a>(shapes: &'a [kappa_proto::Shape<'a>]) -> Welcome<'a> {
         slot: 3,
         token: *b"\x9a\x01\x22\x33\x44\x55\x66\x77\x88\x99\xaa\xbb\xcc\xdd\xee\xff",
         tick: 123_456,
-        surface: SurfaceKind::Genus2,
+        surface: SurfaceCode::GENUS2,
         tick_rate: 60,
         snapshot_rate: 30,
         max_players: 8,
@@ -359,7 +358,7 @@ fn build() -> Cases {
             role: Role::Spectator,
             slot: 0xFF,
             token: [0; 16],
-            surface: SurfaceKind::Torus,
+            surface: SurfaceCode::TORUS,
             max_players: 16,
             options: 0x03,
             constants: List::from_slice(&[]),
@@ -376,10 +375,12 @@ fn build() -> Cases {
             buttons: 0b0101,
             age: 0,
             motion: ShipMotion::Absolute {
-                qx: -Q,
-                qy: Q,
-                h: 2047,
-                parity: 1,
+                pose: QPose {
+                    qx: -Q,
+                    qy: Q,
+                    h: 2047,
+                    parity: 1,
+                },
                 ux: i16::MIN,
                 uy: i16::MAX,
             },
@@ -389,10 +390,12 @@ fn build() -> Cases {
             size: RockSize::Large,
             age: 120,
             motion: BodyMotion::Absolute {
-                qx: 12_345,
-                qy: -54_321,
-                h: 1024,
-                parity: 0,
+                pose: QPose {
+                    qx: 12_345,
+                    qy: -54_321,
+                    h: 1024,
+                    parity: 0,
+                },
                 speed: 16_383,
             },
         }],
@@ -401,10 +404,12 @@ fn build() -> Cases {
             owner: 15,
             age: 7,
             motion: BodyMotion::Absolute {
-                qx: 0,
-                qy: 0,
-                h: 0,
-                parity: 0,
+                pose: QPose {
+                    qx: 0,
+                    qy: 0,
+                    h: 0,
+                    parity: 0,
+                },
                 speed: 0,
             },
         }],
@@ -445,10 +450,12 @@ fn build() -> Cases {
             buttons: 0,
             age: 2,
             motion: ShipMotion::Residual {
-                dqx: -262_142,
-                dqy: 262_142,
-                dh: -1024,
-                parity: 1,
+                pose: PoseResidual {
+                    dqx: -262_142,
+                    dqy: 262_142,
+                    dh: -1024,
+                    parity: 1,
+                },
                 dux: -65_535,
                 duy: 65_535,
             },
@@ -458,10 +465,12 @@ fn build() -> Cases {
             size: RockSize::Small,
             age: 1,
             motion: BodyMotion::Residual {
-                dqx: -1,
-                dqy: 1,
-                dh: 1023,
-                parity: 0,
+                pose: PoseResidual {
+                    dqx: -1,
+                    dqy: 1,
+                    dh: 1023,
+                    parity: 0,
+                },
                 dspeed: -16_383,
             },
         }],
@@ -470,10 +479,12 @@ fn build() -> Cases {
             owner: 4,
             age: 0,
             motion: BodyMotion::Residual {
-                dqx: 0,
-                dqy: -2,
-                dh: -1,
-                parity: 0,
+                pose: PoseResidual {
+                    dqx: 0,
+                    dqy: -2,
+                    dh: -1,
+                    parity: 0,
+                },
                 dspeed: 16_383,
             },
         }],
@@ -497,10 +508,12 @@ fn build() -> Cases {
             buttons: 15,
             age: u32::MAX,
             motion: ShipMotion::Absolute {
-                qx: 0,
-                qy: 0,
-                h: 0,
-                parity: 0,
+                pose: QPose {
+                    qx: 0,
+                    qy: 0,
+                    h: 0,
+                    parity: 0,
+                },
                 ux: 0,
                 uy: 0,
             },
@@ -531,10 +544,12 @@ fn build() -> Cases {
                 buttons: (i % 16) as u8,
                 age: i,
                 motion: ShipMotion::Residual {
-                    dqx: i as i32 - 8,
-                    dqy: 8 - i as i32,
-                    dh: i as i16,
-                    parity: (i % 2) as u8,
+                    pose: PoseResidual {
+                        dqx: i as i32 - 8,
+                        dqy: 8 - i as i32,
+                        dh: i as i16,
+                        parity: (i % 2) as u8,
+                    },
                     dux: -(i as i32),
                     duy: i as i32,
                 },
