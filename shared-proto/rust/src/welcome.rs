@@ -67,7 +67,8 @@ pub struct Welcome<'a> {
     pub max_players: u8,
     /// Bit 0 PvP, bit 1 friendly fire; the other bits zero.
     pub options: u8,
-    /// The simulation constants in `kappa_sim::constants::WIRE_ORDER` order; finite, ≤ 255.
+    /// The simulation constants in wire order (SPEC §4.1; the server sends
+    /// `kappa_net::wire_constants()`); finite, ≤ 255.
     pub constants: List<'a, f64>,
     /// Outlines (ship, rock small/medium/large, bullet), ≤ 255 of ≤ 255 vertices each.
     pub shapes: List<'a, Shape<'a>>,
