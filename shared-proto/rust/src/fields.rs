@@ -71,6 +71,7 @@ pub fn check_name(name: &str) -> Result<(), DecodeError> {
     Ok(())
 }
 
+/// Read a length-prefixed name and check it ([`check_name`]).
 pub(crate) fn read_name<'a>(r: &mut BitReader<'a>) -> Result<&'a str, DecodeError> {
     let len = usize::from(r.read_u8()?);
     if len == 0 || len > MAX_NAME_BYTES {
@@ -82,12 +83,13 @@ pub(crate) fn read_name<'a>(r: &mut BitReader<'a>) -> Result<&'a str, DecodeErro
     Ok(name)
 }
 
+/// Write a name after checking it ([`check_name`]).
 pub(crate) fn write_name(w: &mut BitWriter<'_>, name: &str) -> Result<(), EncodeError> {
     check_name(name)?;
     w.write_str(name)
 }
 
-/// A slot number of a player, 0..=15.
+/// `slot` if it is a player's slot (0..=15), else [`DecodeError::BadValue`].
 pub(crate) fn check_slot(slot: u8) -> Result<u8, DecodeError> {
     if usize::from(slot) < MAX_PLAYERS_PER_MATCH {
         Ok(slot)
@@ -96,7 +98,7 @@ pub(crate) fn check_slot(slot: u8) -> Result<u8, DecodeError> {
     }
 }
 
-/// The 16 bytes of a token.
+/// Read the 16 bytes of a token.
 pub(crate) fn read_token(r: &mut BitReader<'_>) -> Result<Token, DecodeError> {
     let bytes = r.read_bytes(TOKEN_BYTES)?;
     let mut token = [0u8; TOKEN_BYTES];
