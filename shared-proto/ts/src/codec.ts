@@ -1,6 +1,7 @@
-// Encode and decode (mirror of shared-proto/rust/src/msg.rs and snapshot.rs). Decoders check fields
-// in wire order and throw a DecodeError for the first defect (SPEC §9), exactly as the Rust codec
-// does; encoders reject every value the decoder would reject (EncodeError INVALID naming it).
+// Encode and decode (mirror of shared-proto/rust/src/msg.rs, welcome.rs, events.rs, snapshot.rs and
+// motion.rs). Decoders check fields in wire order and throw a DecodeError for the first defect
+// (SPEC §9), exactly as the Rust codec does; encoders reject every value the decoder would reject
+// (EncodeError INVALID naming it).
 
 import { BitReader, BitWriter } from './bits';
 import * as C from './consts.generated';

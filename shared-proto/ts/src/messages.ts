@@ -1,6 +1,6 @@
-// The messages of SPEC §3–4 as discriminated unions (mirror of shared-proto/rust/src/msg.rs and
-// snapshot.rs). Field names follow the JSON form of SPEC §9; only `token` (bytes) and `hash`
-// (a u64) have richer types here than in JSON.
+// The messages of SPEC §3–4 as discriminated unions (mirror of shared-proto/rust/src/msg.rs with
+// fields.rs, welcome.rs, events.rs, snapshot.rs and motion.rs). Field names follow the JSON form
+// of SPEC §9; only `token` (bytes) and `hash` (a u64) have richer types here than in JSON.
 
 export const ROLES = ['player', 'spectator'] as const;
 export type Role = (typeof ROLES)[number];
