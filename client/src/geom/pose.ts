@@ -67,7 +67,7 @@ export function heading(g: Isometry): number {
 
 /**
  * Rust `Isometry::from_pose(k, a, θ, ε)` followed by `renormalized` (the dequantized pose of
- * SPEC §6.1, `kappa_proto::quant::pose_isometry`): `n = 1/√(1 + κ|a|²)`, `h = e^{iθ/2}`,
+ * SPEC §6.1, `kappa_net::quant::pose_isometry`): `n = 1/√(1 + κ|a|²)`, `h = e^{iθ/2}`,
  * `(h·n, (a·h̄)·n)`. Precondition: `1 + κ|a|² > 0` (a in the chart).
  */
 export function fromPoseInto(

@@ -139,7 +139,7 @@ export class Predictor {
 
   /**
    * The isometry of a quantized pose into `out`: `(α, β)` from `(a, θ)`, renormalised, reduced
-   * (`kappa_proto::quant::pose_isometry`). A pose outside the chart (κ < 0, |a| ≥ 1: only a
+   * (`kappa_net::quant::pose_isometry`). A pose outside the chart (κ < 0, |a| ≥ 1: only a
    * broken server sends one) comes out non-finite.
    */
   poseInto(q: QuantizedPose, out: MutIsometry): MutIsometry {
