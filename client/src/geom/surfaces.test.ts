@@ -20,7 +20,8 @@ import { distance, distanceFromOrigin, embed } from './metric';
 import { exp } from './motion';
 import { poseToIsometry } from './pose';
 import { ELLIPTIC, GENUS2, MAX_REDUCE_STEPS, SURFACE_NAMES, type Surface, TORUS, surface } from './surface';
-import { assertClose, assertCloseC, assertSameIsometry, assertTrue, seededRandom } from './test-support';
+import { assertClose, assertCloseC, assertSameIsometry, assertTrue } from './test-support';
+import { mulberry32 } from '../random';
 import { sinK, tanK } from './trig';
 
 const RUNS = { numRuns: 300 };
@@ -404,7 +405,7 @@ describe('reduction edge cases', () => {
 
 describe('interpolation across edges (the GEOMETRY.md §5 sweep)', () => {
   test('900 snapshot pairs starting near the sides: exact twist and midpoint, many crossings', () => {
-    const rnd = seededRandom(5);
+    const rnd = mulberry32(5);
     const uni = (lo: number, hi: number) => lo + (hi - lo) * rnd();
     const half = 2 ** -0.75;
     const rm = Math.sqrt(SQ2 - 1);

@@ -76,18 +76,3 @@ export function assertTrue(cond: boolean, what: string): void {
     throw new Error(what);
   }
 }
-
-/**
- * A small seeded PRNG (mulberry32) for deterministic sweeps: uniform doubles in [0, 1).
- * Example: `const rnd = seededRandom(7); rnd() // 0.…`
- */
-export function seededRandom(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}

@@ -25,21 +25,10 @@ import {
   SHIP_TURN_RATE,
   TICK,
 } from '../content.generated';
+import { mulberry32 } from '../random';
 
 /** The server's outlines (kappa-net `shapes()`, SPEC §4.1), as fractions of the radius. */
 export const STANDARD_SHAPES: readonly (readonly [number, number])[][] = SHAPES.map((s) => s.map(([x, y]) => [x / 127, y / 127] as const));
-
-/** A small deterministic PRNG (mulberry32). */
-export function mulberry32(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 interface Body {
   id: number;
