@@ -12,7 +12,10 @@
  *                  on the geometry kernel (`src/geom`, written in Rust's operation order).
  * - `table`      — `Table`, `Assembler` (mirror of `kappa_net::Assembler`).
  * - `clock`      — RTT (EWMA) and the server-tick estimate.
- * - `session`    — `Session`: the protocol state machine over an abstract `Transport`.
+ * - `transport`  — `Transport`, `TransportSink`, `Dialer`: a connection as the session sees it.
+ * - `problem`    — `SessionProblem`: why a session stopped, with the SPEC §5 code names.
+ * - `inputs`     — `InputLead`, `InputQueue`: the input lead and the unacknowledged input run.
+ * - `session`    — `Session`: the protocol state machine (connect, join, rejoin, messages, pings).
  * - `match-view` — `NetMatchView`: remote entities delayed and blended, own ship predicted.
  * - `ws`         — the WebSocket transport and `connect` (the only DOM-dependent module).
  *
@@ -27,18 +30,13 @@ export { Assembler, HISTORY, computeTableCrc, describeApplyError, needsKeyframe 
 export type { ApplyError, PushResult, Table } from './table';
 export type { RefBody, Reference } from './reference';
 export { RttEstimator, ServerClock } from './clock';
-export { CODE_NAMES, Session, codeName, describeProblem } from './session';
-export type {
-  BackoffOptions,
-  Dialer,
-  SessionListener,
-  SessionOptions,
-  SessionProblem,
-  SessionState,
-  SessionStatus,
-  Transport,
-  TransportSink,
-} from './session';
+export type { Dialer, Transport, TransportSink } from './transport';
+export { CODE_NAMES, codeName, describeProblem } from './problem';
+export type { SessionProblem } from './problem';
+export { DEFAULT_RTT_MS, INPUT_HISTORY_TICKS, INPUT_MARGIN_TICKS, InputLead, InputQueue, LEAD_MAX_SLEW, targetLead } from './inputs';
+export type { PendingInput } from './inputs';
+export { Session } from './session';
+export type { BackoffOptions, SessionListener, SessionOptions, SessionState, SessionStatus } from './session';
 export { NetMatchView } from './match-view';
 export type { MatchViewOptions } from './match-view';
 export { WebSocketTransport, connect, matchSocketUrl } from './ws';

@@ -8,7 +8,8 @@ import type { ClientMsg, Input, ServerMsg, ShipRecord, Snapshot } from 'kappa-pr
 import { surface } from '../geom/surface';
 import { Predictor, constantsFromWire } from './predict';
 import { Session } from './session';
-import type { Dialer, SessionState, TransportSink } from './session';
+import type { SessionState } from './session';
+import type { Dialer, TransportSink } from './transport';
 import { computeTableCrc } from './table';
 import type { Reference } from './reference';
 import { SHAPES, WIRE_CONSTANTS } from '../content.generated';

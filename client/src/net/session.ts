@@ -11,27 +11,22 @@
  * Inputs (players): one per server tick, for the tick `estimated server tick + lead`, the lead
  * adapting to RTT/2 + `INPUT_MARGIN_TICKS`; every input not yet acknowledged (`input_ack` of
  * the snapshots) is repeated in each `Input`, at most `MAX_INPUTS_PER_MESSAGE` (SPEC §3).
+ *
+ * ## Layout
+ * - here: `Session` — the connection lifecycle (dial, Join, Welcome, backoff and rejoin, final
+ *   problems), the incoming messages (Welcome, Snapshot → `Assembler` → Ack, Pong → RTT and
+ *   server clock), pings and the timers of `update()`.
+ * - `transport.ts`: `Transport`, `TransportSink`, `Dialer` (what a connection looks like to it).
+ * - `problem.ts`: `SessionProblem` and the SPEC §5 code names.
+ * - `inputs.ts`: `InputLead` and `InputQueue` (the lead, the unacknowledged run, the history).
+ * - `clock.ts`: `RttEstimator`, `ServerClock`.
  */
 
 import {
   ACK_INTERVAL_SNAPSHOTS,
   ERR_BAD_MESSAGE,
-  ERR_BAD_NAME,
-  ERR_BAD_TOKEN,
-  ERR_FLOOD,
   ERR_JOIN_EXPECTED,
-  ERR_MATCH_FULL,
-  ERR_NOT_ALLOWED,
-  ERR_OVERSIZE,
-  ERR_SERVER_FULL,
-  ERR_UNKNOWN_MATCH,
-  ERR_UNKNOWN_TYPE,
-  ERR_VERSION_MISMATCH,
-  KICK_MATCH_ENDED,
-  KICK_REPLACED,
-  KICK_SHUTTING_DOWN,
   KICK_TIMEOUT,
-  MAX_INPUTS_PER_MESSAGE,
   PROTOCOL_VERSION,
   TOKEN_BYTES,
   DecodeError,
@@ -44,42 +39,17 @@ import type { ClientMsg, Events, Role, Roster, ServerMsg, Snapshot, Welcome } fr
 import { TICKS_PER_SECOND } from '../content.generated';
 import { surface as surfaceOf } from '../geom/surface';
 import { RttEstimator, ServerClock } from './clock';
+import { InputLead, InputQueue, targetLead } from './inputs';
+import type { PendingInput } from './inputs';
 import { Predictor, constantsFromWire } from './predict';
 import { Assembler, needsKeyframe } from './table';
 import type { ApplyError, Table } from './table';
+import { codeName } from './problem';
+import type { SessionProblem } from './problem';
+import type { Dialer, Transport, TransportSink } from './transport';
 import type { ConnectionStateName } from './view';
 
-/** Sends bytes to the server; `close` ends the connection (no callbacks needed after it). */
-export interface Transport {
-  send(bytes: Uint8Array): void;
-  close(): void;
-}
-
-/** What a transport reports, for one connection attempt. */
-export interface TransportSink {
-  /** The connection is open. */
-  opened(): void;
-  /** One binary message from the server. */
-  received(bytes: Uint8Array): void;
-  /** The connection is gone (or never opened). */
-  closed(reason: string): void;
-}
-
-/** Opens a connection that reports to `sink` (called again for every reconnect). */
-export type Dialer = (sink: TransportSink) => Transport;
-
 export type SessionState = ConnectionStateName;
-
-/** Why the session stopped or had to reconnect, as the UI shows it. */
-export interface SessionProblem {
-  /** `error`/`kick`: a server message; `local`: detected here. */
-  readonly source: 'error' | 'kick' | 'local';
-  /** The SPEC §5 code (local problems: the closest code, 0 for a plain drop). */
-  readonly code: number;
-  /** The SPEC §5 name (`MATCH_FULL`, `REPLACED`, …) or a local one (`DROPPED`, `UNREACHABLE`, `SILENT`). */
-  readonly name: string;
-  readonly text: string;
-}
 
 export interface SessionStatus {
   readonly state: SessionState;
@@ -98,40 +68,6 @@ export interface SessionListener {
   events?(e: Events, nowMs: number): void;
   status?(s: SessionStatus): void;
 }
-
-/** Names of the SPEC §5 codes. */
-export const CODE_NAMES: Readonly<Record<number, string>> = {
-  [ERR_BAD_MESSAGE]: 'BAD_MESSAGE',
-  [ERR_UNKNOWN_TYPE]: 'UNKNOWN_TYPE',
-  [ERR_VERSION_MISMATCH]: 'VERSION_MISMATCH',
-  [ERR_OVERSIZE]: 'OVERSIZE',
-  [ERR_NOT_ALLOWED]: 'NOT_ALLOWED',
-  [ERR_BAD_TOKEN]: 'BAD_TOKEN',
-  [ERR_FLOOD]: 'FLOOD',
-  [ERR_MATCH_FULL]: 'MATCH_FULL',
-  [ERR_UNKNOWN_MATCH]: 'UNKNOWN_MATCH',
-  [ERR_BAD_NAME]: 'BAD_NAME',
-  [ERR_SERVER_FULL]: 'SERVER_FULL',
-  [ERR_JOIN_EXPECTED]: 'JOIN_EXPECTED',
-  [KICK_SHUTTING_DOWN]: 'SHUTTING_DOWN',
-  [KICK_MATCH_ENDED]: 'MATCH_ENDED',
-  [KICK_REPLACED]: 'REPLACED',
-  [KICK_TIMEOUT]: 'TIMEOUT',
-};
-
-/** The SPEC §5 name of a code; `CODE_<n>` for an unknown one. */
-export function codeName(code: number): string {
-  return CODE_NAMES[code] ?? `CODE_${code}`;
-}
-
-/** Inputs are sent this many ticks earlier than RTT/2 alone asks (jitter margin). */
-export const INPUT_MARGIN_TICKS = 2;
-/** The lead assumed before the first RTT sample: 100 ms of RTT. */
-export const DEFAULT_RTT_MS = 100;
-/** The lead changes by at most this many ticks per tick (smooth input timing). */
-export const LEAD_MAX_SLEW = 0.05;
-/** Input buttons kept for client-side prediction, ticks. */
-export const INPUT_HISTORY_TICKS = 512;
 
 export interface BackoffOptions {
   /** First retry delay, ms. Example: 250. */
@@ -161,11 +97,6 @@ export interface SessionOptions {
 }
 
 const DEFAULT_BACKOFF: BackoffOptions = { baseMs: 250, maxMs: 8000, maxAttempts: 10 };
-
-interface PendingInput {
-  readonly tick: number;
-  readonly buttons: number;
-}
 
 /** The client protocol state machine. */
 export class Session {
@@ -201,19 +132,13 @@ export class Session {
   private latestTable: Table | null = null;
   private readonly rtt = new RttEstimator();
   private clock: ServerClock | null = null;
-  private leadTicks = Number.NaN;
-  private lastLeadMs = Number.NaN;
+  private readonly inputLead = new InputLead();
 
   private nextNonce = 1;
   private readonly pings = new Map<number, number>();
   private nextPingMs = 0;
 
-  private buttonsHeld = 0;
-  private buttonsLatched = 0;
-  private seq = 0;
-  private lastInputTick: number | null = null;
-  private unacked: PendingInput[] = [];
-  private readonly history = new Map<number, number>();
+  private readonly inputs = new InputQueue();
 
   /** Diagnostics: keyframes asked for (`Ack 0`), tables completed, last apply error. */
   keyframeRequests = 0;
@@ -290,7 +215,7 @@ export class Session {
 
   /** The input lead, ticks (NaN before the Welcome). */
   get lead(): number {
-    return this.leadTicks;
+    return this.inputLead.value;
   }
 
   /**
@@ -303,27 +228,28 @@ export class Session {
 
   /** The tick this client's inputs are for now: server time + lead (fractional). */
   clientTime(nowMs: number): number {
-    return this.serverTime(nowMs) + (Number.isNaN(this.leadTicks) ? this.targetLead() : this.leadTicks);
+    const lead = this.inputLead.value;
+    return this.serverTime(nowMs) + (Number.isNaN(lead) ? this.targetLead() : lead);
   }
 
   /** The buttons this client sent for `tick`, or null if none (prediction history). */
   inputAt(tick: number): number | null {
-    return this.history.get(tick) ?? null;
+    return this.inputs.inputAt(tick);
   }
 
   /** The buttons held now (the likely input of the ticks not yet sent). */
   get buttons(): number {
-    return this.buttonsHeld | this.buttonsLatched;
+    return this.inputs.buttons;
   }
 
   /** The newest tick an input was generated for (null: none yet on this connection). */
   get newestInputTick(): number | null {
-    return this.lastInputTick;
+    return this.inputs.newestTick;
   }
 
   /** Inputs not yet acknowledged (oldest first). */
   get pendingInputs(): readonly PendingInput[] {
-    return this.unacked;
+    return this.inputs.pending;
   }
 
   subscribe(l: SessionListener): () => void {
@@ -344,13 +270,12 @@ export class Session {
 
   /** The buttons held from now on (bits: 0 left, 1 right, 2 thrust, 3 fire). */
   setButtons(bits: number): void {
-    this.buttonsHeld = bits & 0x0f;
-    this.buttonsLatched |= this.buttonsHeld;
+    this.inputs.setButtons(bits);
   }
 
   /** Buttons pressed briefly: they count for the next input tick even if released before it. */
   press(bits: number): void {
-    this.buttonsLatched |= bits & 0x0f;
+    this.inputs.press(bits);
   }
 
   /** Leave: close the connection, no reconnect. */
@@ -363,7 +288,7 @@ export class Session {
   update(): void {
     const now = this.now();
     this.clock?.advance(now);
-    this.advanceLead(now);
+    this.inputLead.advance(now, this.rtt.srttMs, this.tickRate);
     switch (this.stateValue) {
       case 'reconnecting':
         if (this.retryAt !== null && now >= this.retryAt) {
@@ -487,10 +412,8 @@ export class Session {
     this.latestTable = null;
     this.clock?.reset();
     this.pings.clear();
-    this.unacked = [];
-    this.lastInputTick = null;
-    this.history.clear();
-    this.leadTicks = Number.NaN;
+    this.inputs.reset();
+    this.inputLead.reset();
   }
 
   private setState(state: SessionState, problem: SessionProblem | null): void {
@@ -594,8 +517,7 @@ export class Session {
     const sample = now - this.joinSentMs;
     this.rtt.sample(sample);
     this.clock.observe(w.tick, now, sample / 2);
-    this.leadTicks = this.targetLead();
-    this.lastLeadMs = now;
+    this.inputLead.start(this.targetLead(), now);
     this.attemptValue = 0;
     this.setState('live', null);
     for (const l of this.listeners) l.welcome?.(w, rejoined);
@@ -630,9 +552,7 @@ export class Session {
     if (this.latestTable === null || t.tick > this.latestTable.tick) {
       this.latestTable = t;
     }
-    if (t.inputAck > 0) {
-      this.unacked = this.unacked.filter((i) => i.tick > t.inputAck);
-    }
+    this.inputs.acknowledge(t.inputAck);
     for (const l of this.listeners) l.table?.(t, now);
   }
 
@@ -659,57 +579,17 @@ export class Session {
     this.send({ type: 'Ping', nonce });
   }
 
+  /** The lead the session aims for now (RTT/2 + margin), ticks. */
   private targetLead(): number {
-    const rtt = Number.isNaN(this.rtt.srttMs) ? DEFAULT_RTT_MS : this.rtt.srttMs;
-    return rtt / 2 / (1000 / this.tickRate) + INPUT_MARGIN_TICKS;
+    return targetLead(this.rtt.srttMs, this.tickRate);
   }
 
-  /** Move the lead toward RTT/2 + margin, by at most 5 % of the time since the last call. */
-  private advanceLead(nowMs: number): void {
-    if (Number.isNaN(this.leadTicks)) return;
-    const dt = Math.max(0, nowMs - this.lastLeadMs);
-    this.lastLeadMs = Math.max(this.lastLeadMs, nowMs);
-    const max = (LEAD_MAX_SLEW * dt) / (1000 / this.tickRate);
-    const diff = this.targetLead() - this.leadTicks;
-    this.leadTicks += Math.min(max, Math.max(-max, diff));
-  }
-
+  /** The inputs up to the client's tick, sent with the unacknowledged run (players, `live`). */
   private generateInputs(now: number): void {
     if (this.clock === null || !this.clock.ready) return;
     const target = Math.floor(this.clientTime(now));
     if (!Number.isFinite(target)) return;
-    const last = this.lastInputTick;
-    if (last !== null && target <= last) return;
-    const first = last === null ? target : Math.max(last + 1, target - MAX_INPUTS_PER_MESSAGE + 1);
-    if (last === null || first !== last + 1) {
-      // A gap (first input, or a stall): the repeated run must be consecutive.
-      this.unacked = [];
-    }
-    for (let t = first; t <= target; t++) {
-      const b = this.buttonsHeld | this.buttonsLatched;
-      this.buttonsLatched = 0;
-      this.seq = (this.seq + 1) >>> 0;
-      this.unacked.push({ tick: t, buttons: b });
-      this.history.set(t, b);
-    }
-    this.lastInputTick = target;
-    if (this.unacked.length > MAX_INPUTS_PER_MESSAGE) {
-      this.unacked = this.unacked.slice(this.unacked.length - MAX_INPUTS_PER_MESSAGE);
-    }
-    for (const t of this.history.keys()) {
-      if (t > target - INPUT_HISTORY_TICKS) break;
-      this.history.delete(t);
-    }
-    this.send({
-      type: 'Input',
-      seq: this.seq,
-      tick: target,
-      buttons: this.unacked.map((i) => i.buttons),
-    });
+    const input = this.inputs.generate(target);
+    if (input !== null) this.send(input);
   }
-}
-
-/** A readable one-line description of a problem (for logs and the UI). */
-export function describeProblem(p: SessionProblem): string {
-  return p.text === '' ? p.name : `${p.name}: ${p.text}`;
 }

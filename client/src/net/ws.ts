@@ -8,8 +8,10 @@ import { fromHex } from 'kappa-proto';
 import type { Role } from 'kappa-proto';
 import { NetMatchView } from './match-view';
 import type { MatchViewOptions } from './match-view';
-import { Session, describeProblem } from './session';
-import type { SessionOptions, Transport, TransportSink } from './session';
+import { describeProblem } from './problem';
+import { Session } from './session';
+import type { SessionOptions } from './session';
+import type { Transport, TransportSink } from './transport';
 import type { MatchView } from './view';
 
 /** How often the session's timers run, ms (inputs are per 16.7 ms tick). */

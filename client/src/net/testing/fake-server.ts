@@ -35,7 +35,7 @@ import {
   positionInto,
 } from '../../geom';
 import { Predictor, constantsFromWire } from '../predict';
-import type { Dialer, Transport, TransportSink } from '../session';
+import type { Dialer, Transport, TransportSink } from '../transport';
 import { computeTableCrc } from '../table';
 import type { Reference } from '../table';
 import { DEFAULT_LIVES, MAX_PLAYERS, SHAPES, TICKS_PER_SECOND, WIRE_CONSTANTS } from '../../content.generated';
