@@ -1,10 +1,11 @@
 // The generated game content (content.generated.ts, from kappa-net's codegen) read by the client's
 // own decoders: the named constants are what `constantsFromWire` finds in the wire array, the κ
-// map agrees with the kernel's generated surface data, and the outlines fit the Welcome's codec.
+// map agrees with the kernel's generated surface data, the codec's surface names (kappa-proto's
+// `SURFACES`, by wire code) are the kernel's, and the outlines fit the Welcome's codec.
 
 import { describe, expect, it } from 'vitest';
-import { PROTOCOL_VERSION, decodeServerMsg, serverMsgBytes } from 'kappa-proto';
-import type { Welcome } from 'kappa-proto';
+import { PROTOCOL_VERSION, SURFACES as WIRE_SURFACES, decodeServerMsg, serverMsgBytes } from 'kappa-proto';
+import type { SurfaceName as WireSurfaceName, Welcome } from 'kappa-proto';
 import {
   BULLET_RADIUS,
   BULLET_RANGE,
@@ -23,7 +24,7 @@ import {
   surfaceOfKappa,
 } from './content.generated';
 import { SURFACES } from './geom/surfaces.generated';
-import { SURFACE_NAMES } from './geom/surface';
+import { SURFACE_NAMES, type SurfaceName } from './geom/surface';
 import { constantsFromWire } from './net/predict';
 
 describe('the generated game content', () => {
@@ -53,6 +54,13 @@ describe('the generated game content', () => {
     for (const k of [0.5, -0.5, 0.999, 2, Number.NaN]) {
       expect(surfaceOfKappa(k)).toBeNull();
     }
+  });
+
+  it('names the same surfaces in the codec as in the kernel', () => {
+    // Both conversions type-check only if the two name types are the same union.
+    const toKernel = (n: WireSurfaceName): SurfaceName => n;
+    const toWire = (n: SurfaceName): WireSurfaceName => n;
+    expect(WIRE_SURFACES.map(toKernel).sort()).toEqual(SURFACE_NAMES.map(toWire).sort());
   });
 
   it('holds outlines the Welcome codec carries unchanged', () => {

@@ -58,8 +58,8 @@ export const REDUCE_OVERFLOW = -2;
 
 export type SurfaceName = SurfaceData['name'];
 
-/** The surface names, in the order of `SURFACES`. */
-export const SURFACE_NAMES = ['torus', 'elliptic', 'genus2'] as const satisfies readonly SurfaceName[];
+/** The surface names, in the order of the generated `SURFACES` (the order the lobby lists them in). */
+export const SURFACE_NAMES: readonly SurfaceName[] = Object.values(SURFACES).map((s) => s.name);
 
 /** One side of D: `n·X(z)` is `sin_κ` of the signed distance to it (> 0 beyond the side). */
 export interface Side {

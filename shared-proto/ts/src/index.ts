@@ -3,7 +3,8 @@
 // Layout (mirror of the Rust crate shared-proto/rust):
 // - consts.generated.ts: every protocol constant (generated from consts.rs; do not edit).
 // - bits.ts: BitReader/BitWriter (SPEC §7) and every byte field.
-// - messages.ts: ClientMsg / ServerMsg discriminated unions (SPEC §3–4).
+// - messages.ts: the named byte fields (names by generated code: ROLES, SURFACES, …) and the
+//   ClientMsg / ServerMsg discriminated unions (SPEC §3–4).
 // - codec.ts: decode (throws DecodeError only) and encode into a caller's Uint8Array.
 // - quant.ts: quantization of poses and velocities (SPEC §6).
 // - crc.ts: the table CRC (SPEC §6.4).

@@ -1,18 +1,63 @@
 // The messages of SPEC §3–4 as discriminated unions (mirror of shared-proto/rust/src/msg.rs and
 // snapshot.rs). Field names follow the JSON form of SPEC §9; only `token` (bytes) and `hash`
 // (a u64) have richer types here than in JSON.
+//
+// The byte fields with named values (role, surface, rock size, entity kind) take their codes from
+// the generated constants (consts.rs); here each code gets its name, the JSON form's string
+// (SPEC §9, as in shared-proto/rust/src/json.rs), and `byCode` turns that into the wire-order
+// list the codec indexes. The client checks the surface names against its generated kernel data.
 
-export const ROLES = ['player', 'spectator'] as const;
-export type Role = (typeof ROLES)[number];
+import {
+  ENTITY_BULLET,
+  ENTITY_ROCK,
+  ENTITY_SHIP,
+  ROCK_LARGE,
+  ROCK_MEDIUM,
+  ROCK_SMALL,
+  ROLE_PLAYER,
+  ROLE_SPECTATOR,
+  SURFACE_ELLIPTIC,
+  SURFACE_GENUS2,
+  SURFACE_TORUS,
+} from './consts.generated';
 
-export const SURFACES = ['torus', 'elliptic', 'genus2'] as const;
-export type SurfaceName = (typeof SURFACES)[number];
+/**
+ * The names of `codes` indexed by their code: `byCode({ a: 1, b: 0 })` is `['b', 'a']`. The codes
+ * must be 0..n−1 (SPEC §3–4 numbers every such field from 0), else it throws.
+ */
+export function byCode<N extends string>(codes: { readonly [K in N]: number }): readonly N[] {
+  const names = Object.keys(codes) as N[];
+  const list: N[] = [];
+  for (const name of names) list[codes[name]] = name;
+  if (list.length !== names.length || names.some((n) => list[codes[n]] !== n)) {
+    throw new Error(`codes are not 0..${names.length - 1}: ${JSON.stringify(codes)}`);
+  }
+  return list;
+}
 
-export const ROCK_SIZES = ['small', 'medium', 'large'] as const;
-export type RockSize = (typeof ROCK_SIZES)[number];
+/** `role` codes by name. */
+export const ROLE_CODES = { player: ROLE_PLAYER, spectator: ROLE_SPECTATOR } as const;
+export type Role = keyof typeof ROLE_CODES;
+/** The roles in wire order (index = code). */
+export const ROLES: readonly Role[] = byCode(ROLE_CODES);
 
-export const ENTITY_KINDS = ['ship', 'rock', 'bullet'] as const;
-export type EntityKind = (typeof ENTITY_KINDS)[number];
+/** `surface` codes by name (the names of kappa-geom's surfaces). */
+export const SURFACE_CODES = { torus: SURFACE_TORUS, elliptic: SURFACE_ELLIPTIC, genus2: SURFACE_GENUS2 } as const;
+export type SurfaceName = keyof typeof SURFACE_CODES;
+/** The surfaces in wire order (index = code). */
+export const SURFACES: readonly SurfaceName[] = byCode(SURFACE_CODES);
+
+/** Rock `size` codes by name. */
+export const ROCK_SIZE_CODES = { small: ROCK_SMALL, medium: ROCK_MEDIUM, large: ROCK_LARGE } as const;
+export type RockSize = keyof typeof ROCK_SIZE_CODES;
+/** The rock sizes in wire order (index = code). */
+export const ROCK_SIZES: readonly RockSize[] = byCode(ROCK_SIZE_CODES);
+
+/** `entity_kind` codes by name. */
+export const ENTITY_KIND_CODES = { ship: ENTITY_SHIP, rock: ENTITY_ROCK, bullet: ENTITY_BULLET } as const;
+export type EntityKind = keyof typeof ENTITY_KIND_CODES;
+/** The entity kinds in wire order (index = code). */
+export const ENTITY_KINDS: readonly EntityKind[] = byCode(ENTITY_KIND_CODES);
 
 // ---- Client → server (SPEC §3)
 

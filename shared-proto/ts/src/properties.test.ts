@@ -8,6 +8,7 @@ import { clientMsgBytes, decodeClientMsg, decodeServerMsg, encodeServerMsg, name
 import { MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, Q } from './consts.generated';
 import { DecodeError, EncodeError } from './errors';
 import { fromHex, messageToJson } from './json';
+import { ENTITY_KINDS, ROCK_SIZES, ROLES, SURFACES } from './messages';
 import type {
   BodyMotion,
   BulletRecord,
@@ -25,7 +26,7 @@ const u32 = fc.nat({ max: 0xffff_ffff });
 const u16 = fc.nat({ max: 0xffff });
 const slot = fc.nat({ max: 15 });
 const token = fc.uint8Array({ minLength: 16, maxLength: 16 });
-const role = fc.constantFrom('player' as const, 'spectator' as const);
+const role = fc.constantFrom(...ROLES);
 const name = fc
   .string({ unit: fc.constantFrom('a', 'Z', '0', '_', '-', ' ', 'é', '✈', 'κ', '名'), minLength: 1, maxLength: 8 })
   .filter((s) => nameDefect(s) === null);
@@ -93,7 +94,7 @@ const snapshot: fc.Arbitrary<Snapshot> = fc.boolean().chain((keyframe) => {
   const rocks = withIds(
     30,
     fc
-      .tuple(fc.record({ size: fc.constantFrom('small' as const, 'medium' as const, 'large' as const), age }), bodyMotion(keyframe))
+      .tuple(fc.record({ size: fc.constantFrom(...ROCK_SIZES), age }), bodyMotion(keyframe))
       .map(([a, b]) => ({ ...a, ...b })),
   ) as fc.Arbitrary<RockRecord[]>;
   const bullets = withIds(
@@ -128,7 +129,7 @@ const snapshot: fc.Arbitrary<Snapshot> = fc.boolean().chain((keyframe) => {
 });
 
 const event: fc.Arbitrary<GameEvent> = fc.oneof(
-  fc.record({ kind: fc.constant('spawn' as const), id: u32, entityKind: fc.constantFrom('ship' as const, 'rock' as const, 'bullet' as const) }),
+  fc.record({ kind: fc.constant('spawn' as const), id: u32, entityKind: fc.constantFrom(...ENTITY_KINDS) }),
   fc.record({ kind: fc.constant('destroy' as const), id: u32 }),
   fc.record({ kind: fc.constant('split' as const), parent: u32, a: u32, b: u32 }),
   fc.record({ kind: fc.constant('death' as const), slot, by: fc.oneof(slot, fc.constant(0xff)) }),
@@ -157,7 +158,7 @@ const serverMsg: fc.Arbitrary<ServerMsg> = fc.oneof(
       slot,
       token,
       tick: u32,
-      surface: fc.constantFrom('torus' as const, 'elliptic' as const, 'genus2' as const),
+      surface: fc.constantFrom(...SURFACES),
       tickRate: u16,
       snapshotRate: u16,
       maxPlayers: fc.integer({ min: 1, max: 16 }),
