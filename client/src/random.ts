@@ -5,7 +5,10 @@
  * Not for anything secret (rejoin tokens come from the server).
  */
 
-/** A mulberry32 generator seeded with `seed` (taken mod 2³²). Example: `const rnd = mulberry32(7); rnd() // 0.…` */
+/**
+ * A mulberry32 generator seeded with `seed` (taken mod 2³²).
+ * Example: `const rnd = mulberry32(7); rnd() // 0.0117…`
+ */
 export function mulberry32(seed: number): () => number {
   let a = seed >>> 0;
   return () => {

@@ -54,7 +54,10 @@ export class InputLead {
     this.ticks = Number.NaN;
   }
 
-  /** Move toward `targetLead(srttMs, tickRate)` by at most `LEAD_MAX_SLEW` of the time since the last call. */
+  /**
+   * Move toward `targetLead(srttMs, tickRate)`, by at most `LEAD_MAX_SLEW` ticks per tick of the
+   * time since the last call.
+   */
   advance(nowMs: number, srttMs: number, tickRate: number): void {
     if (Number.isNaN(this.ticks)) return;
     const dt = Math.max(0, nowMs - this.lastMs);

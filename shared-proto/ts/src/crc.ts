@@ -1,7 +1,7 @@
 // The table CRC (SPEC §6.4): CRC-32/ISO-HDLC of the canonical table encoding.
 
 import { BitWriter } from './bits';
-import { writeCanonicalTable } from './codec';
+import { writeCanonicalTable } from './snapshot';
 import { EncodeError } from './errors';
 import type { BulletRecord, RockRecord, ShipRecord } from './messages';
 

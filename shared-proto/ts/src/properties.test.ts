@@ -4,7 +4,8 @@
 import fc from 'fast-check';
 import { describe, expect, it } from 'vitest';
 import vectors from '../../vectors/proto.json';
-import { clientMsgBytes, decodeClientMsg, decodeServerMsg, encodeServerMsg, nameDefect, serverMsgBytes } from './codec';
+import { clientMsgBytes, decodeClientMsg, decodeServerMsg, encodeServerMsg, serverMsgBytes } from './codec';
+import { nameDefect } from './fields';
 import { MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, Q } from './consts.generated';
 import { DecodeError, EncodeError } from './errors';
 import { fromHex, messageToJson } from './json';
