@@ -231,7 +231,7 @@ pub struct Bot {
     rtts: std::collections::VecDeque<f64>,
     /// The `(tick, hash)` pairs the snapshots carried (SPEC §4.3: once a second).
     pub hashes: Vec<(u64, u64)>,
-    /// Counters.
+    /// What the session counted: messages, bytes, snapshot tables, decode and apply errors.
     pub stats: BotStats,
     /// When the session ended and how (`None` while it runs).
     pub ended: Option<(End, Instant)>,

@@ -264,7 +264,7 @@ pub struct Report {
 /// What was run.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct RunInfo {
-    /// Matches.
+    /// Matches the soak created.
     pub matches: u32,
     /// Player bots per match.
     pub bots_per_match: u32,
@@ -284,7 +284,7 @@ pub struct RunInfo {
     pub child_server: bool,
 }
 
-/// Replays.
+/// The replays the run's matches wrote: how many were expected, found and re-run, and the ticks re-run.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
 pub struct ReplayFigures {
     /// Matches created (each must write one).

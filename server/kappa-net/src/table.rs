@@ -48,7 +48,7 @@ pub enum RefBody {
 pub struct Reference {
     /// The tick the state is for (a snapshot tick).
     pub anchor: u64,
-    /// Pose.
+    /// The quantized pose at the anchor tick (SPEC §6.1).
     pub pose: QPose,
     /// Kind and kind-specific fields.
     pub body: RefBody,

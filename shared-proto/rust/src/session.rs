@@ -51,7 +51,7 @@ pub enum Action<'a> {
     },
     /// Answer with `Pong { nonce }`.
     Ping {
-        /// Echoed.
+        /// The client's nonce, sent back unchanged in the `Pong`.
         nonce: u32,
     },
     /// Nothing to do (a control frame, or a message while waiting for admission that is

@@ -143,7 +143,7 @@ pub struct PlayerRecord {
     pub lives: u8,
     /// Whether the ship is in play.
     pub alive: bool,
-    /// Score.
+    /// Points scored so far in the match.
     pub score: u32,
 }
 

@@ -63,9 +63,9 @@ pub(crate) enum Call {
 /// A call and when it arrived.
 #[derive(Clone, Debug)]
 pub(crate) struct Recorded {
-    /// When.
+    /// When the stub received it.
     pub(crate) at: Instant,
-    /// What.
+    /// The SDK call and its arguments.
     pub(crate) call: Call,
 }
 
