@@ -158,6 +158,9 @@ export class App {
     if (state === 'closed') {
       this.showStatus(`Disconnected${why}. Reload the page to rejoin.`);
     } else if (state === 'reconnecting') {
+      // A rejoin is under way, even if no frame sampled the live state before the drop (a busy
+      // machine): the dialling that follows keeps the reason and the attempt on the line.
+      this.wasLive = true;
       const secs = c !== undefined && c.retryInMs !== null ? Math.ceil(c.retryInMs / 1000) : 0;
       this.showStatus(`Connection lost${why} — rejoining ${secs > 0 ? `in ${secs} s` : 'now'}${attempt}…`);
     } else if (this.wasLive && state === 'live') {
