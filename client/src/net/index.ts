@@ -40,6 +40,10 @@ export type {
   TransportSink,
 } from './session';
 export { NetMatchView } from './match-view';
+export { FEEDBACK_CAPACITY, FeedbackQueue, copyFeedbackEvent, newFeedbackEvent } from './feedback';
+export type { FeedbackEvent, FeedbackKind } from './feedback';
+export { EventTranslator, KILLED_BY_ROCK, pathLeavesDomain } from './events';
+export type { TrackLookup } from './events';
 export type { MatchViewOptions } from './match-view';
 export { WebSocketTransport, connect, matchSocketUrl } from './ws';
 export type { ConnectOptions, NetClient } from './ws';

@@ -13,6 +13,9 @@
  *
  * Per frame, `entities` evaluates into pooled objects with the kernel's allocation-free forms
  * (`src/geom`: `interpolateInto`, `nearestLiftInto`, `reducePoseInPlace`): no allocation.
+ *
+ * Game events become feedback events (events.ts, feedback.ts) located with the tracks' poses at
+ * the event tick, held until the display tick reaches them: `drainFeedback`.
  */
 
 import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
@@ -21,6 +24,8 @@ import { type ShipState, copyShipState, newShipState } from '../geom/integrate';
 import { advanceInto, interpolateInto, relativeTwistInto, smoothstep } from '../geom/interpolate';
 import { type Isometry, type MutIsometry, copyIsometry, newIsometry } from '../geom/isometry';
 import { type MutTwist, newTwist } from '../geom/motion';
+import { type FeedbackEvent, FeedbackQueue } from './feedback';
+import { EventTranslator, type TrackLookup, pathLeavesDomain } from './events';
 import type { SurfaceName } from '../geom/surface';
 import type { Predictor } from './predict';
 import type { Reference } from './reference';
@@ -77,6 +82,8 @@ interface Track {
   readonly id: number;
   readonly kind: EntityKindName;
   readonly entries: Entry[];
+  /** The first reference seen (kept when `entries` are pruned: a bullet's path). */
+  readonly first: Entry;
   /** The tick from which the entity is gone (Infinity while present). */
   gone: number;
 }
@@ -156,6 +163,17 @@ export class NetMatchView implements MatchView {
   private readonly tmpLift: MutIsometry = newIsometry();
   private readonly ownA: ShipState = newShipState();
   private readonly ownB: ShipState = newShipState();
+
+  // Feedback.
+  private readonly feedback = new FeedbackQueue();
+  private readonly translator = new EventTranslator();
+  private readonly lookup: TrackLookup = {
+    locate: (id, t, out) => this.locate(id, t, out),
+    crossed: (id, from, to) => this.crossed(id, from, to),
+    nameOf: (slot) => this.nameOf(slot),
+    scoreOf: (slot) => this.table?.players.get(slot)?.score ?? null,
+    mySlot: () => this.session.slot,
+  };
 
   constructor(session: Session, options: MatchViewOptions = {}) {
     this.session = session;
@@ -286,6 +304,14 @@ export class NetMatchView implements MatchView {
     };
   }
 
+  /**
+   * Move the feedback events the display has reached (tick ≤ the last `entities` call's display
+   * tick) into `out`, reusing its records; returns the count.
+   */
+  drainFeedback(out: FeedbackEvent[]): number {
+    return Number.isNaN(this.lastDisplayTick) ? 0 : this.feedback.drain(this.lastDisplayTick, out);
+  }
+
   // ---- extras for tests and tools
 
   /**
@@ -320,6 +346,8 @@ export class NetMatchView implements MatchView {
       this.tracks.clear();
       this.own = null;
       this.table = null;
+      this.feedback.clear();
+      this.translator.reset();
     }
     this.welcome = w;
     this.predictor = p;
@@ -346,9 +374,9 @@ export class NetMatchView implements MatchView {
       if (mySlot !== null && ref.body.kind === 'ship' && ref.body.slot === mySlot) own = [id, ref];
       let track = this.tracks.get(id);
       if (track === undefined) {
-        track = { id, kind: ref.body.kind, entries: [], gone: Infinity };
+        const first = this.entry(p, ref, ref.anchor);
+        track = { id, kind: ref.body.kind, entries: [first], first, gone: Infinity };
         this.tracks.set(id, track);
-        track.entries.push(this.entry(p, ref, ref.anchor));
         continue;
       }
       track.gone = Infinity;
@@ -371,6 +399,7 @@ export class NetMatchView implements MatchView {
   }
 
   private onEvents(e: Events): void {
+    if (this.predictor !== null) this.translator.translate(e, this.lookup, this.feedback);
     for (const ev of e.events) {
       if (ev.kind === 'destroy') {
         const track = this.tracks.get(ev.id);
@@ -380,6 +409,28 @@ export class NetMatchView implements MatchView {
         if (track !== undefined) track.gone = Math.min(track.gone, e.tick);
       }
     }
+  }
+
+  // ---- feedback lookups (events.ts)
+
+  private locate(id: number, t: number, out: MutIsometry): Reference['body'] | null {
+    const track = this.tracks.get(id);
+    if (track === undefined) return null;
+    const m = this.evaluate(track, t, out, false);
+    return m === null ? null : m.ref.body;
+  }
+
+  private crossed(id: number, from: number, to: number): boolean | null {
+    const track = this.tracks.get(id);
+    const p = this.predictor;
+    if (track === undefined || track.kind !== 'bullet' || p === null) return null;
+    const e = track.first;
+    return pathLeavesDomain(p, e.pose0, e.speed, from - e.ref.anchor, to - e.ref.anchor, this.tmpPose);
+  }
+
+  private nameOf(slot: number): string {
+    for (const r of this.roster?.players ?? []) if (r.slot === slot) return r.name;
+    return slot >= 0 && slot < 255 ? `player ${slot + 1}` : '';
   }
 
   private entry(p: Predictor, ref: Reference, start: number): Entry {

@@ -9,6 +9,7 @@
 
 import type { Isometry } from '../geom/isometry';
 import type { SurfaceName } from '../geom/surface';
+import type { FeedbackEvent } from './feedback';
 
 /** What an entity is. */
 export type EntityKindName = 'ship' | 'rock' | 'bullet';
@@ -93,4 +94,10 @@ export interface MatchView {
   mirrored(): boolean;
   /** The connection state at `nowMs` (optional: a local demo view has no connection). */
   connection?(nowMs: number): ViewConnection;
+  /**
+   * Move the game's feedback events (explosions, deaths, scores, waves: feedback.ts) that the
+   * display has reached into `out`, reusing its records; returns the count (optional: a view
+   * without events has none).
+   */
+  drainFeedback?(out: FeedbackEvent[]): number;
 }

@@ -4,7 +4,9 @@
  * and simulates what the client predicts: ships by the ship integrator with the inputs applied
  * at their ticks (as `kappa-server` does), rocks on geodesics; it publishes references with the
  * publisher's rules (re-issue on a button change, a deviation > REF_TOLERANCE, or old age) as
- * keyframes every snapshot interval, with the table CRC.
+ * keyframes every snapshot interval, with the table CRC. Bullets fly on geodesics like rocks;
+ * game events queued by a test (`emit`, `addBullet`, `destroy`) go out in one Events message
+ * just before the next snapshot, stamped with its tick, as `kappa-server` sends them.
  */
 
 import {
@@ -17,7 +19,7 @@ import {
   quantizeSpeed,
   serverMsgBytes,
 } from 'kappa-proto';
-import type { BulletRecord, ClientMsg, RockRecord, ServerMsg, ShipRecord } from 'kappa-proto';
+import type { BulletRecord, ClientMsg, GameEvent, RockRecord, ServerMsg, ShipRecord } from 'kappa-proto';
 import type { Isometry } from '../../geom/isometry';
 import { surface as surfaceOf } from '../../geom/surface';
 import type { SurfaceName } from '../../geom/surface';
@@ -96,6 +98,13 @@ interface Rock {
   readonly size: number;
 }
 
+interface Bullet {
+  readonly pose: MutIsometry;
+  /** Units/s (a multiple of VEL_STEP). */
+  readonly speed: number;
+  readonly owner: number;
+}
+
 interface Ship {
   readonly id: number;
   readonly state: ShipState;
@@ -127,6 +136,11 @@ export class FakeServer {
   readonly conns: Conn[] = [];
   readonly rocks = new Map<number, Rock>();
   readonly ships = new Map<number, Ship>();
+  readonly bullets = new Map<number, Bullet>();
+  /** Score by slot (players' records). */
+  readonly scores = new Map<number, number>();
+  /** Game events to send before the next snapshot. */
+  private pendingEvents: GameEvent[] = [];
   private nextId = 1;
   /** The published references. */
   readonly refs = new Map<number, Reference>();
@@ -180,6 +194,40 @@ export class FakeServer {
     const pose = fromPoseInto(this.predictor.kappa, x, y, theta, 0, newIsometry());
     this.rocks.set(id, { pose, speed, size });
     return id;
+  }
+
+  /** A bullet of `owner` (its Spawn event goes out with the next snapshot). */
+  addBullet(x: number, y: number, theta: number, speed: number, owner: number): number {
+    const id = this.nextId++;
+    const pose = fromPoseInto(this.predictor.kappa, x, y, theta, 0, newIsometry());
+    this.bullets.set(id, { pose, speed, owner });
+    this.emit({ kind: 'spawn', id, entityKind: 'bullet' });
+    return id;
+  }
+
+  /** Remove a rock or bullet, or the ship of a slot's id, with its Destroy event. */
+  destroy(id: number): void {
+    this.rocks.delete(id);
+    this.bullets.delete(id);
+    for (const [slot, s] of this.ships) if (s.id === id) this.ships.delete(slot);
+    this.emit({ kind: 'destroy', id });
+  }
+
+  /** Add points to a slot's score, with its Score event. */
+  award(slot: number, points: number): void {
+    const total = (this.scores.get(slot) ?? 0) + points;
+    this.scores.set(slot, total);
+    this.emit({ kind: 'score', slot, score: total });
+  }
+
+  /** Queue a game event for the next snapshot. */
+  emit(ev: GameEvent): void {
+    this.pendingEvents.push(ev);
+  }
+
+  /** The entity id of a slot's ship, or undefined. */
+  shipId(slot: number): number | undefined {
+    return this.ships.get(slot)?.id;
   }
 
   /** Turn a rock's velocity by `dtheta` (a perturbation: its reference must be re-issued). */
@@ -272,11 +320,13 @@ export class FakeServer {
           constants: WIRE_CONSTANTS,
           shapes: SHAPES,
         });
-        this.sendTo(c, {
+        // the roster changed: every joined connection hears it (as from kappa-server)
+        const roster: ServerMsg = {
           type: 'Roster',
           spectators: this.conns.filter((x) => !x.closed && x.joined && x.role === 'spectator').length,
           players: [...this.ships.keys()].sort((a, b) => a - b).map((s) => ({ slot: s, connected: this.ships.get(s)?.conn != null, name: `p${s}` })),
-        });
+        };
+        for (const x of this.conns) if (x.joined && !x.closed) this.sendTo(x, roster);
         return;
       }
       case 'Input': {
@@ -315,9 +365,13 @@ export class FakeServer {
     for (const r of this.rocks.values()) {
       p.bodyInto(r.pose, r.speed, 1, r.pose);
     }
+    for (const b of this.bullets.values()) {
+      p.bodyInto(b.pose, b.speed, 1, b.pose);
+    }
     this.tick++;
     for (const s of this.ships.values()) this.record(s.id, s.state.pose);
     for (const [id, r] of this.rocks) this.record(id, r.pose);
+    for (const [id, b] of this.bullets) this.record(id, b.pose);
     if (this.tick % this.interval === 0 && this.publishing) this.publish();
     this.afterTick?.(this.tick);
   }
@@ -370,6 +424,13 @@ export class FakeServer {
       const keep = old !== undefined && old.body.kind === 'rock' && old.body.speed === speed && this.valid(old, r.pose, r.speed, 0);
       next.set(id, keep ? old : fresh);
     }
+    for (const [id, b] of this.bullets) {
+      const old = this.refs.get(id);
+      const speed = quantizeSpeed(b.speed);
+      const fresh: Reference = { anchor: this.tick, pose: p.quantize(b.pose), body: { kind: 'bullet', owner: b.owner, speed } };
+      const keep = old !== undefined && old.body.kind === 'bullet' && old.body.speed === speed && this.valid(old, b.pose, b.speed, 0);
+      next.set(id, keep ? old : fresh);
+    }
     this.refs.clear();
     for (const [id, r] of next) this.refs.set(id, r);
     const crc = computeTableCrc(p, this.tick, next);
@@ -387,11 +448,16 @@ export class FakeServer {
         ships.push({ id, slot: b.slot, flags: b.flags, buttons: b.buttons, age, mode: 'absolute', ...q, ux: b.ux, uy: b.uy });
       } else if (r.body.kind === 'rock') {
         rocks.push({ id, size: ROCK_SIZES[r.body.size] ?? 'large', age, mode: 'absolute', ...q, speed: r.body.speed });
+      } else {
+        bullets.push({ id, owner: r.body.owner, age, mode: 'absolute', ...q, speed: r.body.speed });
       }
     }
-    const players = [...this.ships.keys()].sort((a, b) => a - b).map((slot) => ({ slot, lives: DEFAULT_LIVES, alive: true, score: 0 }));
+    const players = [...this.ships.keys()].sort((a, b) => a - b).map((slot) => ({ slot, lives: DEFAULT_LIVES, alive: true, score: this.scores.get(slot) ?? 0 }));
+    const events = this.pendingEvents;
+    this.pendingEvents = [];
     for (const c of this.conns) {
       if (c.closed || !c.joined) continue;
+      if (events.length > 0) this.sendTo(c, { type: 'Events', tick: this.tick, events });
       const inputAck = c.slot === null ? 0 : (this.ships.get(c.slot)?.inputAck ?? 0);
       this.sendTo(c, {
         type: 'Snapshot',

@@ -1,0 +1,213 @@
+// Feedback events: the match view turns the server's game events into located, named feedback
+// events (a scripted fake server over a fake network), released when the display reaches them;
+// the queue's ring and pool.
+
+import { describe, expect, it } from 'vitest';
+import { dequantizeSpeed, quantizeSpeed } from 'kappa-proto';
+import { type Isometry, origin } from '../geom/isometry';
+import { chartRadius } from '../geom/metric';
+import { type SurfaceName, surface as surfaceOf } from '../geom/surface';
+import { type FeedbackEvent, FeedbackQueue } from './feedback';
+import { NetMatchView } from './match-view';
+import { Session } from './session';
+import { Sim } from './testing/harness';
+
+const SURFACES: readonly SurfaceName[] = ['torus', 'elliptic', 'genus2'];
+
+function setup(name: SurfaceName, players = 1) {
+  const sim = new Sim({ surface: name, delayMs: () => 35 });
+  const sessions: Session[] = [];
+  const views: NetMatchView[] = [];
+  for (let i = 0; i < players; i++) {
+    const session = new Session({ role: 'player', name: `p${i}`, dial: sim.server.dial, now: () => sim.clock.now });
+    views.push(new NetMatchView(session));
+    sessions.push(sim.add(session));
+    sim.advance(50);
+  }
+  const out: FeedbackEvent[] = [];
+  const got: FeedbackEvent[] = [];
+  const view = views[0] as NetMatchView;
+  // every frame, like the app: entities (sets the display tick), then the feedback
+  sim.onFrame = (now) => {
+    view.entities(now, []);
+    const n = view.drainFeedback(out);
+    for (let i = 0; i < n; i++) {
+      const e = out[i] as FeedbackEvent;
+      got.push({ ...e, pose: { alpha: { ...e.pose.alpha }, beta: { ...e.pose.beta }, parity: e.pose.parity } });
+      expect(e.tick).toBeLessThanOrEqual(view.displayTick);
+    }
+  };
+  return { sim, view, sessions, got };
+}
+
+/** A point at 90 % of the inradius toward side 0, and the heading that crosses it. */
+function nearSide(name: SurfaceName): { x: number; y: number; theta: number } {
+  const s = surfaceOf(name);
+  const n = s.sides[0]?.normal ?? [0, 1, 0];
+  const len = Math.hypot(n[1], n[2]);
+  const dx = len > 0 ? n[1] / len : 1;
+  const dy = len > 0 ? n[2] / len : 0;
+  const r = 0.9 * chartRadius(s.kappa, s.inradius);
+  return { x: r * dx, y: r * dy, theta: Math.atan2(dy, dx) };
+}
+
+function distance(name: SurfaceName, a: Isometry, b: Isometry): number {
+  return surfaceOf(name).distanceReduced(origin(a), origin(b));
+}
+
+describe('feedback events from the match view', () => {
+  for (const name of SURFACES) {
+    it(`${name}: a destroyed rock explodes where it was, once, when the display reaches it`, () => {
+      const { sim, view, got } = setup(name);
+      const speed = dequantizeSpeed(quantizeSpeed(0.3));
+      const id = sim.server.addRock(0.15, -0.1, 1.0, speed, 1);
+      sim.advance(1500);
+      let hitTick = -1;
+      let before: Isometry | null = null;
+      sim.server.afterTick = (tick) => {
+        if (hitTick < 0 && (tick + 1) % sim.server.interval === 0) {
+          hitTick = tick;
+          before = sim.server.truth(id, tick) ?? null;
+          sim.server.emit({ kind: 'split', parent: id, a: 9001, b: 9002 });
+          sim.server.destroy(id);
+        }
+      };
+      sim.advance(100);
+      // the event went out with the next snapshot; the display is still behind it
+      expect(hitTick).toBeGreaterThan(0);
+      expect(got.filter((e) => e.kind === 'explode')).toHaveLength(0);
+      sim.advance(300);
+      const ex = got.filter((e) => e.kind === 'explode');
+      expect(ex).toHaveLength(1);
+      const e = ex[0] as FeedbackEvent;
+      expect(e.tick).toBe(hitTick + 1);
+      expect(e.id).toBe(id);
+      expect(e.entityKind).toBe('rock');
+      expect(e.size).toBe(1);
+      expect(e.slot).toBe(-1);
+      expect(e.hasPose).toBe(true);
+      if (before === null) throw new Error('no truth');
+      // one tick past the last true pose, within the quantization error
+      const d = distance(name, e.pose, before);
+      expect(d).toBeGreaterThan(0.5 * speed * sim.server.predictor.constants.tick);
+      expect(d).toBeLessThan(speed * sim.server.predictor.constants.tick + 3e-3);
+      expect(surfaceOf(name).contains(origin(e.pose))).toBe(true);
+      expect(view.remotePose(id, e.tick + 1)).toBeNull();
+    });
+  }
+
+  for (const name of SURFACES) {
+    for (const across of [true, false]) {
+      it(`${name}: a kill by a bullet ${across ? 'across a glued side' : 'inside the domain'} names both players${across ? ' and says so' : ''}`, () => {
+        const { sim, view, got } = setup(name, 2);
+        sim.advance(1000);
+        const speed = dequantizeSpeed(quantizeSpeed(1.4));
+        const at = across ? nearSide(name) : { x: -0.1, y: 0.05, theta: 0.4 };
+        const bullet = sim.server.addBullet(at.x, at.y, at.theta, speed, 1);
+        sim.advance(across ? 500 : 150);
+        const ship = sim.server.shipId(0);
+        if (ship === undefined) throw new Error('no ship');
+        sim.server.destroy(bullet);
+        sim.server.destroy(ship);
+        sim.server.emit({ kind: 'death', slot: 0, by: 1 });
+        sim.server.award(1, 50);
+        sim.advance(600);
+        const deaths = got.filter((e) => e.kind === 'death');
+        expect(deaths).toHaveLength(1);
+        const d = deaths[0] as FeedbackEvent;
+        expect(d.slot).toBe(0);
+        expect(d.name).toBe('p0');
+        expect(d.bySlot).toBe(1);
+        expect(d.byName).toBe('p1');
+        expect(d.mine).toBe(true);
+        expect(d.acrossEdge).toBe(across);
+        // the ship's explosion, but none for the bullet
+        const ex = got.filter((e) => e.kind === 'explode');
+        expect(ex.map((e) => e.id)).toEqual([ship]);
+        expect(ex[0]?.entityKind).toBe('ship');
+        expect(ex[0]?.slot).toBe(0);
+        expect(ex[0]?.name).toBe('p0');
+        const shot = got.filter((e) => e.kind === 'shot');
+        expect(shot.map((e) => e.id)).toEqual([bullet]);
+        const score = got.find((e) => e.kind === 'score');
+        expect(score?.name).toBe('p1');
+        expect(score?.score).toBe(50);
+        expect(score?.points).toBe(50);
+        expect(view.displayTick).toBeGreaterThan(d.tick);
+      });
+    }
+  }
+
+  it('a death by a rock names no killer and leaves the glued-side flag unknown', () => {
+    const { sim, got } = setup('torus');
+    sim.advance(800);
+    sim.server.emit({ kind: 'death', slot: 0, by: 0xff });
+    sim.advance(400);
+    const d = got.find((e) => e.kind === 'death');
+    expect(d?.bySlot).toBe(-1);
+    expect(d?.byName).toBe('');
+    expect(d?.acrossEdge).toBeNull();
+  });
+
+  it('a kill by a bullet the view never saw leaves the glued-side flag unknown', () => {
+    const { sim, got } = setup('genus2', 2);
+    sim.advance(800);
+    sim.server.emit({ kind: 'destroy', id: 777 });
+    sim.server.emit({ kind: 'death', slot: 0, by: 1 });
+    sim.advance(400);
+    const d = got.find((e) => e.kind === 'death');
+    expect(d?.byName).toBe('p1');
+    expect(d?.acrossEdge).toBeNull();
+  });
+
+  it('scores carry the points added, waves their number, in order', () => {
+    const { sim, got } = setup('elliptic');
+    sim.advance(800);
+    sim.server.award(0, 20);
+    sim.server.award(0, 100);
+    sim.server.emit({ kind: 'wave', number: 3 });
+    sim.advance(300);
+    sim.server.award(0, 50);
+    sim.advance(300);
+    const kinds = got.map((e) => e.kind);
+    expect(kinds).toEqual(['score', 'score', 'wave', 'score']);
+    expect(got.map((e) => e.points)).toEqual([20, 100, 0, 50]);
+    expect(got.map((e) => e.score)).toEqual([20, 120, 0, 170]);
+    expect(got[2]?.wave).toBe(3);
+  });
+});
+
+describe('feedback queue', () => {
+  it('releases events up to a tick, in order, reusing the caller records', () => {
+    const q = new FeedbackQueue(4);
+    for (let t = 10; t < 13; t++) q.push('wave', t).wave = t;
+    const out: FeedbackEvent[] = [];
+    expect(q.drain(10.5, out)).toBe(1);
+    const first = out[0];
+    expect(first?.wave).toBe(10);
+    expect(q.drain(9, out)).toBe(0);
+    expect(q.drain(20, out)).toBe(2);
+    expect(out[0]).toBe(first); // the same record, refilled
+    expect(out.map((e) => e.wave)).toEqual([11, 12]);
+    expect(q.length).toBe(0);
+  });
+
+  it('drops the oldest when full and resets every field of a reused record', () => {
+    const q = new FeedbackQueue(3);
+    for (let t = 0; t < 5; t++) {
+      const e = q.push('death', t);
+      expect(e.acrossEdge).toBeNull();
+      expect(e.name).toBe('');
+      e.acrossEdge = true;
+      e.name = `n${t}`;
+      e.hasPose = true;
+    }
+    expect(q.dropped).toBe(2);
+    const out: FeedbackEvent[] = [];
+    expect(q.drain(Infinity, out)).toBe(3);
+    expect(out.map((e) => e.name)).toEqual(['n2', 'n3', 'n4']);
+    const fresh = q.push('wave', 9);
+    expect(fresh.hasPose).toBe(false);
+    expect(fresh.acrossEdge).toBeNull();
+  });
+});
