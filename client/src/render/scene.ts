@@ -13,21 +13,16 @@
  *    its tile is drawn and the body is at least {@link BODY_MIN_PX} in radius, small ones with
  *    fewer segments or as one-quad dots (a copy a pixel across costs SwiftShader as many
  *    triangles as a near one); in a κ morph the copies fade out ({@link copyFade});
- * 3. overlays: the ideal boundary (κ < 0) and, when teaching overlays are on, the followed ship's
- *    heading geodesic (wrapped on the surface in the domain view, pieces of about
- *    {@link OVERLAY_STEP_PX}, mitred) and a geodesic circle around it.
+ * 3. overlays (`overlays.ts`): the ideal boundary (κ < 0) and, when teaching overlays are on,
+ *    the followed ship's heading geodesic and a geodesic circle around it.
  */
 
-import type { MutComplex } from '../geom/complex';
-import { geodesicCircle } from '../geom/constructions';
 import { smoothstep } from '../geom/interpolate';
 import {
   type Isometry,
   type MutIsometry,
-  applyInto,
   composeInto,
   copyIsometry,
-  isometryGap,
   newIsometry,
   positionInto,
   setIdentity,
@@ -35,10 +30,11 @@ import {
 import { rescalePoseInto, samePlacement } from '../geom/pose';
 import type { Surface } from '../geom/surface';
 import { surface as surfaceOf } from '../geom/surface';
-import { arctanK, tanK } from '../geom/trig';
+import { arctanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
-import { type CameraMode, fitDisplayRadius, followCamera, project } from './camera';
+import { type CameraMode, fitDisplayRadius, followCamera } from './camera';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
+import { OverlayBuilder } from './overlays';
 import { PanelScale } from './screensize';
 import { MORPH_BAND, type ViewMapping, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
 
@@ -110,8 +106,6 @@ function slotColor(slot: number): readonly [number, number, number] {
 const ROCK_RGBA = packRgba(0.86, 0.88, 0.92, 1);
 const FLAME_RGBA = packRgba(1.0, 0.62, 0.2, 1);
 const BOUNDARY_RGBA = packRgba(0.75, 0.78, 0.85, 0.9);
-const HEADING_RGBA = packRgba(1.0, 1.0, 1.0, 0.55);
-const CIRCLE_RGBA = packRgba(0.55, 1.0, 0.75, 0.8);
 const TILE_OUTLINE_HOME = packRgba(1, 1, 1, 1);
 const TILE_OUTLINE_OTHER = packRgba(1, 1, 1, 0.4);
 /** Another tile's side drawn once where the two tiles that share it both drew it before (1 − 0.6²). */
@@ -120,8 +114,6 @@ const TILE_OUTLINE_SHARED = packRgba(1, 1, 1, 0.64);
 const SHADE_HOME = 1;
 const SHADE_OTHER = 0.67;
 
-/** Radius of the teaching overlay's geodesic circle, metric units. */
-export const TEACHING_CIRCLE_RADIUS = 0.5;
 
 /** Tiles smaller than this on screen (diameter, px) are not drawn, nor the bodies in them. */
 export const TILE_MIN_PX = 4;
@@ -148,8 +140,6 @@ export const ROCK_LOD_PX = 4;
  * dot is the same picture in one quad instead of four to eleven.
  */
 export const DOT_MAX_PX = 2.2;
-/** Screen length of the heading geodesic's pieces, px. */
-export const OVERLAY_STEP_PX = 3;
 
 /** Most images of one body (itself and N: 49 on the octagon). */
 const MAX_IMAGES = 64;
@@ -168,8 +158,6 @@ export function copyFade(kappa: number, kappaS: number): number {
 
 /** Records compared by `samePlacement`: equal up to this (chart units). */
 const SAME_PLACE_TOLERANCE = 1e-9;
-/** Deck elements are discrete: two closer than this (`isometryGap`) are the same one. */
-const SAME_DECK_TOLERANCE = 1e-6;
 
 function records(n: number): MutIsometry[] {
   return Array.from({ length: n }, newIsometry);
@@ -223,11 +211,7 @@ export class SceneBuilder {
   private readonly tileLod = new Int8Array(MAX_IMAGES);
   private readonly tileInst = new Int32Array(MAX_IMAGES);
   private readonly tileRec = records(MAX_IMAGES);
-  private readonly pt: MutComplex = { re: 0, im: 0 };
-  private readonly tmp = new Float64Array(3);
-  /** The teaching overlay's deck elements (this sample's, the current piece's). */
-  private readonly deck = newIsometry();
-  private readonly prevDeck = newIsometry();
+  private readonly overlays = new OverlayBuilder(this.segments);
   /** Culling of the current panel: pixels per unit, half extents, screen sizes. */
   private readonly scale = new PanelScale();
 
@@ -418,10 +402,10 @@ export class SceneBuilder {
       this.panelBodies[p] = drawn;
       // the ideal boundary of κ < 0
       if (kv < -1e-3) {
-        this.circle(p, 0, 0, 0.9995 / Math.sqrt(-kv), 128, 1.5, BOUNDARY_RGBA);
+        this.overlays.circle(p, 0, 0, 0.9995 / Math.sqrt(-kv), 128, 1.5, BOUNDARY_RGBA);
       }
       if (overlays && placed) {
-        this.teaching(p, kv, u, layers[0] as ViewMapping, following);
+        this.overlays.teaching(p, kv, u, layers[0] as ViewMapping, following, this.target[0] as MutIsometry, this.cam[0] as MutIsometry, this.scale.pxPerUnit);
       }
     });
   }
@@ -511,102 +495,6 @@ export class SceneBuilder {
         const level = lods[Math.min(this.tileLod[q] as number, lods.length - 1)] as DomainLod;
         this.fillTriangles.push(inst, level.fill.first, level.fill.count);
       }
-    }
-  }
-
-  /** A chart circle as one closed, mitred polyline. */
-  private circle(p: number, cx: number, cy: number, r: number, steps: number, width: number, rgba: number): void {
-    const first = this.segments.count;
-    let px = cx + r;
-    let py = cy;
-    for (let s = 1; s <= steps; s++) {
-      const a = (2 * Math.PI * s) / steps;
-      const x = s === steps ? cx + r : cx + r * Math.cos(a);
-      const y = s === steps ? cy : cy + r * Math.sin(a);
-      this.segments.push(px, py, x, y, p, width, rgba, s > 1);
-      px = x;
-      py = y;
-    }
-    this.segments.closeLoop(first);
-  }
-
-  /** The heading geodesic and a geodesic circle of the followed ship. */
-  private teaching(p: number, kv: number, u: number, m: ViewMapping, following: boolean): void {
-    const surf = m.surface;
-    // the body's forward geodesic: P(tan_κ(t/2)), t ∈ [0, L], sampled finely and drawn in pieces
-    // of about OVERLAY_STEP_PX on screen (mitred, so the translucent line has no dots)
-    const L = kv > 0.05 ? (0.985 * Math.PI) / Math.sqrt(kv) : 2.4 * surf.circumradius;
-    const steps = 640;
-    const step2 = (OVERLAY_STEP_PX / this.scale.pxPerUnit) ** 2;
-    let prevX = 0;
-    let prevY = 0;
-    let prevPx = 0;
-    let prevPy = 0;
-    // the deck element that brought the current sample into D (domain view), and the previous one's
-    const deck = this.deck;
-    const prevDeck = this.prevDeck;
-    let prevReduced = false;
-    let have = false;
-    let joined = false;
-    for (let s = 0; s <= steps; s++) {
-      const t = (L * s) / steps;
-      applyInto(kv, this.target[0] as MutIsometry, tanK(kv, t / 2), 0, this.pt);
-      let x = this.pt.re;
-      let y = this.pt.im;
-      let reduced = false;
-      if (following) {
-        applyInto(kv, this.cam[0] as MutIsometry, x, y, this.pt);
-        x = this.pt.re;
-        y = this.pt.im;
-      } else if (Number.isFinite(x) && Number.isFinite(y) && 1 + kv * (x * x + y * y) > 1e-3) {
-        if (surf.reducePointInto(x, y, this.pt, deck) < 0) {
-          have = false;
-          continue;
-        }
-        x = this.pt.re;
-        y = this.pt.im;
-        reduced = true;
-      }
-      if (!Number.isFinite(x) || !Number.isFinite(y)) {
-        have = false;
-        continue;
-      }
-      project(kv, u, x, y, this.tmp);
-      const qx = this.tmp[0] as number;
-      const qy = this.tmp[1] as number;
-      if (!have || reduced !== prevReduced || (reduced && isometryGap(deck, prevDeck) > SAME_DECK_TOLERANCE)) {
-        // a new piece of the polyline (the start, or the geodesic re-entered through a glued side)
-        have = true;
-        joined = false;
-        prevX = x;
-        prevY = y;
-        prevPx = qx;
-        prevPy = qy;
-        prevReduced = reduced;
-        copyIsometry(prevDeck, deck);
-        continue;
-      }
-      if (s < steps && (qx - prevPx) ** 2 + (qy - prevPy) ** 2 < step2) {
-        continue;
-      }
-      this.segments.push(prevX, prevY, x, y, p, 1.2, HEADING_RGBA, joined);
-      joined = true;
-      prevX = x;
-      prevY = y;
-      prevPx = qx;
-      prevPy = qy;
-    }
-    // the geodesic circle of radius R around the ship (paper III.C)
-    positionInto(this.target[0] as MutIsometry, this.pt);
-    let cx = this.pt.re;
-    let cy = this.pt.im;
-    if (following) {
-      cx = 0;
-      cy = 0;
-    }
-    const c = geodesicCircle(kv, { re: cx, im: cy }, TEACHING_CIRCLE_RADIUS);
-    if (c !== null) {
-      this.circle(p, c.center.re, c.center.im, c.radius, 72, 1.2, CIRCLE_RGBA);
     }
   }
 
