@@ -12,7 +12,9 @@
  *    {@link TILE_MIN_PX} across, at a level of detail chosen by that size; a body's image only if
  *    its tile is drawn and the body is at least {@link BODY_MIN_PX} in radius, small ones with
  *    fewer segments or as one-quad dots (a copy a pixel across costs SwiftShader as many
- *    triangles as a near one); in a κ morph the copies fade out ({@link copyFade});
+ *    triangles as a near one); in a κ morph the copies fade out ({@link copyFade}).
+ *    Explosion debris (`particles.ts`) is placed the same way, on geodesics of the shown κ, as
+ *    one-quad discs in the bodies' items (no draw call of its own);
  * 3. overlays (`overlays.ts`): the ideal boundary (κ < 0) and, when teaching overlays are on,
  *    the followed ship's heading geodesic and a geodesic circle around it.
  */
@@ -35,6 +37,7 @@ import type { MatchView, ViewEntity } from '../net/view';
 import { type CameraMode, fitDisplayRadius, followCamera } from './camera';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
 import { OverlayBuilder } from './overlays';
+import type { ParticlePool } from './particles';
 import { PanelScale } from './screensize';
 import { MORPH_BAND, type ViewMapping, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
 
@@ -180,6 +183,8 @@ export class SceneBuilder {
   /** Tile and body instances of this frame. */
   tileCount = 0;
   bodyCount = 0;
+  /** Debris instances of this frame (`particles.ts`; included in `bodyCount`). */
+  debrisCount = 0;
   /** Whether a panel cross-fades two domains this frame (the fills are added, not overwritten). */
   fillAdditive = false;
   /** Per panel: instances of bodies drawn (ghosts and tiles included). */
@@ -226,7 +231,7 @@ export class SceneBuilder {
   }
 
   /** Fill every table for this frame. */
-  build(view: MatchView, panels: readonly PanelView[], shapes: ShapeTable, overlays: boolean, nowMs: number): void {
+  build(view: MatchView, panels: readonly PanelView[], shapes: ShapeTable, overlays: boolean, nowMs: number, particles: ParticlePool | null = null): void {
     this.instances.clear();
     this.tileQuads.clear();
     this.bodyQuads.clear();
@@ -234,9 +239,11 @@ export class SceneBuilder {
     this.segments.clear();
     this.tileCount = 0;
     this.bodyCount = 0;
+    this.debrisCount = 0;
     this.fillAdditive = false;
     const n = view.entities(nowMs, this.entities);
     this.entityCount = n;
+    particles?.update(nowMs);
     const sim = surfaceOf(view.surface);
     const blinkOn = Math.floor(nowMs / 130) % 2 === 0;
     panels.forEach((panel, p) => {
@@ -335,26 +342,8 @@ export class SceneBuilder {
           const m = layers[l] as ViewMapping;
           const view = m.surface;
           const base = this.base[l] as MutIsometry;
-          let count: number;
           const fade = this.copyFade[l] as number;
-          if (following) {
-            count = 0;
-            for (let q = 0; q < (fade > 0 ? view.lifts.length : 1) && count < MAX_IMAGES; q++) {
-              // a copy in tile q is drawn if the tile is, and might be BODY_MIN_PX in radius there
-              if (this.tileDrawn[l * MAX_IMAGES + q] !== 0 && (q === 0 || e.radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= minPx)) {
-                composeInto(view.kappa, view.lifts[q] as Isometry, base, this.images[count] as MutIsometry);
-                this.imageLift[count] = q;
-                count++;
-              }
-            }
-          } else {
-            copyIsometry(this.images[0] as MutIsometry, base);
-            this.imageLift[0] = 0;
-            count = 1 + view.ghostsInto(base, e.radius, this.images, 1, MAX_IMAGES - 1);
-            for (let q = 1; q < count; q++) {
-              this.imageLift[q] = -1;
-            }
-          }
+          const count = this.placeImages(l, view, base, e.radius, minPx, following);
           for (let q = 0; q < count; q++) {
             const itself = this.imageLift[q] === 0;
             // a shared body itself is drawn by the first layer; its ghosts and copies by both
@@ -399,6 +388,9 @@ export class SceneBuilder {
           }
         }
       }
+      if (particles !== null) {
+        drawn += this.debris(p, particles, layers, kv, u, following, sameCamera, shapes);
+      }
       this.panelBodies[p] = drawn;
       // the ideal boundary of κ < 0
       if (kv < -1e-3) {
@@ -408,6 +400,88 @@ export class SceneBuilder {
         this.overlays.teaching(p, kv, u, layers[0] as ViewMapping, following, this.target[0] as MutIsometry, this.cam[0] as MutIsometry, this.scale.pxPerUnit);
       }
     });
+  }
+
+  /**
+   * The images of a body at `base` (reduced on layer l's surface `view`) into `images` (and which
+   * lift each is into `imageLift`); returns their count. Follow view: its copy in every drawn tile
+   * where it might be `minPx` in radius; domain view: itself and its ghosts near glued sides.
+   */
+  private placeImages(l: number, view: Surface, base: MutIsometry, radius: number, minPx: number, following: boolean): number {
+    let count = 0;
+    if (following) {
+      const fade = this.copyFade[l] as number;
+      for (let q = 0; q < (fade > 0 ? view.lifts.length : 1) && count < MAX_IMAGES; q++) {
+        // a copy in tile q is drawn if the tile is, and might be minPx in radius there
+        if (this.tileDrawn[l * MAX_IMAGES + q] !== 0 && (q === 0 || radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= minPx)) {
+          composeInto(view.kappa, view.lifts[q] as Isometry, base, this.images[count] as MutIsometry);
+          this.imageLift[count] = q;
+          count++;
+        }
+      }
+      return count;
+    }
+    copyIsometry(this.images[0] as MutIsometry, base);
+    this.imageLift[0] = 0;
+    count = 1 + view.ghostsInto(base, radius, this.images, 1, MAX_IMAGES - 1);
+    for (let q = 1; q < count; q++) {
+      this.imageLift[q] = -1;
+    }
+    return count;
+  }
+
+  /**
+   * The explosion debris of panel p (`particles.ts`): each live particle placed on every layer
+   * as a body is (its geodesic in the shown κ, reduced on the layer's surface), its images as
+   * bodies' (ghosts, tiled copies, the cross-fade), each one disc appended to the bodies' items:
+   * no draw call of its own. Returns the instances drawn.
+   */
+  private debris(p: number, pool: ParticlePool, layers: readonly ViewMapping[], kv: number, u: number, following: boolean, sameCamera: boolean, shapes: ShapeTable): number {
+    const nl = layers.length;
+    const dot = shapes.rockDots[0];
+    let drawn = 0;
+    for (let j = 0; j < pool.liveCount; j++) {
+      const i = pool.live[j] as number;
+      const radius = pool.radius[i] as number;
+      for (let l = 0; l < nl; l++) {
+        this.baseOk[l] = pool.viewPoseInto(i, layers[l] as ViewMapping, kv, this.base[l] as MutIsometry);
+      }
+      const shared =
+        nl === 2 &&
+        this.baseOk[0] === true &&
+        this.baseOk[1] === true &&
+        sameCamera &&
+        samePlacement(this.base[0] as MutIsometry, this.base[1] as MutIsometry, SAME_PLACE_TOLERANCE);
+      const rgba = packRgba(pool.r[i] as number, pool.g[i] as number, pool.b[i] as number, 1);
+      for (let l = 0; l < nl; l++) {
+        if (this.baseOk[l] !== true) {
+          continue;
+        }
+        const m = layers[l] as ViewMapping;
+        const fade = this.copyFade[l] as number;
+        const count = this.placeImages(l, m.surface, this.base[l] as MutIsometry, radius, BODY_MIN_PX, following);
+        for (let q = 0; q < count; q++) {
+          const itself = this.imageLift[q] === 0;
+          if ((shared && itself && l > 0) || !rescalePoseInto(kv, 1, this.images[q] as MutIsometry, this.rec)) {
+            continue;
+          }
+          if (following) {
+            composeInto(kv, this.cam[l] as MutIsometry, this.rec, this.rec);
+            if (!itself && !(this.scale.bodyPixels(kv, u, radius, this.rec) >= BODY_MIN_PX)) {
+              continue;
+            }
+          }
+          const a = (pool.alpha[i] as number) * (shared && itself ? 1 : m.weight) * (itself ? 1 : fade);
+          const inst = this.instances.push(this.rec, radius, p, 1, rgba, a);
+          if (inst >= 0 && this.bodyQuads.push(inst, dot.first, dot.count)) {
+            this.bodyCount++;
+            this.debrisCount++;
+            drawn++;
+          }
+        }
+      }
+    }
+    return drawn;
   }
 
   /**
