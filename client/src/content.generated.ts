@@ -38,6 +38,8 @@ export const SHIP_TURN_RATE = 3.5;
 export const SHIP_THRUST = 1.2;
 /** Ship speed cap, metric units/s. */
 export const SHIP_MAX_SPEED = 0.8;
+/** Ticks from a death to the respawn (while the player has lives left). */
+export const RESPAWN_TICKS = 90;
 /** Ticks between two shots of one ship. */
 export const FIRE_COOLDOWN_TICKS = 12;
 /** Bullet radius, metric units. */

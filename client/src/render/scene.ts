@@ -34,7 +34,8 @@ import type { Surface } from '../geom/surface';
 import { surface as surfaceOf } from '../geom/surface';
 import { arctanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
-import { type CameraMode, fitDisplayRadius, followCamera } from './camera';
+import type { MutComplex } from '../geom/complex';
+import { type CameraMode, fitDisplayRadius, followCamera, project } from './camera';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
 import { OverlayBuilder } from './overlays';
 import type { ParticlePool } from './particles';
@@ -217,6 +218,12 @@ export class SceneBuilder {
   private readonly tileInst = new Int32Array(MAX_IMAGES);
   private readonly tileRec = records(MAX_IMAGES);
   private readonly overlays = new OverlayBuilder(this.segments);
+  /** Per panel of the last build: the first layer's camera; κ shown, projection u, px per unit. */
+  private readonly panelCam = records(3);
+  private readonly panelProj = new Float64Array(9);
+  private readonly screenRec = newIsometry();
+  private readonly screenPt: MutComplex = { re: 0, im: 0 };
+  private readonly screenTmp = new Float64Array(3);
   /** Culling of the current panel: pixels per unit, half extents, screen sizes. */
   private readonly scale = new PanelScale();
 
@@ -299,6 +306,10 @@ export class SceneBuilder {
       this.modes[p] = mode;
       this.displayRadius[p] = dispR;
       this.scale.set(w, h, dispR);
+      copyIsometry(this.panelCam[p] as MutIsometry, this.cam[0] as MutIsometry);
+      this.panelProj[3 * p] = kv;
+      this.panelProj[3 * p + 1] = u;
+      this.panelProj[3 * p + 2] = this.scale.pxPerUnit;
 
       // tiles
       for (let l = 0; l < nl; l++) {
@@ -570,6 +581,30 @@ export class SceneBuilder {
         this.fillTriangles.push(inst, level.fill.first, level.fill.count);
       }
     }
+  }
+
+  /**
+   * Where the sim pose `pose` is drawn in panel p of the last build (its first layer's image of
+   * the body itself: no ghost or tiled copy), in framebuffer pixels from the panel's centre
+   * (x right, y up) into `out`; false if it is not placed or behind the projection's centre.
+   * For HTML overlays (name tags) and the debug hook.
+   */
+  screenOf(p: number, sim: Surface, pose: Isometry, out: Float64Array): boolean {
+    const m = this.mappings[p]?.[0];
+    const rec = this.screenRec;
+    const kv = this.panelProj[3 * p] as number;
+    if (m === undefined || !mapToViewSurface(m, pose, rec) || !rescalePoseInto(kv, 1, rec, rec) || m.simKappa !== sim.kappa) {
+      return false;
+    }
+    if (this.modes[p] === 'follow') {
+      composeInto(kv, this.panelCam[p] as MutIsometry, rec, rec);
+    }
+    const z = positionInto(rec, this.screenPt);
+    project(kv, this.panelProj[3 * p + 1] as number, z.re, z.im, this.screenTmp);
+    const px = this.panelProj[3 * p + 2] as number;
+    out[0] = (this.screenTmp[0] as number) * px;
+    out[1] = (this.screenTmp[1] as number) * px;
+    return (this.screenTmp[2] as number) > 1e-9 && Number.isFinite(out[0]) && Number.isFinite(out[1]);
   }
 
   /** The entities of this frame for the debug hook (sim chart poses). */

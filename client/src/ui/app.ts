@@ -13,6 +13,7 @@ import { type PanelView, SceneBuilder } from '../render/scene';
 import { domainShape, gaussBonnet } from '../render/shapes';
 import { surfaceForKappa } from '../render/viewmap';
 import { ShaderError } from '../render/gl';
+import { Hud } from './hud';
 import { InputState } from './input';
 import type { Connection } from './net';
 import { type UrlState, formatUrl, geometryLabel } from './url';
@@ -46,6 +47,8 @@ export class App {
   readonly renderer: Renderer;
   readonly scene = new SceneBuilder();
   readonly input = new InputState(window);
+  /** Feedback: explosions, kill feed, pop-ups, wave banner, respawn countdown, name tags (hud.ts). */
+  readonly feedback: Hud;
   view: MatchView;
   connection: Connection | null = null;
   settings: ViewSettings;
@@ -104,6 +107,7 @@ export class App {
     this.controls.id = 'controls';
     this.touch = el('div', 'touch hidden');
     root.append(this.labels, this.hud, this.status, this.teach, this.controls, this.touch);
+    this.feedback = new Hud(root);
     this.buildControls();
     this.buildTouch();
     window.addEventListener('resize', () => this.renderer.resize());
@@ -174,6 +178,7 @@ export class App {
     this.controls.classList.toggle('hidden', !inMatch);
     this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
     this.syncControls();
+    this.feedback.reset(inMatch);
     this.lastHud = 0; // the HUD follows at the next frame
   }
 
@@ -225,7 +230,9 @@ export class App {
     r.setBodyShapes(this.view.shapes as never);
     this.panels.forEach((p, i) => r.setPanelDomain(i, p.kappa));
     const t0 = performance.now();
-    this.scene.build(this.view, this.panels, r.shapes, this.settings.overlays, nowMs);
+    this.feedback.beforeFrame(this.view, nowMs);
+    this.scene.build(this.view, this.panels, r.shapes, this.settings.overlays, nowMs, this.feedback.particles);
+    if (this.inMatch) this.feedback.afterFrame(this.view, this.scene, r.panelRects(this.settings.split), this.canvas);
     const t1 = performance.now();
     r.render(this.scene, this.panels);
     const t2 = performance.now();

@@ -9,6 +9,7 @@ import { SURFACE_KAPPA } from '../content.generated';
 import type { App } from './app';
 import { ShaderError } from '../render/gl';
 import type { DebugEntity } from '../render/scene';
+import type { ExplosionInfo } from './hud';
 import { FILL_PROGRAM, OUTLINE_PROGRAM, SEGMENT_PROGRAM, SHADER_MODULES } from '../render/shaders';
 import { parseModule } from '../render/shaderlib';
 
@@ -27,6 +28,22 @@ export interface KappaDebug {
   readonly mySlot: number | null;
   readonly live: boolean;
   readonly inMatch: boolean;
+  /**
+   * Feedback: live debris particles and the debris instances drawn in the last frame, explosions
+   * so far and the last one (sim chart position; `screen`: where it is drawn in panel 0, CSS
+   * pixels from the page's top left, null if not placed), the kill feed's lines, the wave banner
+   * and respawn line shown ('' when hidden).
+   */
+  feedback(): {
+    particles: number;
+    debris: number;
+    explosions: number;
+    lastExplosion: (ExplosionInfo & { screen: { x: number; y: number } | null }) | null;
+    feed: string[];
+    banner: string;
+    respawn: string;
+    tags: string[];
+  };
   /** Bodies drawn per panel (ghosts and tiled copies included). */
   shown(): number[];
   /** Draw a frame now and read its pixels back: non-blank and glued-edge-coloured counts. */
@@ -82,6 +99,25 @@ export function installDebugHook(app: App): void {
     },
     get inMatch() {
       return app.inMatch;
+    },
+    feedback: () => {
+      const hud = app.feedback;
+      const last = hud.lastExplosion;
+      const text = (id: string): string => {
+        const e = document.getElementById(id);
+        return e === null || e.classList.contains('hidden') ? '' : (e.textContent ?? '');
+      };
+      const tags = [...document.querySelectorAll<HTMLElement>('#tags .tag')].filter((t) => !t.hidden).map((t) => t.textContent ?? '');
+      return {
+        particles: hud.particles.update(performance.now()),
+        debris: app.scene.debrisCount,
+        explosions: hud.explosions,
+        lastExplosion: last === null ? null : { ...last, screen: hud.screenOfPoint(app.view, app.scene, app.renderer.panelRects(app.settings.split), app.canvas, last.x, last.y) },
+        feed: [...hud.feed],
+        banner: text('wave-banner'),
+        respawn: text('respawn'),
+        tags,
+      };
     },
     shown: () => [0, 1, 2].slice(0, app.settings.split ? 3 : 1).map((p) => app.shownCount(p)),
     pixels: () => {

@@ -20,8 +20,8 @@ use std::process::ExitCode;
 use kappa_geom::SurfaceKind;
 use kappa_sim::MatchConfig;
 use kappa_sim::config::{
-    BULLET_RADIUS, BULLET_RANGE, BULLET_SPEED, FIRE_COOLDOWN_TICKS, MAX_PLAYERS, ROCK_RADIUS,
-    SHIP_MAX_SPEED, SHIP_RADIUS, SHIP_THRUST, SHIP_TURN_RATE, TICK, TICKS_PER_SECOND,
+    BULLET_RADIUS, BULLET_RANGE, BULLET_SPEED, FIRE_COOLDOWN_TICKS, MAX_PLAYERS, RESPAWN_TICKS,
+    ROCK_RADIUS, SHIP_MAX_SPEED, SHIP_RADIUS, SHIP_THRUST, SHIP_TURN_RATE, TICK, TICKS_PER_SECOND,
 };
 
 /// The generated file, relative to the repository root.
@@ -83,6 +83,11 @@ fn scalars() -> Vec<Scalar> {
             "SHIP_MAX_SPEED",
             num(SHIP_MAX_SPEED),
             "Ship speed cap, metric units/s.",
+        ),
+        s(
+            "RESPAWN_TICKS",
+            RESPAWN_TICKS.to_string(),
+            "Ticks from a death to the respawn (while the player has lives left).",
         ),
         s(
             "FIRE_COOLDOWN_TICKS",
