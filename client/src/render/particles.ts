@@ -48,6 +48,8 @@ export class ParticlePool {
   readonly capacity: number;
   /** Spawn fewer particles (prefers-reduced-motion). */
   reducedMotion = false;
+  /** Whether the scene draws the debris (the debug hook's with/without pixel check turns it off). */
+  visible = true;
   private readonly origin: MutIsometry[];
   /** Unit direction in the body frame. */
   private readonly ux: Float64Array;

@@ -338,6 +338,22 @@ export class Renderer {
     return { width: w, height: h, nonBlank, boundary };
   }
 
+  /**
+   * The RGBA bytes of the framebuffer box [x0, x0 + w) × [y0, y0 + h) (pixels, y up from the
+   * bottom), clipped to the canvas (the debug hook's local pixel checks).
+   */
+  readBox(x0: number, y0: number, w: number, h: number): Uint8Array {
+    const x = Math.max(0, Math.floor(x0));
+    const y = Math.max(0, Math.floor(y0));
+    const ww = Math.max(0, Math.min(this.canvas.width, Math.floor(x0 + w)) - x);
+    const hh = Math.max(0, Math.min(this.canvas.height, Math.floor(y0 + h)) - y);
+    const px = new Uint8Array(ww * hh * 4);
+    if (ww > 0 && hh > 0) {
+      this.gl.readPixels(x, y, ww, hh, GL.RGBA, GL.UNSIGNED_BYTE, px);
+    }
+    return px;
+  }
+
   /** Lose and restore the context (tests of the recovery path; needs WEBGL_lose_context). */
   simulateContextLoss(): boolean {
     const ext = this.gl.getExtension('WEBGL_lose_context');

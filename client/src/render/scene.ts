@@ -399,7 +399,7 @@ export class SceneBuilder {
           }
         }
       }
-      if (particles !== null) {
+      if (particles !== null && particles.visible) {
         drawn += this.debris(p, particles, layers, kv, u, following, sameCamera, shapes);
       }
       this.panelBodies[p] = drawn;

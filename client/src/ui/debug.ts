@@ -44,6 +44,11 @@ export interface KappaDebug {
     respawn: string;
     tags: string[];
   };
+  /**
+   * Draw a frame now with the debris and again without it, and count the pixels of the box of
+   * half-size `r` around CSS point (x, y) that differ: > 0 where debris is drawn there.
+   */
+  debrisPixels(x: number, y: number, r: number): number;
   /** Bodies drawn per panel (ghosts and tiled copies included). */
   shown(): number[];
   /** Draw a frame now and read its pixels back: non-blank and glued-edge-coloured counts. */
@@ -118,6 +123,27 @@ export function installDebugHook(app: App): void {
         respawn: text('respawn'),
         tags,
       };
+    },
+    debrisPixels: (x, y, r) => {
+      const dpr = app.canvas.width / Math.max(1, app.canvas.clientWidth);
+      const box = (): Uint8Array => app.renderer.readBox((x - r) * dpr, app.canvas.height - (y + r) * dpr, 2 * r * dpr, 2 * r * dpr);
+      const now = performance.now();
+      const pool = app.feedback.particles;
+      app.drawNow(now);
+      const withDebris = box();
+      pool.visible = false;
+      try {
+        app.drawNow(now);
+      } finally {
+        pool.visible = true;
+      }
+      const without = box();
+      let differ = 0;
+      for (let i = 0; i < withDebris.length; i += 4) {
+        const d = Math.abs((withDebris[i] as number) - (without[i] as number)) + Math.abs((withDebris[i + 1] as number) - (without[i + 1] as number)) + Math.abs((withDebris[i + 2] as number) - (without[i + 2] as number));
+        if (d > 24) differ++;
+      }
+      return differ;
     },
     shown: () => [0, 1, 2].slice(0, app.settings.split ? 3 : 1).map((p) => app.shownCount(p)),
     pixels: () => {
