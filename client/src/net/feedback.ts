@@ -16,6 +16,9 @@
  * or rock entered; bullets are `shot`). A bullet's `destroy` (it hit something or expired: the
  * wire does not say which) is not an event here.
  *
+ * `spawn` and `shot` carry no pose (`hasPose` false): the server sends an interval's events just
+ * before its snapshot, so the new entity has no reference yet when its event is translated.
+ *
  * `acrossEdge` of a death: whether the killing bullet's straight path from its spawn to the hit
  * left the fundamental domain (crossed a glued side) — known only when the client saw the
  * bullet's Spawn event and holds a reference of it; null otherwise (a rock, a ship collision, a
