@@ -63,8 +63,11 @@ export class EventTranslator {
     this.landed.clear();
   }
 
-  /** Translate one Events message into `queue`. */
-  translate(e: Events, view: TrackLookup, queue: FeedbackQueue): void {
+  /**
+   * Translate one Events message into `queue`; the explosion of this viewer's own ship and its
+   * player's death into `ownQueue` (the own ship is drawn ahead of the display tick).
+   */
+  translate(e: Events, view: TrackLookup, queue: FeedbackQueue, ownQueue: FeedbackQueue = queue): void {
     const t = e.tick;
     this.landed.clear();
     this.lastScore.clear();
@@ -88,13 +91,14 @@ export class EventTranslator {
             this.landed.set(body.owner, ev.id);
             break;
           }
-          const f = queue.push('explode', t);
+          const own = body.kind === 'ship' && body.slot === view.mySlot();
+          const f = (own ? ownQueue : queue).push('explode', t);
           f.id = ev.id;
           this.place(f, ev.id, view);
           break;
         }
         case 'death': {
-          const f = queue.push('death', t);
+          const f = (view.mySlot() === ev.slot ? ownQueue : queue).push('death', t);
           f.entityKind = 'ship';
           f.slot = ev.slot;
           f.name = view.nameOf(ev.slot);

@@ -26,6 +26,7 @@ function setup(name: SurfaceName, players = 1) {
   }
   const out: FeedbackEvent[] = [];
   const got: FeedbackEvent[] = [];
+  let early = 0;
   const view = views[0] as NetMatchView;
   // every frame, like the app: entities (sets the display tick), then the feedback
   sim.onFrame = (now) => {
@@ -34,10 +35,13 @@ function setup(name: SurfaceName, players = 1) {
     for (let i = 0; i < n; i++) {
       const e = out[i] as FeedbackEvent;
       got.push({ ...e, pose: { alpha: { ...e.pose.alpha }, beta: { ...e.pose.beta }, parity: e.pose.parity } });
-      expect(e.tick).toBeLessThanOrEqual(view.displayTick);
+      // the own ship's explosion and death at once (it is drawn ahead), the rest at the display tick
+      const own = e.mine || (e.kind === 'explode' && e.entityKind === 'ship' && e.slot === view.mySlot);
+      if (!own) expect(e.tick).toBeLessThanOrEqual(view.displayTick);
+      early += own && e.tick > view.displayTick ? 1 : 0;
     }
   };
-  return { sim, view, sessions, got };
+  return { sim, view, sessions, got, early: () => early };
 }
 
 /** A point at 90 % of the inradius toward side 0, and the heading that crosses it. */
@@ -99,7 +103,7 @@ describe('feedback events from the match view', () => {
   for (const name of SURFACES) {
     for (const across of [true, false]) {
       it(`${name}: a kill by a bullet ${across ? 'across a glued side' : 'inside the domain'} names both players${across ? ' and says so' : ''}`, () => {
-        const { sim, view, got } = setup(name, 2);
+        const { sim, view, got, early } = setup(name, 2);
         sim.advance(1000);
         const speed = dequantizeSpeed(quantizeSpeed(1.4));
         const at = across ? nearSide(name) : { x: -0.1, y: 0.05, theta: 0.4 };
@@ -134,6 +138,8 @@ describe('feedback events from the match view', () => {
         expect(score?.score).toBe(50);
         expect(score?.points).toBe(50);
         expect(view.displayTick).toBeGreaterThan(d.tick);
+        // the own ship's death and explosion came before the display tick reached them
+        expect(early()).toBe(2);
       });
     }
   }
@@ -190,6 +196,10 @@ describe('feedback queue', () => {
     expect(out[0]).toBe(first); // the same record, refilled
     expect(out.map((e) => e.wave)).toEqual([11, 12]);
     expect(q.length).toBe(0);
+    // appended after what another queue drained first
+    q.push('wave', 30).wave = 30;
+    expect(q.drain(30, out, 1)).toBe(2);
+    expect(out.map((e) => e.wave)).toEqual([11, 30]);
   });
 
   it('drops the oldest when full and resets every field of a reused record', () => {

@@ -9,7 +9,9 @@
  * - {@link FeedbackEvent}: one event, a reused record (the queue's pool).
  * - {@link FeedbackQueue}: a fixed ring of records; events are held until the display tick
  *   reaches them (an explosion appears when the rock is drawn gone), then drained into the
- *   caller's array. No allocation after construction.
+ *   caller's array. No allocation after construction. The view's own ship is drawn ahead of
+ *   the others (predicted at the client time), so its explosion and its player's death go to a
+ *   second queue released at once: they show when the ship vanishes.
  *
  * Kinds: `explode` (a rock or ship was hit: ship and rock `destroy` events, a rock's `split`),
  * `death` (a player lost a ship: the killer's slot, or a rock), `score`, `wave`, `spawn` (a ship
@@ -162,10 +164,11 @@ export class FeedbackQueue {
 
   /**
    * Move the events with `tick ≤ upTo` (in arrival order; the server sends them in tick order)
-   * into `out`, reusing its records (grown with fresh ones as needed); returns the count.
+   * into `out` from index `start` on, reusing its records (grown with fresh ones as needed);
+   * returns the new end of `out`'s filled part.
    */
-  drain(upTo: number, out: FeedbackEvent[]): number {
-    let n = 0;
+  drain(upTo: number, out: FeedbackEvent[], start = 0): number {
+    let n = start;
     while (this.size > 0) {
       const e = this.ring[this.head] as FeedbackEvent;
       if (!(e.tick <= upTo)) break;

@@ -166,6 +166,7 @@ export class NetMatchView implements MatchView {
 
   // Feedback.
   private readonly feedback = new FeedbackQueue();
+  private readonly ownFeedback = new FeedbackQueue(32);
   private readonly translator = new EventTranslator();
   private readonly lookup: TrackLookup = {
     locate: (id, t, out) => this.locate(id, t, out),
@@ -306,10 +307,12 @@ export class NetMatchView implements MatchView {
 
   /**
    * Move the feedback events the display has reached (tick ≤ the last `entities` call's display
-   * tick) into `out`, reusing its records; returns the count.
+   * tick; the own ship's explosion and death at once) into `out`, reusing its records; returns
+   * the count.
    */
   drainFeedback(out: FeedbackEvent[]): number {
-    return Number.isNaN(this.lastDisplayTick) ? 0 : this.feedback.drain(this.lastDisplayTick, out);
+    const n = this.ownFeedback.drain(Infinity, out);
+    return Number.isNaN(this.lastDisplayTick) ? n : this.feedback.drain(this.lastDisplayTick, out, n);
   }
 
   // ---- extras for tests and tools
@@ -347,6 +350,7 @@ export class NetMatchView implements MatchView {
       this.own = null;
       this.table = null;
       this.feedback.clear();
+      this.ownFeedback.clear();
       this.translator.reset();
     }
     this.welcome = w;
@@ -399,7 +403,7 @@ export class NetMatchView implements MatchView {
   }
 
   private onEvents(e: Events): void {
-    if (this.predictor !== null) this.translator.translate(e, this.lookup, this.feedback);
+    if (this.predictor !== null) this.translator.translate(e, this.lookup, this.feedback, this.ownFeedback);
     for (const ev of e.events) {
       if (ev.kind === 'destroy') {
         const track = this.tracks.get(ev.id);
