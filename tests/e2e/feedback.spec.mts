@@ -3,7 +3,7 @@
  * Debian's Chromium. A PvP torus match with rocks hosted from the lobby; alice spins and fires,
  * bob waits. Asserts that an explosion appears where a rock or ship was destroyed (the debug
  * hook's last explosion, and pixels there that change when the debris is hidden), within ≤ 8 draw
- * calls while the debris is live; that the kill feed shows a line naming both players, mirrored
+ * calls while the debris is live (also in the follow camera and the split view); that the kill feed shows a line naming both players, mirrored
  * in the aria-live log; and that both ships carry name tags.
  *
  * Run with (repository root): cargo build --release -p kappa-server && npm run build -w client
@@ -118,6 +118,26 @@ test('explosions where things were destroyed, a kill feed naming both players, n
     { timeout: 90000, polling: 200 },
   );
   const line = (await feed.jsonValue()) as string;
+
+  // debris in the follow camera and in the split view, still within the draw-call budget
+  for (const [label, button] of [
+    ['follow', '#camera-toggle'],
+    ['split', '#view-split'],
+  ] as const) {
+    await alice.click(button);
+    const fx = await alice.waitForFunction(
+      () => {
+        const k = (window as unknown as { __kappa: Hook }).__kappa;
+        const f = k.feedback();
+        return f.particles > 0 && f.debris > 0 ? { particles: f.particles, debris: f.debris, drawCalls: k.drawCalls } : null;
+      },
+      undefined,
+      { timeout: 60000, polling: 100 },
+    );
+    const v = (await fx.jsonValue()) as { particles: number; debris: number; drawCalls: number };
+    await alice.screenshot({ path: artifact(`e2e-feedback-${label}.png`) });
+    assert.ok(v.drawCalls <= 8, `${label}: ≤ 8 draw calls with debris (${v.drawCalls})`);
+  }
   await alice.keyboard.up('Space');
   await alice.keyboard.up('ArrowLeft');
   assert.match(line, /^you shot bob( — across a glued edge)?$/);
