@@ -4,7 +4,8 @@
  * bob waits. Asserts that an explosion appears where a rock or ship was destroyed (the debug
  * hook's last explosion, and pixels there that change when the debris is hidden), within ≤ 8 draw
  * calls while the debris is live (also in the follow camera and the split view); that the kill feed shows a line naming both players, mirrored
- * in the aria-live log; and that both ships carry name tags.
+ * in the aria-live log; that the victim's page counts down the respawn; and that both ships carry
+ * name tags.
  *
  * Run with (repository root): cargo build --release -p kappa-server && npm run build -w client
  * && node --import tsx --test tests/e2e/feedback.spec.mts
@@ -108,6 +109,16 @@ test('explosions where things were destroyed, a kill feed naming both players, n
   assert.ok(boom.pixels >= 8, `pixels near the explosion change with the debris (${boom.pixels})`);
   assert.ok(boom.drawCalls <= 8, `≤ 8 draw calls with debris (${boom.drawCalls})`);
 
+  // bob's page counts down his respawn while his ship is down (watched from now on)
+  const countdown = bob.waitForFunction(
+    () => {
+      const r = (window as unknown as { __kappa: Hook }).__kappa.feedback().respawn;
+      return /^Respawning in \d+\.\d s$/.test(r) ? r : null;
+    },
+    undefined,
+    { timeout: 120000, polling: 100 },
+  );
+  countdown.catch(() => undefined); // awaited below; a failure before then is not unhandled
   // a kill: alice shoots bob (or a rock hits someone); the feed names both players of a shot
   const feed = await alice.waitForFunction(
     () => {
@@ -153,6 +164,7 @@ test('explosions where things were destroyed, a kill feed naming both players, n
     { timeout: 10000 },
   );
   assert.ok(((await bobLine.jsonValue()) as string).startsWith('alice shot you'));
+  assert.match((await (await countdown).jsonValue()) as string, /^Respawning in/);
 
   // name tags: both ships carry their player's name on alice's screen (bob's once he is back)
   let tags: string[] = [];
