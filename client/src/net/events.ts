@@ -8,9 +8,10 @@
  *
  * One server `Events` message (one snapshot interval) is translated in order:
  * - `spawn`: ships and rocks → `spawn`; bullets → `shot` (and their spawn tick is kept);
- * - `destroy` of a ship or a rock → `explode` at its pose (a rock's `split` right before names
- *   the same rock: one explosion); of a bullet → remembered as the last bullet of that owner to
- *   land in this message (a bullet's hit comes just before the ship it killed, `world.rs`);
+ * - `destroy` of a ship or a rock → `explode` at its pose (a rock's `split`, which follows its
+ *   `destroy`, adds nothing: one explosion); of a bullet → remembered as the last bullet of that
+ *   owner to land in this message (a bullet's hit comes just before the ship it killed,
+ *   `world.rs`); every destroyed id is forgotten at the end of the message;
  * - `death` → `death`, with the killer (a slot, or 0xFF: a rock) and, for a kill by a bullet of
  *   this message whose path the view can follow, whether it crossed a glued side;
  * - `score` → `score` with the points added; `wave` → `wave`.
@@ -55,6 +56,8 @@ export class EventTranslator {
   private readonly lastScore = new Map<number, number>();
   /** Per slot: the last bullet of that owner destroyed in the message being translated. */
   private readonly landed = new Map<number, number>();
+  /** The ids destroyed in the message being translated. */
+  private readonly destroyed: number[] = [];
 
   /** Forget everything (another match). */
   reset(): void {
@@ -71,6 +74,7 @@ export class EventTranslator {
     const t = e.tick;
     this.landed.clear();
     this.lastScore.clear();
+    this.destroyed.length = 0;
     for (const ev of e.events) {
       switch (ev.kind) {
         case 'spawn': {
@@ -82,9 +86,10 @@ export class EventTranslator {
           break;
         }
         case 'split':
-          // the parent's own `destroy` follows and makes the explosion
+          // the parent's own `destroy` came first and made the explosion
           break;
         case 'destroy': {
+          this.destroyed.push(ev.id);
           const body = view.locate(ev.id, t, this.scratch);
           if (body === null) break;
           if (body.kind === 'bullet') {
@@ -131,7 +136,7 @@ export class EventTranslator {
         }
       }
     }
-    for (const id of this.landed.values()) this.bulletSpawn.delete(id);
+    for (const id of this.destroyed) this.bulletSpawn.delete(id);
   }
 
   private rememberBullet(id: number, tick: number): void {

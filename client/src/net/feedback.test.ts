@@ -72,8 +72,9 @@ describe('feedback events from the match view', () => {
         if (hitTick < 0 && (tick + 1) % sim.server.interval === 0) {
           hitTick = tick;
           before = sim.server.truth(id, tick) ?? null;
-          sim.server.emit({ kind: 'split', parent: id, a: 9001, b: 9002 });
+          // as world.rs sends a hit rock: its Destroy, then the Split naming its children
           sim.server.destroy(id);
+          sim.server.emit({ kind: 'split', parent: id, a: 9001, b: 9002 });
         }
       };
       sim.advance(100);
