@@ -12,22 +12,19 @@
  *    {@link TILE_MIN_PX} across, at a level of detail chosen by that size; a body's image only if
  *    its tile is drawn and the body is at least {@link BODY_MIN_PX} in radius, small ones with
  *    fewer segments or as one-quad dots (a copy a pixel across costs SwiftShader as many
- *    triangles as a near one); in a κ morph the copies fade out ({@link copyFade});
- * 3. overlays: the ideal boundary (κ < 0) and, when teaching overlays are on, the followed ship's
- *    heading geodesic (wrapped on the surface in the domain view, pieces of about
- *    {@link OVERLAY_STEP_PX}, mitred) and a geodesic circle around it.
+ *    triangles as a near one); in a κ morph the copies fade out ({@link copyFade}).
+ *    Explosion debris (`particles.ts`) is placed the same way, on geodesics of the shown κ, as
+ *    one-quad discs in the bodies' items (no draw call of its own);
+ * 3. overlays (`overlays.ts`): the ideal boundary (κ < 0) and, when teaching overlays are on,
+ *    the followed ship's heading geodesic and a geodesic circle around it.
  */
 
-import type { MutComplex } from '../geom/complex';
-import { geodesicCircle } from '../geom/constructions';
 import { smoothstep } from '../geom/interpolate';
 import {
   type Isometry,
   type MutIsometry,
-  applyInto,
   composeInto,
   copyIsometry,
-  isometryGap,
   newIsometry,
   positionInto,
   setIdentity,
@@ -35,10 +32,13 @@ import {
 import { rescalePoseInto, samePlacement } from '../geom/pose';
 import type { Surface } from '../geom/surface';
 import { surface as surfaceOf } from '../geom/surface';
-import { arctanK, tanK } from '../geom/trig';
+import { arctanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
+import type { MutComplex } from '../geom/complex';
 import { type CameraMode, fitDisplayRadius, followCamera, project } from './camera';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
+import { OverlayBuilder } from './overlays';
+import type { ParticlePool } from './particles';
 import { PanelScale } from './screensize';
 import { MORPH_BAND, type ViewMapping, mapToViewSurface, viewChartRadius, viewMappings } from './viewmap';
 
@@ -110,8 +110,6 @@ function slotColor(slot: number): readonly [number, number, number] {
 const ROCK_RGBA = packRgba(0.86, 0.88, 0.92, 1);
 const FLAME_RGBA = packRgba(1.0, 0.62, 0.2, 1);
 const BOUNDARY_RGBA = packRgba(0.75, 0.78, 0.85, 0.9);
-const HEADING_RGBA = packRgba(1.0, 1.0, 1.0, 0.55);
-const CIRCLE_RGBA = packRgba(0.55, 1.0, 0.75, 0.8);
 const TILE_OUTLINE_HOME = packRgba(1, 1, 1, 1);
 const TILE_OUTLINE_OTHER = packRgba(1, 1, 1, 0.4);
 /** Another tile's side drawn once where the two tiles that share it both drew it before (1 − 0.6²). */
@@ -120,8 +118,6 @@ const TILE_OUTLINE_SHARED = packRgba(1, 1, 1, 0.64);
 const SHADE_HOME = 1;
 const SHADE_OTHER = 0.67;
 
-/** Radius of the teaching overlay's geodesic circle, metric units. */
-export const TEACHING_CIRCLE_RADIUS = 0.5;
 
 /** Tiles smaller than this on screen (diameter, px) are not drawn, nor the bodies in them. */
 export const TILE_MIN_PX = 4;
@@ -148,8 +144,6 @@ export const ROCK_LOD_PX = 4;
  * dot is the same picture in one quad instead of four to eleven.
  */
 export const DOT_MAX_PX = 2.2;
-/** Screen length of the heading geodesic's pieces, px. */
-export const OVERLAY_STEP_PX = 3;
 
 /** Most images of one body (itself and N: 49 on the octagon). */
 const MAX_IMAGES = 64;
@@ -168,8 +162,6 @@ export function copyFade(kappa: number, kappaS: number): number {
 
 /** Records compared by `samePlacement`: equal up to this (chart units). */
 const SAME_PLACE_TOLERANCE = 1e-9;
-/** Deck elements are discrete: two closer than this (`isometryGap`) are the same one. */
-const SAME_DECK_TOLERANCE = 1e-6;
 
 function records(n: number): MutIsometry[] {
   return Array.from({ length: n }, newIsometry);
@@ -192,6 +184,8 @@ export class SceneBuilder {
   /** Tile and body instances of this frame. */
   tileCount = 0;
   bodyCount = 0;
+  /** Debris instances of this frame (`particles.ts`; included in `bodyCount`). */
+  debrisCount = 0;
   /** Whether a panel cross-fades two domains this frame (the fills are added, not overwritten). */
   fillAdditive = false;
   /** Per panel: instances of bodies drawn (ghosts and tiles included). */
@@ -223,11 +217,13 @@ export class SceneBuilder {
   private readonly tileLod = new Int8Array(MAX_IMAGES);
   private readonly tileInst = new Int32Array(MAX_IMAGES);
   private readonly tileRec = records(MAX_IMAGES);
-  private readonly pt: MutComplex = { re: 0, im: 0 };
-  private readonly tmp = new Float64Array(3);
-  /** The teaching overlay's deck elements (this sample's, the current piece's). */
-  private readonly deck = newIsometry();
-  private readonly prevDeck = newIsometry();
+  private readonly overlays = new OverlayBuilder(this.segments);
+  /** Per panel of the last build: the first layer's camera; κ shown, projection u, px per unit. */
+  private readonly panelCam = records(3);
+  private readonly panelProj = new Float64Array(9);
+  private readonly screenRec = newIsometry();
+  private readonly screenPt: MutComplex = { re: 0, im: 0 };
+  private readonly screenTmp = new Float64Array(3);
   /** Culling of the current panel: pixels per unit, half extents, screen sizes. */
   private readonly scale = new PanelScale();
 
@@ -242,7 +238,7 @@ export class SceneBuilder {
   }
 
   /** Fill every table for this frame. */
-  build(view: MatchView, panels: readonly PanelView[], shapes: ShapeTable, overlays: boolean, nowMs: number): void {
+  build(view: MatchView, panels: readonly PanelView[], shapes: ShapeTable, overlays: boolean, nowMs: number, particles: ParticlePool | null = null): void {
     this.instances.clear();
     this.tileQuads.clear();
     this.bodyQuads.clear();
@@ -250,9 +246,11 @@ export class SceneBuilder {
     this.segments.clear();
     this.tileCount = 0;
     this.bodyCount = 0;
+    this.debrisCount = 0;
     this.fillAdditive = false;
     const n = view.entities(nowMs, this.entities);
     this.entityCount = n;
+    particles?.update(nowMs);
     const sim = surfaceOf(view.surface);
     const blinkOn = Math.floor(nowMs / 130) % 2 === 0;
     panels.forEach((panel, p) => {
@@ -308,6 +306,10 @@ export class SceneBuilder {
       this.modes[p] = mode;
       this.displayRadius[p] = dispR;
       this.scale.set(w, h, dispR);
+      copyIsometry(this.panelCam[p] as MutIsometry, this.cam[0] as MutIsometry);
+      this.panelProj[3 * p] = kv;
+      this.panelProj[3 * p + 1] = u;
+      this.panelProj[3 * p + 2] = this.scale.pxPerUnit;
 
       // tiles
       for (let l = 0; l < nl; l++) {
@@ -351,26 +353,8 @@ export class SceneBuilder {
           const m = layers[l] as ViewMapping;
           const view = m.surface;
           const base = this.base[l] as MutIsometry;
-          let count: number;
           const fade = this.copyFade[l] as number;
-          if (following) {
-            count = 0;
-            for (let q = 0; q < (fade > 0 ? view.lifts.length : 1) && count < MAX_IMAGES; q++) {
-              // a copy in tile q is drawn if the tile is, and might be BODY_MIN_PX in radius there
-              if (this.tileDrawn[l * MAX_IMAGES + q] !== 0 && (q === 0 || e.radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= minPx)) {
-                composeInto(view.kappa, view.lifts[q] as Isometry, base, this.images[count] as MutIsometry);
-                this.imageLift[count] = q;
-                count++;
-              }
-            }
-          } else {
-            copyIsometry(this.images[0] as MutIsometry, base);
-            this.imageLift[0] = 0;
-            count = 1 + view.ghostsInto(base, e.radius, this.images, 1, MAX_IMAGES - 1);
-            for (let q = 1; q < count; q++) {
-              this.imageLift[q] = -1;
-            }
-          }
+          const count = this.placeImages(l, view, base, e.radius, minPx, following);
           for (let q = 0; q < count; q++) {
             const itself = this.imageLift[q] === 0;
             // a shared body itself is drawn by the first layer; its ghosts and copies by both
@@ -415,15 +399,100 @@ export class SceneBuilder {
           }
         }
       }
+      if (particles !== null && particles.visible) {
+        drawn += this.debris(p, particles, layers, kv, u, following, sameCamera, shapes);
+      }
       this.panelBodies[p] = drawn;
       // the ideal boundary of κ < 0
       if (kv < -1e-3) {
-        this.circle(p, 0, 0, 0.9995 / Math.sqrt(-kv), 128, 1.5, BOUNDARY_RGBA);
+        this.overlays.circle(p, 0, 0, 0.9995 / Math.sqrt(-kv), 128, 1.5, BOUNDARY_RGBA);
       }
       if (overlays && placed) {
-        this.teaching(p, kv, u, layers[0] as ViewMapping, following);
+        this.overlays.teaching(p, kv, u, layers[0] as ViewMapping, following, this.target[0] as MutIsometry, this.cam[0] as MutIsometry, this.scale.pxPerUnit);
       }
     });
+  }
+
+  /**
+   * The images of a body at `base` (reduced on layer l's surface `view`) into `images` (and which
+   * lift each is into `imageLift`); returns their count. Follow view: its copy in every drawn tile
+   * where it might be `minPx` in radius; domain view: itself and its ghosts near glued sides.
+   */
+  private placeImages(l: number, view: Surface, base: MutIsometry, radius: number, minPx: number, following: boolean): number {
+    let count = 0;
+    if (following) {
+      const fade = this.copyFade[l] as number;
+      for (let q = 0; q < (fade > 0 ? view.lifts.length : 1) && count < MAX_IMAGES; q++) {
+        // a copy in tile q is drawn if the tile is, and might be minPx in radius there
+        if (this.tileDrawn[l * MAX_IMAGES + q] !== 0 && (q === 0 || radius * (this.tileScale[l * MAX_IMAGES + q] as number) >= minPx)) {
+          composeInto(view.kappa, view.lifts[q] as Isometry, base, this.images[count] as MutIsometry);
+          this.imageLift[count] = q;
+          count++;
+        }
+      }
+      return count;
+    }
+    copyIsometry(this.images[0] as MutIsometry, base);
+    this.imageLift[0] = 0;
+    count = 1 + view.ghostsInto(base, radius, this.images, 1, MAX_IMAGES - 1);
+    for (let q = 1; q < count; q++) {
+      this.imageLift[q] = -1;
+    }
+    return count;
+  }
+
+  /**
+   * The explosion debris of panel p (`particles.ts`): each live particle placed on every layer
+   * as a body is (its geodesic in the shown κ, reduced on the layer's surface), its images as
+   * bodies' (ghosts, tiled copies, the cross-fade), each one disc appended to the bodies' items:
+   * no draw call of its own. Returns the instances drawn.
+   */
+  private debris(p: number, pool: ParticlePool, layers: readonly ViewMapping[], kv: number, u: number, following: boolean, sameCamera: boolean, shapes: ShapeTable): number {
+    const nl = layers.length;
+    const dot = shapes.rockDots[0];
+    let drawn = 0;
+    for (let j = 0; j < pool.liveCount; j++) {
+      const i = pool.live[j] as number;
+      const radius = pool.radius[i] as number;
+      for (let l = 0; l < nl; l++) {
+        this.baseOk[l] = pool.viewPoseInto(i, layers[l] as ViewMapping, kv, this.base[l] as MutIsometry);
+      }
+      const shared =
+        nl === 2 &&
+        this.baseOk[0] === true &&
+        this.baseOk[1] === true &&
+        sameCamera &&
+        samePlacement(this.base[0] as MutIsometry, this.base[1] as MutIsometry, SAME_PLACE_TOLERANCE);
+      const rgba = packRgba(pool.r[i] as number, pool.g[i] as number, pool.b[i] as number, 1);
+      for (let l = 0; l < nl; l++) {
+        if (this.baseOk[l] !== true) {
+          continue;
+        }
+        const m = layers[l] as ViewMapping;
+        const fade = this.copyFade[l] as number;
+        const count = this.placeImages(l, m.surface, this.base[l] as MutIsometry, radius, BODY_MIN_PX, following);
+        for (let q = 0; q < count; q++) {
+          const itself = this.imageLift[q] === 0;
+          if ((shared && itself && l > 0) || !rescalePoseInto(kv, 1, this.images[q] as MutIsometry, this.rec)) {
+            continue;
+          }
+          if (following) {
+            composeInto(kv, this.cam[l] as MutIsometry, this.rec, this.rec);
+            if (!itself && !(this.scale.bodyPixels(kv, u, radius, this.rec) >= BODY_MIN_PX)) {
+              continue;
+            }
+          }
+          const a = (pool.alpha[i] as number) * (shared && itself ? 1 : m.weight) * (itself ? 1 : fade);
+          const inst = this.instances.push(this.rec, radius, p, 1, rgba, a);
+          if (inst >= 0 && this.bodyQuads.push(inst, dot.first, dot.count)) {
+            this.bodyCount++;
+            this.debrisCount++;
+            drawn++;
+          }
+        }
+      }
+    }
+    return drawn;
   }
 
   /**
@@ -514,100 +583,28 @@ export class SceneBuilder {
     }
   }
 
-  /** A chart circle as one closed, mitred polyline. */
-  private circle(p: number, cx: number, cy: number, r: number, steps: number, width: number, rgba: number): void {
-    const first = this.segments.count;
-    let px = cx + r;
-    let py = cy;
-    for (let s = 1; s <= steps; s++) {
-      const a = (2 * Math.PI * s) / steps;
-      const x = s === steps ? cx + r : cx + r * Math.cos(a);
-      const y = s === steps ? cy : cy + r * Math.sin(a);
-      this.segments.push(px, py, x, y, p, width, rgba, s > 1);
-      px = x;
-      py = y;
+  /**
+   * Where the sim pose `pose` is drawn in panel p of the last build (its first layer's image of
+   * the body itself: no ghost or tiled copy), in framebuffer pixels from the panel's centre
+   * (x right, y up) into `out`; false if it is not placed or behind the projection's centre.
+   * For HTML overlays (name tags) and the debug hook.
+   */
+  screenOf(p: number, sim: Surface, pose: Isometry, out: Float64Array): boolean {
+    const m = this.mappings[p]?.[0];
+    const rec = this.screenRec;
+    const kv = this.panelProj[3 * p] as number;
+    if (m === undefined || !mapToViewSurface(m, pose, rec) || !rescalePoseInto(kv, 1, rec, rec) || m.simKappa !== sim.kappa) {
+      return false;
     }
-    this.segments.closeLoop(first);
-  }
-
-  /** The heading geodesic and a geodesic circle of the followed ship. */
-  private teaching(p: number, kv: number, u: number, m: ViewMapping, following: boolean): void {
-    const surf = m.surface;
-    // the body's forward geodesic: P(tan_κ(t/2)), t ∈ [0, L], sampled finely and drawn in pieces
-    // of about OVERLAY_STEP_PX on screen (mitred, so the translucent line has no dots)
-    const L = kv > 0.05 ? (0.985 * Math.PI) / Math.sqrt(kv) : 2.4 * surf.circumradius;
-    const steps = 640;
-    const step2 = (OVERLAY_STEP_PX / this.scale.pxPerUnit) ** 2;
-    let prevX = 0;
-    let prevY = 0;
-    let prevPx = 0;
-    let prevPy = 0;
-    // the deck element that brought the current sample into D (domain view), and the previous one's
-    const deck = this.deck;
-    const prevDeck = this.prevDeck;
-    let prevReduced = false;
-    let have = false;
-    let joined = false;
-    for (let s = 0; s <= steps; s++) {
-      const t = (L * s) / steps;
-      applyInto(kv, this.target[0] as MutIsometry, tanK(kv, t / 2), 0, this.pt);
-      let x = this.pt.re;
-      let y = this.pt.im;
-      let reduced = false;
-      if (following) {
-        applyInto(kv, this.cam[0] as MutIsometry, x, y, this.pt);
-        x = this.pt.re;
-        y = this.pt.im;
-      } else if (Number.isFinite(x) && Number.isFinite(y) && 1 + kv * (x * x + y * y) > 1e-3) {
-        if (surf.reducePointInto(x, y, this.pt, deck) < 0) {
-          have = false;
-          continue;
-        }
-        x = this.pt.re;
-        y = this.pt.im;
-        reduced = true;
-      }
-      if (!Number.isFinite(x) || !Number.isFinite(y)) {
-        have = false;
-        continue;
-      }
-      project(kv, u, x, y, this.tmp);
-      const qx = this.tmp[0] as number;
-      const qy = this.tmp[1] as number;
-      if (!have || reduced !== prevReduced || (reduced && isometryGap(deck, prevDeck) > SAME_DECK_TOLERANCE)) {
-        // a new piece of the polyline (the start, or the geodesic re-entered through a glued side)
-        have = true;
-        joined = false;
-        prevX = x;
-        prevY = y;
-        prevPx = qx;
-        prevPy = qy;
-        prevReduced = reduced;
-        copyIsometry(prevDeck, deck);
-        continue;
-      }
-      if (s < steps && (qx - prevPx) ** 2 + (qy - prevPy) ** 2 < step2) {
-        continue;
-      }
-      this.segments.push(prevX, prevY, x, y, p, 1.2, HEADING_RGBA, joined);
-      joined = true;
-      prevX = x;
-      prevY = y;
-      prevPx = qx;
-      prevPy = qy;
+    if (this.modes[p] === 'follow') {
+      composeInto(kv, this.panelCam[p] as MutIsometry, rec, rec);
     }
-    // the geodesic circle of radius R around the ship (paper III.C)
-    positionInto(this.target[0] as MutIsometry, this.pt);
-    let cx = this.pt.re;
-    let cy = this.pt.im;
-    if (following) {
-      cx = 0;
-      cy = 0;
-    }
-    const c = geodesicCircle(kv, { re: cx, im: cy }, TEACHING_CIRCLE_RADIUS);
-    if (c !== null) {
-      this.circle(p, c.center.re, c.center.im, c.radius, 72, 1.2, CIRCLE_RGBA);
-    }
+    const z = positionInto(rec, this.screenPt);
+    project(kv, this.panelProj[3 * p + 1] as number, z.re, z.im, this.screenTmp);
+    const px = this.panelProj[3 * p + 2] as number;
+    out[0] = (this.screenTmp[0] as number) * px;
+    out[1] = (this.screenTmp[1] as number) * px;
+    return (this.screenTmp[2] as number) > 1e-9 && Number.isFinite(out[0]) && Number.isFinite(out[1]);
   }
 
   /** The entities of this frame for the debug hook (sim chart poses). */

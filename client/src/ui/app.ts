@@ -17,6 +17,7 @@ import { surfaceForKappa } from '../render/viewmap';
 import { ShaderError } from '../render/gl';
 import { SoundEngine } from '../audio/engine';
 import { HelpOverlay } from './help';
+import { Hud } from './hud';
 import { InputState } from './input';
 import type { Connection } from './net';
 import { type Settings, SettingsStore, browserStorage } from './settings';
@@ -59,6 +60,8 @@ export class App {
   private readonly shipSounds: LocalShipSounds;
   /** The bindings the input uses (JSON), to tell a rebinding from other settings changes. */
   private appliedKeys: string;
+  /** Feedback: explosions, kill feed, pop-ups, wave banner, respawn countdown, name tags (hud.ts). */
+  readonly feedback: Hud;
   view: MatchView;
   connection: Connection | null = null;
   settings: ViewSettings;
@@ -123,6 +126,7 @@ export class App {
     this.controls.id = 'controls';
     this.touch = el('div', 'touch hidden');
     root.append(this.labels, this.hud, this.status, this.teach, this.controls, this.touch);
+    this.feedback = new Hud(root);
     this.buildControls();
     this.buildTouch();
     // browsers let audio start only from a user gesture: the first key or pointer press unlocks
@@ -204,6 +208,7 @@ export class App {
     this.controls.classList.toggle('hidden', !inMatch);
     this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
     this.syncControls();
+    this.feedback.reset(inMatch);
     this.lastHud = 0; // the HUD follows at the next frame
     this.help.sync();
     if (inMatch && !this.store.value.helpSeen) {
@@ -281,7 +286,9 @@ export class App {
     r.setBodyShapes(this.view.shapes as never);
     this.panels.forEach((p, i) => r.setPanelDomain(i, p.kappa));
     const t0 = performance.now();
-    this.scene.build(this.view, this.panels, r.shapes, this.settings.overlays, nowMs);
+    this.feedback.beforeFrame(this.view, nowMs);
+    this.scene.build(this.view, this.panels, r.shapes, this.settings.overlays, nowMs, this.feedback.particles);
+    if (this.inMatch) this.feedback.afterFrame(this.view, this.scene, r.panelRects(this.settings.split), this.canvas);
     const t1 = performance.now();
     r.render(this.scene, this.panels);
     const t2 = performance.now();

@@ -12,6 +12,7 @@ import { SURFACE_KAPPA } from '../content.generated';
 import type { App } from './app';
 import { ShaderError } from '../render/gl';
 import type { DebugEntity } from '../render/scene';
+import type { ExplosionInfo } from './hud';
 import { FILL_PROGRAM, OUTLINE_PROGRAM, SEGMENT_PROGRAM, SHADER_MODULES } from '../render/shaders';
 import { parseModule } from '../render/shaderlib';
 
@@ -30,6 +31,27 @@ export interface KappaDebug {
   readonly mySlot: number | null;
   readonly live: boolean;
   readonly inMatch: boolean;
+  /**
+   * Feedback: live debris particles and the debris instances drawn in the last frame, explosions
+   * so far and the last one (sim chart position; `screen`: where it is drawn in panel 0, CSS
+   * pixels from the page's top left, null if not placed), the kill feed's lines, the wave banner
+   * and respawn line shown ('' when hidden).
+   */
+  feedback(): {
+    particles: number;
+    debris: number;
+    explosions: number;
+    lastExplosion: (ExplosionInfo & { screen: { x: number; y: number } | null }) | null;
+    feed: string[];
+    banner: string;
+    respawn: string;
+    tags: string[];
+  };
+  /**
+   * Draw a frame now with the debris and again without it, and count the pixels of the box of
+   * half-size `r` around CSS point (x, y) that differ: > 0 where debris is drawn there.
+   */
+  debrisPixels(x: number, y: number, r: number): number;
   /** Bodies drawn per panel (ghosts and tiled copies included). */
   shown(): number[];
   /** Draw a frame now and read its pixels back: non-blank and glued-edge-coloured counts. */
@@ -100,6 +122,46 @@ export function installDebugHook(app: App): void {
     },
     get inMatch() {
       return app.inMatch;
+    },
+    feedback: () => {
+      const hud = app.feedback;
+      const last = hud.lastExplosion;
+      const text = (id: string): string => {
+        const e = document.getElementById(id);
+        return e === null || e.classList.contains('hidden') ? '' : (e.textContent ?? '');
+      };
+      const tags = [...document.querySelectorAll<HTMLElement>('#tags .tag')].filter((t) => !t.hidden).map((t) => t.textContent ?? '');
+      return {
+        particles: hud.particles.update(performance.now()),
+        debris: app.scene.debrisCount,
+        explosions: hud.explosions,
+        lastExplosion: last === null ? null : { ...last, screen: hud.screenOfPoint(app.view, app.scene, app.renderer.panelRects(app.settings.split), app.canvas, last.x, last.y) },
+        feed: [...hud.feed],
+        banner: text('wave-banner'),
+        respawn: text('respawn'),
+        tags,
+      };
+    },
+    debrisPixels: (x, y, r) => {
+      const dpr = app.canvas.width / Math.max(1, app.canvas.clientWidth);
+      const box = (): Uint8Array => app.renderer.readBox((x - r) * dpr, app.canvas.height - (y + r) * dpr, 2 * r * dpr, 2 * r * dpr);
+      const now = performance.now();
+      const pool = app.feedback.particles;
+      app.drawNow(now);
+      const withDebris = box();
+      pool.visible = false;
+      try {
+        app.drawNow(now);
+      } finally {
+        pool.visible = true;
+      }
+      const without = box();
+      let differ = 0;
+      for (let i = 0; i < withDebris.length; i += 4) {
+        const d = Math.abs((withDebris[i] as number) - (without[i] as number)) + Math.abs((withDebris[i + 1] as number) - (without[i + 1] as number)) + Math.abs((withDebris[i + 2] as number) - (without[i + 2] as number));
+        if (d > 24) differ++;
+      }
+      return differ;
     },
     shown: () => [0, 1, 2].slice(0, app.settings.split ? 3 : 1).map((p) => app.shownCount(p)),
     pixels: () => {
