@@ -73,10 +73,22 @@ pub const WAVE_EXTRA_ROCKS: u32 = 2;
 pub const WAVE_MAX_ROCKS: u32 = 12;
 /// Ticks from a cleared field to the next wave (2 s).
 pub const WAVE_DELAY_TICKS: u16 = 120;
-/// A wave rock spawns at least this far (metric, between the rims) from every ship.
+/// A wave rock spawns this far (metric, between the rims) from every ship where the field
+/// allows it, …
 pub const ROCK_SPAWN_CLEARANCE: f64 = 0.45;
+/// … else at the clearest of its candidate places, if that is at least this far (a field
+/// crowded with ships, e.g. a fresh round of 8 on the torus, still gets its rocks).
+pub const ROCK_SPAWN_MIN_CLEARANCE: f64 = 0.2;
 /// Points for shooting another player's ship (PvP).
 pub const KILL_POINTS: u32 = 500;
+
+/// Ticks of the results phase between two rounds (5 s): the field drifts on, nothing collides
+/// or spawns, inputs are ignored, then the next round starts.
+pub const RESULTS_TICKS: u16 = 5 * TICKS_PER_SECOND as u16;
+/// The default PvP round time limit, ticks (3 min); see [`MatchConfig::round_ticks`].
+pub const DEFAULT_ROUND_TICKS: u32 = 3 * 60 * TICKS_PER_SECOND;
+/// The default PvP round score limit, points (ten kills); see [`MatchConfig::score_limit`].
+pub const DEFAULT_SCORE_LIMIT: u32 = 10 * KILL_POINTS;
 
 /// The fastest a bullet can be, metric units/s.
 pub const BULLET_MAX_SPEED: f64 = SHIP_MAX_SPEED + BULLET_SPEED;
@@ -118,6 +130,7 @@ const _: () = {
     ));
     // Collisions use the minimum over {id} ∪ N, exact below the octagon's δ₂ ≈ 2.2568 (§7.3).
     assert!(ROCK_RADIUS[0] + PROBE_MAX_RADIUS < 2.25);
+    assert!(ROCK_SPAWN_MIN_CLEARANCE > 0.0 && ROCK_SPAWN_MIN_CLEARANCE < ROCK_SPAWN_CLEARANCE);
     // A muzzle outside the ship, so a shot does not hit its own ship at once.
     assert!(MUZZLE_OFFSET > SHIP_RADIUS + BULLET_RADIUS);
     // Bullets can come round the smallest closed geodesics (torus side 2.378, RP² line π).
@@ -140,10 +153,16 @@ pub struct MatchConfig {
     /// The integrator of free bodies (rocks and bullets). Ships always use the body-frame
     /// Strang splitting (GEOMETRY.md §6.7).
     pub free_motion: Integrator,
+    /// PvP: a round ends after this many ticks of play (0 = no time limit). Ignored in co-op.
+    pub round_ticks: u32,
+    /// PvP: a round ends when a player's round score reaches this (0 = no score limit).
+    /// Ignored in co-op.
+    pub score_limit: u32,
 }
 
 impl MatchConfig {
-    /// The default options on `surface`: no PvP, no friendly fire, 3 lives, waves, exact flow.
+    /// The default options on `surface`: no PvP, no friendly fire, 3 lives, waves, exact flow,
+    /// the default PvP round limits ([`DEFAULT_ROUND_TICKS`], [`DEFAULT_SCORE_LIMIT`]).
     #[must_use]
     pub const fn new(surface: SurfaceKind) -> Self {
         Self {
@@ -153,6 +172,8 @@ impl MatchConfig {
             lives: 3,
             waves: true,
             free_motion: Integrator::Exact,
+            round_ticks: DEFAULT_ROUND_TICKS,
+            score_limit: DEFAULT_SCORE_LIMIT,
         }
     }
 

@@ -6,6 +6,7 @@ use kappa_geom::{Complex, Isometry, Twist};
 
 use crate::config::{BULLET_RADIUS, ROCK_RADIUS, SHIP_RADIUS};
 use crate::input::PlayerId;
+use crate::round::RoundStats;
 
 /// A stable entity id: assigned in increasing order from 1, never reused within a match.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -154,12 +155,14 @@ pub struct EntityView {
 pub struct PlayerView {
     /// Slot.
     pub id: PlayerId,
-    /// Lives left (a player at 0 with no ship is out).
+    /// Lives left (a player at 0 is out: a watcher until the next round).
     pub lives: u8,
-    /// Score.
+    /// Score this round (`stats.score`).
     pub score: u32,
     /// The current ship, if alive.
     pub ship: Option<EntityId>,
     /// Ticks until the respawn (0 when alive or out).
     pub respawn_in: u16,
+    /// This round's statistics.
+    pub stats: RoundStats,
 }

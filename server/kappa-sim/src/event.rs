@@ -1,7 +1,9 @@
-//! Events: what happened in a step, for the protocol (and the client's sounds and effects).
+//! Events: what happened in a step, for the protocol (and the client's sounds and effects),
+//! round boundaries and results included, so replays re-create them.
 
 use crate::entity::{EntityId, EntityKind};
 use crate::input::PlayerId;
+use crate::round::{RoundEndReason, RoundStats};
 
 /// Why an entity left the world.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -12,6 +14,8 @@ pub enum DestroyCause {
     Hit,
     /// Its player left the match.
     Left,
+    /// The round ended and the next one cleared the field.
+    RoundOver,
 }
 
 /// What killed a ship.
@@ -91,5 +95,36 @@ pub enum Event {
     WaveStarted {
         /// Wave number, from 1.
         wave: u32,
+    },
+    /// A round ended; the results phase starts. One [`Event::Standing`] per player follows,
+    /// best first.
+    RoundEnded {
+        /// The round, from 1.
+        round: u32,
+        /// Why it ended.
+        reason: RoundEndReason,
+        /// The survivor for [`RoundEndReason::LastAlive`], else the best-ranked player (`None`
+        /// if nobody was in the match).
+        winner: Option<PlayerId>,
+        /// How many [`Event::Standing`]s follow.
+        players: u8,
+    },
+    /// One player's place and statistics in a round that just ended (after its
+    /// [`Event::RoundEnded`]). Ranked by score, then kills, then fewer deaths, then player id.
+    Standing {
+        /// The round.
+        round: u32,
+        /// Place, from 1.
+        rank: u8,
+        /// Who.
+        player: PlayerId,
+        /// Their round statistics.
+        stats: RoundStats,
+    },
+    /// A round started (round 1 in the match's first step; later ones after a results phase,
+    /// before the field is re-populated: the ships' and the wave's events follow).
+    RoundStarted {
+        /// The round, from 1.
+        round: u32,
     },
 }

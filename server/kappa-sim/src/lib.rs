@@ -20,15 +20,17 @@
 //!
 //! ## Layout
 //! - [`config`]: every game constant with its unit; [`MatchConfig`] (surface, PvP, friendly
-//!   fire, lives, waves, free-body integrator).
+//!   fire, lives, waves, free-body integrator, PvP round limits).
 //! - [`input`]: [`PlayerId`], [`Buttons`], [`Input`] (tick + player + buttons).
 //! - [`entity`]: [`EntityId`], [`EntityKind`], [`RockSize`], the read-only [`EntityView`] and
 //!   [`PlayerView`].
 //! - [`event`]: [`Event`]s emitted per step (spawn, destroy, split, death, score, wave, join,
-//!   leave).
+//!   leave, round ended / standings / round started).
+//! - [`round`]: the rounds' vocabulary: [`RoundPhase`], [`RoundEndReason`], per-player
+//!   [`RoundStats`], the read-only [`RoundView`] (the rules are in `world/rounds.rs`).
 //! - [`world`]: [`World`]: the state, `join`/`leave`/`step`, read access, `state_hash`; one
-//!   file per concern (players and spawning, motion, collision resolution, waves, views,
-//!   scenario set-up, the state hash).
+//!   file per concern (players and spawning, motion, collision resolution, waves, rounds,
+//!   views, scenario set-up, the state hash).
 //! - [`integrate`]: exact geodesic flow, the ship's Strang splitting (§6.7), VI1 (§6.1),
 //!   VImid (§6.2), RK4; [`Integrator`] selects the free-body scheme.
 //! - `reduce` (private): the step's reduction fast path (inscribed circle, then every side test
@@ -63,6 +65,7 @@ pub mod integrate;
 mod reduce;
 pub mod replay;
 mod rng;
+pub mod round;
 pub mod scenario;
 mod tables;
 pub mod world;
@@ -74,4 +77,5 @@ pub use event::{DestroyCause, Event, Killer};
 pub use input::{Buttons, Input, PlayerId};
 pub use integrate::Integrator;
 pub use replay::{Recorder, Replay, ReplayError};
+pub use round::{RoundEndReason, RoundPhase, RoundStats, RoundView};
 pub use world::{ConfigError, PlayerError, World};

@@ -16,13 +16,17 @@ use crate::world::{ConfigError, PlayerError, World};
 
 /// The file's first 8 bytes.
 pub const MAGIC: [u8; 8] = *b"KSREPLAY";
-/// The format version this code writes and reads.
-pub const FORMAT_VERSION: u16 = 1;
+/// The format version this code writes and reads. Version 2 added the PvP round limits to the
+/// header and came with the round rules; version 1 files were recorded under the rules before
+/// rounds and cannot be re-run identically, so they are refused
+/// ([`ReplayError::UnsupportedVersion`]).
+pub const FORMAT_VERSION: u16 = 2;
 /// The longest replay accepted, in ticks (24 h at 60 Hz): a bound on the work a file can ask
 /// for.
 pub const MAX_REPLAY_TICKS: u64 = 24 * 60 * 60 * 60;
-/// Header size: magic 8, version 2, surface 1, flags 1, lives 1, integrator 1, seed 8.
-pub const HEADER_BYTES: usize = 22;
+/// Header size: magic 8, version 2, surface 1, flags 1, lives 1, integrator 1, seed 8, round
+/// time limit 4, round score limit 4.
+pub const HEADER_BYTES: usize = 30;
 /// Trailer size: the XXH3-64 checksum of everything before it.
 pub const CHECKSUM_BYTES: usize = 8;
 /// The smallest record: one tick-delta byte and one op byte.
@@ -178,6 +182,11 @@ impl fmt::Display for ReplayError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Self::NotAReplay => write!(f, "not a kappa-sim replay (bad magic)"),
+            Self::UnsupportedVersion(v) if *v < FORMAT_VERSION => write!(
+                f,
+                "replay format version {v} was recorded under older game rules (before rounds) \
+                 and cannot be re-run identically by this build (it reads version {FORMAT_VERSION})"
+            ),
             Self::UnsupportedVersion(v) => write!(
                 f,
                 "unsupported replay format version {v} (this build reads {FORMAT_VERSION})"
@@ -228,6 +237,11 @@ impl<'a> Reader<'a> {
     fn u16(&mut self) -> Result<u16, ReplayError> {
         let b = self.bytes(2)?;
         Ok(u16::from_le_bytes([b[0], b[1]]))
+    }
+
+    fn u32(&mut self) -> Result<u32, ReplayError> {
+        let b = self.bytes(4)?;
+        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
     }
 
     fn u64(&mut self) -> Result<u64, ReplayError> {
@@ -320,6 +334,8 @@ pub fn parse(data: &[u8]) -> Result<Replay, ReplayError> {
     let at = r.pos;
     let free_motion = Integrator::from_code(r.u8()?).ok_or(bad(at, Field::Integrator))?;
     let seed = r.u64()?;
+    let round_ticks = r.u32()?;
+    let score_limit = r.u32()?;
     let config = MatchConfig {
         surface,
         pvp: flags & FLAG_PVP != 0,
@@ -327,6 +343,8 @@ pub fn parse(data: &[u8]) -> Result<Replay, ReplayError> {
         lives,
         waves: flags & FLAG_WAVES != 0,
         free_motion,
+        round_ticks,
+        score_limit,
     };
     let at = r.pos;
     let ticks = r.varint()?;
@@ -442,6 +460,8 @@ impl Replay {
         out.push(c.lives);
         out.push(c.free_motion.code());
         out.extend_from_slice(&self.seed.to_le_bytes());
+        out.extend_from_slice(&c.round_ticks.to_le_bytes());
+        out.extend_from_slice(&c.score_limit.to_le_bytes());
         put_varint(&mut out, self.ticks);
         put_varint(&mut out, self.records.len() as u64);
         let mut tick = 0;
@@ -553,7 +573,11 @@ impl Recorder {
     ///
     /// # Errors
     /// As [`World::join`] (nothing is recorded then).
-    pub fn join(&mut self, world: &mut World, player: PlayerId) -> Result<EntityId, PlayerError> {
+    pub fn join(
+        &mut self,
+        world: &mut World,
+        player: PlayerId,
+    ) -> Result<Option<EntityId>, PlayerError> {
         let id = world.join(player)?;
         self.held[player.index()] = Some(Buttons::NONE);
         self.push(world.tick(), Action::Join(player));

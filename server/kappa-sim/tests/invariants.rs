@@ -1,5 +1,6 @@
 //! 10⁵ ticks of random inputs on every surface: no NaN, every entity inside the domain, free
-//! rocks keep their speed bit for bit, ships respect the speed cap, ids stay ordered.
+//! rocks keep their speed bit for bit, ships respect the speed cap, ids stay ordered, and the
+//! match goes on round after round.
 
 use std::collections::BTreeMap;
 
@@ -39,17 +40,9 @@ fn run(kind: SurfaceKind) {
     let mut rng = Rng(u64::from(kind as u8) + 1);
     let mut speeds: BTreeMap<u32, u64> = BTreeMap::new();
     let mut inputs = Vec::new();
-    let mut max_rocks = 0;
+    let (mut max_rocks, mut max_wave) = (0, 0);
     for t in 0..TICKS {
-        // Players out of lives leave and come back, so there are always ships.
-        if t % 1000 == 0 {
-            for &p in &ids {
-                if w.player(p).is_some_and(|v| v.lives == 0) {
-                    w.leave(p).expect("present");
-                    w.join(p).expect("slot just freed");
-                }
-            }
-        }
+        // Players out of lives watch until the next round, which gives every player a ship.
         inputs.clear();
         let r = rng.next();
         for (i, &p) in ids.iter().enumerate() {
@@ -66,6 +59,7 @@ fn run(kind: SurfaceKind) {
         w.step(&inputs);
         let (_, rocks, _) = w.counts();
         max_rocks = max_rocks.max(rocks);
+        max_wave = max_wave.max(w.wave());
         for r in w.rocks() {
             let bits = r.velocity.v.abs().to_bits();
             let old = *speeds.entry(r.id.0).or_insert(bits);
@@ -99,7 +93,8 @@ fn run(kind: SurfaceKind) {
             speeds.retain(|id, _| w.entity(kappa_sim::EntityId(*id)).is_some());
         }
     }
-    assert!(w.wave() >= 2, "{kind}: waves went on (wave {})", w.wave());
+    assert!(max_wave >= 2, "{kind}: waves went on (wave {max_wave})");
+    assert!(w.round().number >= 2, "{kind}: rounds went on");
     assert!(max_rocks > 0);
 }
 

@@ -67,9 +67,9 @@ fn typed_errors() {
     assert_eq!(parse(b""), Err(ReplayError::Truncated { offset: 0 }));
     assert_eq!(parse(b"PK\x03\x04zipfile"), Err(ReplayError::NotAReplay));
     assert_eq!(parse(b"{\"json\": true}"), Err(ReplayError::NotAReplay));
-    let mut v2 = bytes.clone();
-    v2[8] = 2;
-    assert_eq!(parse(&v2), Err(ReplayError::UnsupportedVersion(2)));
+    let mut newer = bytes.clone();
+    newer[8] = 3;
+    assert_eq!(parse(&newer), Err(ReplayError::UnsupportedVersion(3)));
     let mut bad_surface = bytes.clone();
     bad_surface[10] = 9;
     assert_eq!(
@@ -130,6 +130,20 @@ fn typed_errors() {
     ));
     // Every error has a message.
     assert!(!ReplayError::NotAReplay.to_string().is_empty());
+}
+
+/// A version 1 file (recorded before rounds, under other rules) is refused with a clear error
+/// rather than re-run into a different match.
+#[test]
+fn version_1_is_refused_clearly() {
+    let v1 = include_bytes!("data/v1-torus.kreplay");
+    assert_eq!(&v1[..8], &MAGIC);
+    assert_eq!(parse(v1), Err(ReplayError::UnsupportedVersion(1)));
+    let msg = ReplayError::UnsupportedVersion(1).to_string();
+    assert!(
+        msg.contains("older game rules") && msg.contains(&FORMAT_VERSION.to_string()),
+        "{msg}"
+    );
 }
 
 #[test]

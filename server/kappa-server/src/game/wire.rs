@@ -131,5 +131,9 @@ pub(super) fn wire_event(e: &Event) -> Option<kappa_proto::msg::Event> {
             number: u16::try_from(wave).unwrap_or(u16::MAX),
         },
         Event::PlayerJoined { .. } | Event::PlayerLeft { .. } => return None,
+        // round events reach the wire with the protocol change of #12
+        Event::RoundEnded { .. } | Event::Standing { .. } | Event::RoundStarted { .. } => {
+            return None;
+        }
     })
 }

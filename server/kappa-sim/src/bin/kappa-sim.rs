@@ -1,4 +1,5 @@
-//! `kappa-sim`: run a bot match (optionally recording it) or re-run a replay; both print
+//! `kappa-sim`: run a bot match (optionally recording it) or re-run a replay; both print a
+//! summary (the field, the rounds ended so far, each player's round stats) and
 //! `hash <hex>` (the final [`World::state_hash`]) as their last line.
 //!
 //! Run with (from the repository root)
@@ -15,9 +16,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use kappa_geom::SurfaceKind;
 use kappa_sim::bot::Bot;
-use kappa_sim::config::MAX_LIVES;
+use kappa_sim::config::{DEFAULT_ROUND_TICKS, DEFAULT_SCORE_LIMIT, MAX_LIVES};
 use kappa_sim::replay::{MAX_REPLAY_TICKS, Recorder, Replay};
-use kappa_sim::{MatchConfig, PlayerId, World};
+use kappa_sim::{MatchConfig, PlayerId, RoundPhase, World};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -55,6 +56,12 @@ enum Command {
         /// Lives per player.
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=MAX_LIVES as i64))]
         lives: u8,
+        /// PvP round time limit, ticks (0 = none).
+        #[arg(long, default_value_t = DEFAULT_ROUND_TICKS)]
+        round_ticks: u32,
+        /// PvP round score limit, points (0 = none).
+        #[arg(long, default_value_t = DEFAULT_SCORE_LIMIT)]
+        score_limit: u32,
         /// Write a replay of the match to this file.
         #[arg(long)]
         record: Option<PathBuf>,
@@ -74,8 +81,34 @@ fn summary(world: &World) {
         world.tick(),
         world.wave()
     );
+    let round = world.round();
+    let ended = round.number - u32::from(round.phase == RoundPhase::Playing);
+    let phase = match round.phase {
+        RoundPhase::Playing => "playing",
+        RoundPhase::Results => "results",
+    };
+    println!(
+        "rounds ended {ended} round {} {phase} timer {}",
+        round.number, round.timer
+    );
     for p in world.players() {
-        println!("{} score {} lives {}", p.id, p.score, p.lives);
+        let s = p.stats;
+        println!(
+            "{} score {} lives {} kills {} deaths {} shots {} hits {} rocks {}/{}/{} alive {} crossings {} mirrored {}",
+            p.id,
+            p.score,
+            p.lives,
+            s.kills,
+            s.deaths,
+            s.shots,
+            s.hits,
+            s.rocks[0],
+            s.rocks[1],
+            s.rocks[2],
+            s.ticks_alive,
+            s.crossings,
+            s.mirrored_crossings
+        );
     }
     println!("hash {:016x}", world.state_hash());
 }
@@ -91,12 +124,16 @@ fn main() -> ExitCode {
             pvp,
             friendly_fire,
             lives,
+            round_ticks,
+            score_limit,
             record,
         } => {
             let config = MatchConfig {
                 pvp,
                 friendly_fire,
                 lives,
+                round_ticks,
+                score_limit,
                 ..MatchConfig::new(surface)
             };
             let mut world = match World::try_new(config, seed) {

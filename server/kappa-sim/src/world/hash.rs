@@ -4,6 +4,7 @@ use kappa_geom::{Complex, Isometry};
 use xxhash_rust::xxh3::Xxh3;
 
 use super::World;
+use crate::round::RoundStats;
 
 impl World {
     /// A 64-bit hash of the exact bits of the whole state (every float by `to_bits`, every
@@ -23,19 +24,24 @@ impl World {
         h.u8(u8::from(cfg.pvp) | u8::from(cfg.friendly_fire) << 1 | u8::from(cfg.waves) << 2);
         h.u8(cfg.lives);
         h.u8(cfg.free_motion.code());
+        h.u32(cfg.round_ticks);
+        h.u32(cfg.score_limit);
         h.u64(self.seed);
         h.u64(self.tick);
         h.0.update(&self.rng.word_pos().to_le_bytes());
         h.u32(self.next_id);
         h.u32(self.wave);
         h.u16(self.wave_timer);
+        h.u32(self.round.number);
+        h.u8(self.round.phase.code());
+        h.u32(self.round.timer);
         for p in &self.players {
             match p {
                 None => h.u8(0),
                 Some(p) => {
                     h.u8(1);
                     h.u8(p.lives);
-                    h.u32(p.score);
+                    h.stats(&p.stats);
                     h.u32(p.ship.map_or(0, |s| s.0));
                     h.u16(p.respawn_in);
                 }
@@ -91,6 +97,27 @@ impl StateHasher {
     fn complex(&mut self, z: Complex) {
         self.f64(z.re);
         self.f64(z.im);
+    }
+    fn stats(&mut self, s: &RoundStats) {
+        let RoundStats {
+            score,
+            rocks,
+            kills,
+            deaths,
+            shots,
+            hits,
+            ticks_alive,
+            crossings,
+            mirrored_crossings,
+        } = *s;
+        for x in [
+            score, rocks[0], rocks[1], rocks[2], kills, deaths, shots, hits,
+        ] {
+            self.u32(x);
+        }
+        for x in [ticks_alive, crossings, mirrored_crossings] {
+            self.u32(x);
+        }
     }
     fn pose(&mut self, p: Isometry) {
         self.complex(p.alpha);

@@ -3,14 +3,16 @@
 //! A [`World`] is split by concern; each file adds an `impl World` block (child modules see the
 //! private fields):
 //! - `world/mod.rs` (this file): the state ([`World`] and its per-match constants), creation,
-//!   the plain accessors and [`World::step`], which runs motion, resolution, respawns and waves
-//!   in that order.
+//!   the plain accessors and [`World::step`], which runs motion, resolution, respawns, waves
+//!   and the round rules in that order (in a results phase: motion and the results clock only).
 //! - `world/players.rs`: join and leave, the player views, respawns and the area-uniform
 //!   safe-place sampling that ships and rocks spawn by.
 //! - `world/motion.rs`: moving rocks, bullets and ships (the exact flow in two passes), firing,
 //!   and making bullets and rocks.
 //! - `world/resolve.rs`: this step's contacts become kills, splits and points.
 //! - `world/waves.rs`: a new wave of rocks when the field is clear.
+//! - `world/rounds.rs`: the round rules: when a round ends, its standings, the results phase
+//!   and the next round's fresh start.
 //! - `world/views.rs`: read access to the entities.
 //! - `world/setup.rs`: placing bodies for tests and scenarios (not recorded in replays).
 //! - `world/hash.rs`: [`World::state_hash`].
@@ -31,11 +33,13 @@ use crate::input::{Buttons, Input, PlayerId};
 use crate::integrate::TurnStep;
 use crate::reduce::inner_chart_radius_sq;
 use crate::rng::Rng;
+use crate::round::{RoundPhase, RoundStats, RoundView};
 
 mod hash;
 mod motion;
 mod players;
 mod resolve;
+mod rounds;
 mod setup;
 mod views;
 mod waves;
@@ -85,7 +89,8 @@ impl std::error::Error for PlayerError {}
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Player {
     lives: u8,
-    score: u32,
+    /// This round's statistics; `stats.score` is the player's score.
+    stats: RoundStats,
     ship: Option<EntityId>,
     respawn_in: u16,
     /// This tick's buttons (input, not state: reset every step).
@@ -121,8 +126,8 @@ struct StepScratch {
 
 /// A match: the complete deterministic state and its step.
 ///
-/// State = config, seed, tick, PRNG position, next entity id, wave counters, player slots, and
-/// the ships, rocks and bullets, each kept in id order (ids only grow, removals keep order). No
+/// State = config, seed, tick, PRNG position, next entity id, wave counters, the round (number,
+/// phase, timer), player slots (with their round stats), and the ships, rocks and bullets, each kept in id order (ids only grow, removals keep order). No
 /// hash-map order, clock or I/O anywhere: the same config, seed and inputs give the same
 /// [`World::state_hash`] on every run.
 #[derive(Clone, Debug)]
@@ -135,6 +140,7 @@ pub struct World {
     next_id: u32,
     wave: u32,
     wave_timer: u16,
+    round: RoundView,
     players: [Option<Player>; MAX_PLAYERS as usize],
     ships: Vec<Ship>,
     rocks: Vec<Rock>,
@@ -172,6 +178,11 @@ impl World {
             next_id: 1,
             wave: 0,
             wave_timer: 0,
+            round: RoundView {
+                number: 1,
+                phase: RoundPhase::Playing,
+                timer: 0,
+            },
             players: [None; MAX_PLAYERS as usize],
             ships: Vec::new(),
             rocks: Vec::new(),
@@ -232,6 +243,12 @@ impl World {
         self.wave
     }
 
+    /// The round: its number, phase and timer.
+    #[must_use]
+    pub const fn round(&self) -> RoundView {
+        self.round
+    }
+
     /// The events of the last step (as [`World::step`] returned them), or, before the next
     /// step, the joins and leaves since.
     #[must_use]
@@ -264,26 +281,38 @@ impl World {
 
     /// Advance one tick (h = 1/60 s). `inputs` are this tick's buttons (`Input::tick` must equal
     /// [`World::tick`]; others, and inputs of absent players, are ignored; a later input of the
-    /// same player wins). Returns the events since the previous step: joins and leaves, then
-    /// this step's in order of occurrence.
+    /// same player wins; in a results phase all are ignored). Returns the events since the
+    /// previous step: joins and leaves, then this step's in order of occurrence.
     pub fn step(&mut self, inputs: &[Input]) -> &[Event] {
         self.begin_mutation();
         for p in self.players.iter_mut().flatten() {
             p.buttons = Buttons::NONE;
         }
+        let playing = self.round.phase == RoundPhase::Playing;
         for input in inputs {
-            if input.tick == self.tick
+            if playing
+                && input.tick == self.tick
                 && let Some(p) = self.players[input.player.index()].as_mut()
             {
                 p.buttons = input.buttons;
             }
         }
+        if self.tick == 0 {
+            self.events.push(Event::RoundStarted {
+                round: self.round.number,
+            });
+        }
         self.move_rocks();
         self.move_bullets();
         self.move_ships();
-        self.collide();
-        self.respawn();
-        self.waves();
+        if playing {
+            self.collide();
+            self.respawn();
+            self.waves();
+            self.round_rules();
+        } else {
+            self.results_clock();
+        }
         self.tick += 1;
         self.events_delivered = true;
         &self.events

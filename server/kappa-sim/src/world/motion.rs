@@ -1,5 +1,6 @@
 //! Motion: one step of every rock, bullet and ship (each pose renormalised and reduced into
-//! D), firing, and the constructors of bullets and rocks (which cache their exact-flow step).
+//! D), firing (a ship's shots, time alive and glued-edge crossings go into its player's round
+//! stats), and the constructors of bullets and rocks (which cache their exact-flow step).
 //!
 //! The free bodies move by [`exact_flow`] unless the match selects another
 //! [`Integrator`]; ships by the Strang splitting of [`ship_step`].
@@ -16,6 +17,7 @@ use crate::event::{DestroyCause, Event};
 use crate::input::{Buttons, PlayerId};
 use crate::integrate::{Integrator, free_step, free_step_element, renormalize, ship_step};
 use crate::reduce::{inside_inner, reduce_on, reduce_outer};
+use crate::round::{RoundPhase, RoundStats};
 
 impl World {
     /// Reduce a moved pose; on the (impossible for bounded speeds) failure keep `previous`.
@@ -68,6 +70,7 @@ impl World {
 
     pub(super) fn move_ships(&mut self) {
         let k = self.kappa();
+        let playing = self.round.phase == RoundPhase::Playing;
         let mut alive = [0usize; MAX_PLAYERS as usize];
         for b in &self.bullets {
             alive[b.owner.index()] += 1;
@@ -83,10 +86,14 @@ impl World {
             };
             let step = self.derived.turns[(turn + 1) as usize];
             let (pose, vel) = ship_step(k, s.pose, s.vel, step, thrust, SHIP_MAX_SPEED, TICK);
-            let pose = self.reduce(pose, s.pose);
+            let moved = pose;
+            let pose = self.reduce(moved, s.pose);
             let fire = buttons.contains(Buttons::FIRE)
                 && s.cooldown == 0
                 && alive[s.owner.index()] < MAX_BULLETS_PER_SHIP;
+            if playing && let Some(p) = self.players[s.owner.index()].as_mut() {
+                count_motion(&mut p.stats, moved, pose, fire);
+            }
             {
                 let s = &mut self.ships[i];
                 s.pose = pose;
@@ -147,6 +154,20 @@ impl World {
             vel,
             step: free_step_element(self.kappa(), vel, TICK),
         }
+    }
+}
+
+/// A ship's tick in its round stats: one more tick alive, a shot if it fired, and a crossing if
+/// the reduction moved its pose by a deck map — the reduction returns a pose inside D bit for
+/// bit unchanged, so "moved" is "crossed a glued edge" (a corner crossing, two sides at once,
+/// counts once), and the deck map reverses orientation exactly when the parity flipped.
+fn count_motion(stats: &mut RoundStats, moved: Isometry, reduced: Isometry, fired: bool) {
+    stats.ticks_alive += 1;
+    stats.shots += u32::from(fired);
+    if reduced.parity != moved.parity {
+        stats.mirrored_crossings += 1;
+    } else if reduced != moved {
+        stats.crossings += 1;
     }
 }
 

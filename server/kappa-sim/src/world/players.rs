@@ -1,4 +1,5 @@
-//! Players and spawning: join and leave, the player views, respawns, and the area-uniform
+//! Players and spawning: join and leave (a player out of lives stays in as a watcher until the
+//! next round), the player views, respawns, and the area-uniform
 //! safe-place sampling that ships (and, in [`super::waves`], rocks) spawn by.
 
 use core::f64::consts::PI;
@@ -10,26 +11,29 @@ use crate::config::{INVULNERABLE_TICKS, SAFE_RESPAWN_CLEARANCE, SHIP_RADIUS, SPA
 use crate::entity::{EntityId, EntityKind, PlayerView, Ship};
 use crate::event::{DestroyCause, Event};
 use crate::input::{Buttons, PlayerId};
+use crate::round::{RoundPhase, RoundStats};
 
 impl World {
-    /// A player joins; their ship spawns at once at a safe place, invulnerable for a while.
+    /// A player joins with full lives and fresh round stats. While a round is played their ship
+    /// spawns at once at a safe place, invulnerable for a while, and its id is returned; during
+    /// a results phase nothing spawns (`Ok(None)`) and the ship comes with the next round.
     ///
     /// # Errors
     /// [`PlayerError::AlreadyJoined`] if the slot is taken.
-    pub fn join(&mut self, player: PlayerId) -> Result<EntityId, PlayerError> {
+    pub fn join(&mut self, player: PlayerId) -> Result<Option<EntityId>, PlayerError> {
         self.begin_mutation();
         if self.players[player.index()].is_some() {
             return Err(PlayerError::AlreadyJoined(player));
         }
         self.players[player.index()] = Some(Player {
             lives: self.config.lives,
-            score: 0,
+            stats: RoundStats::default(),
             ship: None,
             respawn_in: 0,
             buttons: Buttons::NONE,
         });
         self.events.push(Event::PlayerJoined { player });
-        Ok(self.spawn_ship(player))
+        Ok((self.round.phase == RoundPhase::Playing).then(|| self.spawn_ship(player)))
     }
 
     /// A player leaves; their ship and bullets are removed.
@@ -79,9 +83,10 @@ impl World {
             Some(PlayerView {
                 id: PlayerId::new(i as u8)?,
                 lives: p.lives,
-                score: p.score,
+                score: p.stats.score,
                 ship: p.ship,
                 respawn_in: p.respawn_in,
+                stats: p.stats,
             })
         })
     }
@@ -108,7 +113,7 @@ impl World {
         }
     }
 
-    fn spawn_ship(&mut self, player: PlayerId) -> EntityId {
+    pub(super) fn spawn_ship(&mut self, player: PlayerId) -> EntityId {
         let k = self.kappa();
         let z = self
             .find_place(

@@ -1,7 +1,8 @@
 //! Collision resolution: this step's contacts (found by [`crate::collide`], in resolution
 //! order) become destroyed bodies, deaths, rock splits and points. A body already dead this
 //! step takes no further part; spawn invulnerability and the PvP and friendly-fire options
-//! decide which contacts count.
+//! decide which contacts count. The round stats of hits, rocks, kills, deaths and score are
+//! counted here, where the events are made.
 
 use super::World;
 use crate::collide::{Bodies, Hit};
@@ -48,8 +49,12 @@ impl World {
                         cause: DestroyCause::Hit,
                     });
                     self.split_rock(ri, &mut sc.new_rocks);
-                    let points = ROCK_POINTS[self.rocks[ri].size.index()];
-                    self.award(b.owner, points);
+                    let size = self.rocks[ri].size.index();
+                    if let Some(p) = self.players[b.owner.index()].as_mut() {
+                        p.stats.hits += 1;
+                        p.stats.rocks[size] += 1;
+                    }
+                    self.award(b.owner, ROCK_POINTS[size]);
                 }
                 Hit::BulletShip { bullet, ship } => {
                     let (bi, si) = (bullet as usize, ship as usize);
@@ -68,6 +73,12 @@ impl World {
                         id: b.id,
                         cause: DestroyCause::Hit,
                     });
+                    if let Some(p) = self.players[b.owner.index()].as_mut() {
+                        p.stats.hits += 1;
+                        if b.owner != s.owner {
+                            p.stats.kills += 1;
+                        }
+                    }
                     self.kill_ship(
                         si,
                         Killer::Bullet {
@@ -116,11 +127,11 @@ impl World {
 
     fn award(&mut self, player: PlayerId, points: u32) {
         if let Some(p) = self.players[player.index()].as_mut() {
-            p.score = p.score.saturating_add(points);
+            p.stats.score = p.stats.score.saturating_add(points);
             self.events.push(Event::Scored {
                 player,
                 points,
-                total: p.score,
+                total: p.stats.score,
             });
         }
     }
@@ -134,6 +145,7 @@ impl World {
         let lives_left = match self.players[s.owner.index()].as_mut() {
             Some(p) => {
                 p.lives = p.lives.saturating_sub(1);
+                p.stats.deaths += 1;
                 p.ship = None;
                 p.respawn_in = if p.lives > 0 { RESPAWN_TICKS } else { 0 };
                 p.lives

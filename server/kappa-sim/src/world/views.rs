@@ -94,7 +94,7 @@ impl World {
             radius: SHIP_RADIUS,
             owner: Some(s.owner),
             lives: p.map_or(0, |p| p.lives),
-            score: p.map_or(0, |p| p.score),
+            score: p.map_or(0, |p| p.stats.score),
             invulnerable_ticks: s.invulnerable,
         }
     }
