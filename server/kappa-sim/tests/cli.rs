@@ -88,6 +88,55 @@ fn run_record_replay_same_hash() {
     }
 }
 
+/// A PvP bot match of one life each goes through rounds: the summary says how many ended, and
+/// the replay prints the very same summary (round state and every player's round stats).
+#[test]
+fn run_prints_the_rounds_and_replay_agrees() {
+    let file = tmp("rounds.ksr");
+    let run = bin()
+        .args([
+            "run",
+            "--surface",
+            "torus",
+            "--seed",
+            "7",
+            "--ticks",
+            "3000",
+            "--bots",
+            "4",
+            "--pvp",
+            "--lives",
+            "1",
+            "--round-ticks",
+            "600",
+        ])
+        .arg("--record")
+        .arg(&file)
+        .output()
+        .expect("the binary runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let out = String::from_utf8_lossy(&run.stdout).into_owned();
+    let ended: u32 = out
+        .lines()
+        .find_map(|l| l.strip_prefix("rounds ended "))
+        .and_then(|rest| rest.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .expect("a `rounds ended N …` line");
+    assert!(ended >= 3, "{out}");
+    assert_eq!(out.lines().filter(|l| l.contains(" kills ")).count(), 4);
+    let replay = bin()
+        .arg("replay")
+        .arg(&file)
+        .output()
+        .expect("the binary runs");
+    assert_eq!(String::from_utf8_lossy(&replay.stdout), out);
+    let _ = std::fs::remove_file(&file);
+}
+
 #[test]
 fn bad_arguments_fail_cleanly() {
     for args in [
