@@ -399,15 +399,16 @@ export class Surface {
    * The lift `g·P₁`, g ∈ {id} ∪ N, with the same parity as P₀, whose position `g(P₁(0))` is
    * nearest `P₀(0)` (the first such g on ties) — §5 "Client interpolation" — into `out` (which
    * may be either input). False (`out` untouched) if no candidate has P₀'s parity (impossible for
-   * reduced poses of one body on these surfaces).
+   * reduced poses of one body on these surfaces). With `anyParity` the parity is not asked for:
+   * the nearest image of P₁ seen from P₀ (another body: where a sound comes from).
    */
-  nearestLiftInto(p0: Isometry, p1: Isometry, out: MutIsometry): boolean {
+  nearestLiftInto(p0: Isometry, p1: Isometry, out: MutIsometry, anyParity = false): boolean {
     const q0 = positionInto(p0, this.q0);
     const q1 = positionInto(p1, this.q1);
     let best: Isometry | null = null;
     let bestD = Infinity;
     for (const g of this.lifts) {
-      if (xorParity(g.parity, p1.parity) !== p0.parity) {
+      if (!anyParity && xorParity(g.parity, p1.parity) !== p0.parity) {
         continue;
       }
       const d = this.liftDistance(g, q0, q1);

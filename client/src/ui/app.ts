@@ -8,7 +8,7 @@
 
 import { SURFACE_KAPPA, surfaceOfKappa } from '../content.generated';
 import { surface as surfaceOf, type SurfaceName } from '../geom/surface';
-import type { MatchView } from '../net/view';
+import type { MatchView, ViewEntity } from '../net/view';
 import type { CameraMode } from '../render/camera';
 import { Renderer } from '../render/renderer';
 import { type PanelView, SceneBuilder } from '../render/scene';
@@ -17,6 +17,7 @@ import { surfaceForKappa } from '../render/viewmap';
 import { ShaderError } from '../render/gl';
 import { SoundEngine } from '../audio/engine';
 import { HelpOverlay } from './help';
+import { EventSounds } from './event-sounds';
 import { Hud } from './hud';
 import { InputState } from './input';
 import type { Connection } from './net';
@@ -127,6 +128,9 @@ export class App {
     this.touch = el('div', 'touch hidden');
     root.append(this.labels, this.hud, this.status, this.teach, this.controls, this.touch);
     this.feedback = new Hud(root);
+    // every shown event sounds from where it happened, heard from the own ship (event-sounds.ts)
+    const eventSounds = new EventSounds(this.sound);
+    this.feedback.listen((e) => eventSounds.play(e, surfaceOf(this.view.surface), this.ownShipPose()));
     this.buildControls();
     this.buildTouch();
     // browsers let audio start only from a user gesture: the first key or pointer press unlocks
@@ -226,6 +230,21 @@ export class App {
     this.sound.setVolume(s.volume);
     this.sound.setMuted(s.muted);
     this.syncControls();
+  }
+
+  /** Entities read for the own ship's pose (reused). */
+  private readonly ownScratch: ViewEntity[] = [];
+
+  /** The own ship's pose as drawn now, or null (a spectator, a ship that is down). */
+  private ownShipPose(): ViewEntity['pose'] | null {
+    const slot = this.view.mySlot;
+    if (!this.inMatch || slot === null) return null;
+    const n = this.view.entities(performance.now(), this.ownScratch);
+    for (let i = 0; i < n; i++) {
+      const e = this.ownScratch[i] as ViewEntity;
+      if (e.kind === 'ship' && e.slot === slot) return e.pose;
+    }
+    return null;
   }
 
   /** Whether the own ship is there to fire and thrust (a player in a match, alive). */
