@@ -367,7 +367,13 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
             opts.log = Some(args.out.join("server.log"));
             // Matches must outlive the run even if every bot of one drops.
             let keep = (args.duration + Duration::from_secs(300)).as_secs();
-            opts.args = vec!["--empty-match-timeout".into(), keep.to_string()];
+            // Every bot connects from this host: the server's per-client limits would refuse
+            // most of them (a remote --server is the operator's to configure).
+            opts.args = vec![
+                "--empty-match-timeout".into(),
+                keep.to_string(),
+                "--no-client-limits".into(),
+            ];
             opts.args.extend(args.server_args.iter().cloned());
             let p = ServerProcess::start(opts).await?;
             info!(pid = p.pid(), url = %p.url(), "kappa-server started");

@@ -49,6 +49,8 @@ pub struct ServerConfig {
     pub empty_match_timeout: Duration,
     /// The most simultaneous WebSocket connections.
     pub max_connections: u32,
+    /// The public edge: per-client limits, timeouts, trusted proxies, allowed origins.
+    pub edge: crate::edge::EdgeConfig,
 }
 
 impl Default for ServerConfig {
@@ -60,6 +62,7 @@ impl Default for ServerConfig {
             snapshot_rate: kappa_proto::consts::DEFAULT_SNAPSHOT_RATE,
             empty_match_timeout: DEFAULT_EMPTY_MATCH_TIMEOUT,
             max_connections: kappa_proto::consts::MAX_CONNECTIONS,
+            edge: crate::edge::EdgeConfig::default(),
         }
     }
 }

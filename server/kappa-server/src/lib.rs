@@ -16,6 +16,8 @@
 //! - [`random`]: random bytes from the OS (ids, join codes, tokens, seeds).
 //! - [`session`]: one WebSocket session (Join handshake, reader with limits, writer).
 //! - [`metrics`]: Prometheus metrics.
+//! - [`edge`]: the public edge: per-client limits, timeouts, security and cache headers, the
+//!   origin policy, the accept loop.
 //! - [`app`] builds the router (tests call it directly); [`run`] serves it until shutdown.
 //!
 //! ## Errors
@@ -24,6 +26,7 @@
 
 pub mod command;
 pub mod config;
+pub mod edge;
 pub mod game;
 pub mod mailbox;
 pub mod match_task;
@@ -33,15 +36,17 @@ pub mod registry;
 pub mod session;
 
 use std::future::Future;
+use std::net::{IpAddr, Ipv4Addr};
+use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use axum::extract::ws::WebSocketUpgrade;
 use axum::extract::{DefaultBodyLimit, Path, Query, State};
-use axum::http::{HeaderValue, StatusCode, header};
+use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
 use axum::routing::get;
-use axum::{Json, Router};
+use axum::{Extension, Json, Router};
 use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{MAX_CLIENT_MESSAGE_BYTES, MAX_NAME_BYTES, MAX_PLAYERS_PER_MATCH};
 use kappa_proto::msg::Role;
@@ -51,15 +56,19 @@ use tokio::net::TcpListener;
 use tokio::sync::{Semaphore, mpsc};
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
-use tower_http::services::{ServeDir, ServeFile};
+use tower_http::timeout::TimeoutLayer;
 use tracing::{info, warn};
 
 use crate::command::Command;
 use crate::config::{MAX_HTTP_BODY_BYTES, ServerConfig, WS_READ_BUFFER_BYTES};
+use crate::edge::client_ip::client_key;
+use crate::edge::limits::Clients;
+use crate::edge::serve::Peer;
+use crate::edge::{Limit, Refusal};
 use crate::game::{MatchSettings, Occupancy};
 use crate::metrics::Metrics;
 use crate::random::random_bytes;
-use crate::registry::{MatchEntry, Registry};
+use crate::registry::{InsertRefused, MatchEntry, Registry};
 
 /// How long shutdown waits for the sessions to send their Kick and close (a writer gives up on a
 /// peer that does not read after 5 s).
@@ -84,6 +93,8 @@ pub struct Shared {
     pub shutdown: CancellationToken,
     /// Places in the connection limit.
     pub connections: Arc<Semaphore>,
+    /// The per-client limits.
+    pub clients: Arc<Clients>,
     /// The match tasks (waited for at shutdown).
     pub tasks: TaskTracker,
     /// The runtime the match tasks run on; `None`: the caller's. A match's ticks are due every
@@ -126,11 +137,13 @@ impl Shared {
     ) -> AppState {
         let mut prometheus = prometheus_client::registry::Registry::default();
         let metrics = Metrics::register(&mut prometheus);
+        let clients = Clients::new(config.edge.clone(), metrics.clone());
         Arc::new(Self {
             registry: Registry::default(),
             metrics,
             prometheus,
             connections: Arc::new(Semaphore::new(config.max_connections as usize)),
+            clients,
             config,
             shutdown: CancellationToken::new(),
             tasks: TaskTracker::new(),
@@ -138,9 +151,26 @@ impl Shared {
             finished: Mutex::new(Vec::new()),
         })
     }
+
+    /// The per-client key of a request from `peer` with `headers` (the trusted proxies'
+    /// `X-Forwarded-For` considered). A request with no peer (not from [`edge::serve`]) is the
+    /// unspecified address.
+    pub fn client(&self, peer: Option<&Peer>, headers: &HeaderMap) -> IpAddr {
+        let ip = peer.map_or(IpAddr::V4(Ipv4Addr::UNSPECIFIED), |Peer(a)| {
+            self.config.edge.trusted_proxies.client_ip(a.ip(), headers)
+        });
+        client_key(ip)
+    }
+
+    /// Count and log `refusal` of `client`'s request, and answer it.
+    pub fn refuse(&self, client: IpAddr, refusal: Refusal) -> Response {
+        self.clients.refused(client, refusal, Instant::now());
+        refusal.into_response()
+    }
 }
 
-/// The router: HTTP API, WebSocket, health, metrics, and the built client at `/`.
+/// The router: HTTP API, WebSocket, health, metrics, and the built client at `/`; every
+/// response with the security headers, every request done within `--request-timeout` (408).
 pub fn app(state: AppState) -> Router {
     let mut router = Router::new()
         .route("/api/matches", get(list_matches).post(create_match))
@@ -151,10 +181,16 @@ pub fn app(state: AppState) -> Router {
         .route("/metrics", get(metrics))
         .layer(DefaultBodyLimit::max(MAX_HTTP_BODY_BYTES));
     if let Some(dir) = &state.config.static_dir {
-        let index = dir.join("index.html");
-        router = router.fallback_service(ServeDir::new(dir).fallback(ServeFile::new(index)));
+        router = router.fallback_service(edge::headers::static_client(dir));
     }
-    router.with_state(state)
+    let timeout = state.config.edge.request_timeout;
+    router
+        .layer(TimeoutLayer::with_status_code(
+            StatusCode::REQUEST_TIMEOUT,
+            timeout,
+        ))
+        .layer(axum::middleware::from_fn(edge::headers::security_headers))
+        .with_state(state)
 }
 
 /// A JSON error body `{"error": "…"}` with a status.
@@ -214,6 +250,8 @@ pub struct Created {
 
 async fn create_match(
     State(state): State<AppState>,
+    peer: Option<Extension<Peer>>,
+    headers: HeaderMap,
     body: Result<Json<CreateMatch>, axum::extract::rejection::JsonRejection>,
 ) -> Response {
     if state.shutdown.is_cancelled() {
@@ -222,8 +260,19 @@ async fn create_match(
             "the server is shutting down",
         );
     }
+    let client = state.client(peer.as_deref(), &headers);
+    if let Err(r) = state.clients.take_create(client, Instant::now()) {
+        return state.refuse(client, r);
+    }
     let Json(req) = match body {
         Ok(b) => b,
+        Err(e) if e.status() == StatusCode::PAYLOAD_TOO_LARGE => {
+            let r = Refusal {
+                limit: Limit::BodySize,
+                retry_after: None,
+            };
+            return state.refuse(client, r);
+        }
         Err(e) => return error(StatusCode::BAD_REQUEST, &e.body_text()),
     };
     let surface: SurfaceKind = match req.surface.parse() {
@@ -251,8 +300,15 @@ async fn create_match(
         return error(StatusCode::BAD_REQUEST, "bots must be 0..=max_players");
     }
     let seed = u64::from_le_bytes(random_bytes::<8>());
-    match spawn_match(&state, config, max_players, seed, req.options.bots) {
-        Some(entry) => {
+    match spawn_hosted_match(
+        &state,
+        Some(client),
+        config,
+        max_players,
+        seed,
+        req.options.bots,
+    ) {
+        Ok(entry) => {
             let created = Created {
                 join_url: format!("/?match={}&role=player", entry.id),
                 spectate_url: format!("/?match={}&role=spectator", entry.id),
@@ -262,7 +318,15 @@ async fn create_match(
             };
             (StatusCode::CREATED, Json(created)).into_response()
         }
-        None => error(
+        Err(InsertRefused::HostCap) => {
+            let wait = state.config.edge.unjoined_match_timeout;
+            let r = Refusal {
+                limit: Limit::OpenMatches,
+                retry_after: Some(wait),
+            };
+            state.refuse(client, r)
+        }
+        Err(InsertRefused::Full) => error(
             StatusCode::SERVICE_UNAVAILABLE,
             "the server runs as many matches as it can",
         ),
@@ -277,17 +341,40 @@ pub fn spawn_match(
     seed: u64,
     bots: u8,
 ) -> Option<Arc<MatchEntry>> {
+    spawn_hosted_match(state, None, config, max_players, seed, bots).ok()
+}
+
+/// As [`spawn_match`], for the client `host` (its per-client key): refused when it already
+/// hosts `--max-open-matches-per-client` matches nobody else opened a session on; ended after
+/// `--unjoined-match-timeout` if nobody at all has by then.
+///
+/// # Errors
+/// [`InsertRefused`]: the server is full, or the host is at its cap.
+pub fn spawn_hosted_match(
+    state: &AppState,
+    host: Option<IpAddr>,
+    config: MatchConfig,
+    max_players: u8,
+    seed: u64,
+    bots: u8,
+) -> Result<Arc<MatchEntry>, InsertRefused> {
     let (tx, rx) = mpsc::channel(MATCH_COMMAND_QUEUE);
     let occupancy = Arc::new(Mutex::new(Occupancy::default()));
-    let entry = state.registry.insert_with(|id, code| MatchEntry {
-        id,
-        code,
-        config,
-        max_players,
-        created: Instant::now(),
-        tx,
-        occupancy: occupancy.clone(),
-    })?;
+    let cap = state.config.edge.max_open_matches_per_client;
+    let entry = state
+        .registry
+        .insert_hosted(host.map(|h| (h, cap)), |id, code| MatchEntry {
+            id,
+            code,
+            config,
+            max_players,
+            created: Instant::now(),
+            tx,
+            occupancy: occupancy.clone(),
+            host,
+            claimed: false.into(),
+            touched: false.into(),
+        })?;
     let settings = MatchSettings {
         id: entry.id.clone(),
         config,
@@ -323,15 +410,51 @@ pub fn spawn_match(
         Some(rt) => drop(state.tasks.spawn_on(task, rt)),
         None => drop(state.tasks.spawn(task)),
     }
+    if host.is_some() {
+        reclaim_if_never_joined(state, entry.clone());
+    }
     info!(match_id = %entry.id, code = %entry.code, %seed, surface = %config.surface, "match created");
-    Some(entry)
+    Ok(entry)
 }
 
-async fn list_matches(State(state): State<AppState>) -> Response {
+/// End `entry` after `--unjoined-match-timeout` unless somebody opened a session on it by then.
+fn reclaim_if_never_joined(state: &AppState, entry: Arc<MatchEntry>) {
+    let wait = state.config.edge.unjoined_match_timeout;
+    let shutdown = state.shutdown.clone();
+    drop(state.tasks.spawn(async move {
+        tokio::select! {
+            () = tokio::time::sleep(wait) => {}
+            () = shutdown.cancelled() => return,
+        }
+        if !entry.touched.load(Ordering::Relaxed) {
+            info!(match_id = %entry.id, "nobody joined the match: it ends");
+            let _ = entry.tx.send(Command::Shutdown).await;
+        }
+    }));
+}
+
+async fn list_matches(
+    State(state): State<AppState>,
+    peer: Option<Extension<Peer>>,
+    headers: HeaderMap,
+) -> Response {
+    let client = state.client(peer.as_deref(), &headers);
+    if let Err(r) = state.clients.take_lobby(client, Instant::now()) {
+        return state.refuse(client, r);
+    }
     Json(state.registry.list()).into_response()
 }
 
-async fn get_match(State(state): State<AppState>, Path(id): Path<String>) -> Response {
+async fn get_match(
+    State(state): State<AppState>,
+    peer: Option<Extension<Peer>>,
+    headers: HeaderMap,
+    Path(id): Path<String>,
+) -> Response {
+    let client = state.client(peer.as_deref(), &headers);
+    if let Err(r) = state.clients.take_lobby(client, Instant::now()) {
+        return state.refuse(client, r);
+    }
     match state.registry.get(&id) {
         Some(m) => Json(m.summary()).into_response(),
         None => error(StatusCode::NOT_FOUND, "no such match"),
@@ -349,6 +472,8 @@ pub struct WsQuery {
 
 async fn websocket(
     State(state): State<AppState>,
+    peer: Option<Extension<Peer>>,
+    headers: HeaderMap,
     Path(id): Path<String>,
     Query(q): Query<WsQuery>,
     ws: WebSocketUpgrade,
@@ -358,6 +483,14 @@ async fn websocket(
             StatusCode::SERVICE_UNAVAILABLE,
             "the server is shutting down",
         );
+    }
+    let client = state.client(peer.as_deref(), &headers);
+    if !state.config.edge.allowed_origins.allows(&headers) {
+        let r = Refusal {
+            limit: Limit::Origin,
+            retry_after: None,
+        };
+        return state.refuse(client, r);
     }
     let Some(entry) = state.registry.get(&id) else {
         return error(StatusCode::NOT_FOUND, "no such match");
@@ -388,12 +521,24 @@ async fn websocket(
         }
         return error(StatusCode::SERVICE_UNAVAILABLE, "the server is full");
     };
+    let slot = match state.clients.websocket(client, Instant::now()) {
+        Ok(s) => s,
+        Err(r) => return state.refuse(client, r),
+    };
+    entry.touched.store(true, Ordering::Relaxed);
+    if entry.host != Some(client) {
+        entry.claimed.store(true, Ordering::Relaxed);
+    }
     let metrics = state.metrics.clone();
+    let join_timeout = state.config.edge.join_timeout;
     let requested = session::Requested { role, name: q.name };
     ws.read_buffer_size(WS_READ_BUFFER_BYTES)
         .max_message_size(TRANSPORT_FRAME_LIMIT)
         .max_frame_size(TRANSPORT_FRAME_LIMIT)
-        .on_upgrade(move |socket| session::run(socket, entry, requested, metrics, permit))
+        .on_upgrade(move |socket| async move {
+            session::run(socket, entry, requested, metrics, join_timeout, permit).await;
+            drop(slot);
+        })
 }
 
 async fn readyz(State(state): State<AppState>) -> Response {
@@ -440,9 +585,7 @@ pub async fn run(
         st.tasks.wait().await;
         info!("shutdown: every match ended and wrote its replay");
     };
-    axum::serve(listener, router)
-        .with_graceful_shutdown(stop)
-        .await?;
+    edge::serve::serve(listener, router, state.clients.clone(), stop).await;
     // The HTTP server's graceful shutdown does not track upgraded WebSocket connections: without
     // this wait the process could exit before the session writers have sent their Kick. Every
     // session holds a place of the connection limit until it has closed, so having them all back

@@ -13,6 +13,11 @@ use std::time::Duration;
 use anyhow::Context;
 use clap::Parser;
 use kappa_server::config::ServerConfig;
+use kappa_server::edge::EdgeConfig;
+use kappa_server::edge::bucket::Rate;
+use kappa_server::edge::client_ip::TrustedProxies;
+use kappa_server::edge::origin::AllowedOrigins;
+use kappa_server::edge::settings as edge;
 use tracing_subscriber::EnvFilter;
 
 #[cfg(feature = "agones")]
@@ -48,6 +53,82 @@ struct Args {
     /// a tick never waits behind clients' writes; 0 runs the matches with the connections.
     #[arg(long, default_value_t = kappa_server::config::DEFAULT_MATCH_THREADS)]
     match_threads: usize,
+    /// Proxies (IP or CIDR, comma-separated or repeated) whose X-Forwarded-For names the client:
+    /// its right-most address that is not one of them. Default: none (the peer is the client).
+    #[arg(long = "trusted-proxy", value_parser = |s: &str| s.parse::<TrustedProxies>())]
+    trusted_proxy: Vec<TrustedProxies>,
+    /// Page origins (scheme://host[:port], comma-separated or repeated; `*`: any) allowed to open
+    /// WebSocket sessions besides the page's own. Default: pages from localhost.
+    #[arg(long = "allowed-origin", value_parser = |s: &str| s.parse::<AllowedOrigins>())]
+    allowed_origin: Vec<AllowedOrigins>,
+    /// Matches one client may create at once (token bucket size); 0: no limit.
+    #[arg(long, default_value_t = edge::DEFAULT_CREATE_RATE.burst)]
+    create_burst: u32,
+    /// Matches one client may create per minute once its burst is spent.
+    #[arg(long, default_value_t = edge::DEFAULT_CREATE_RATE.per_minute)]
+    create_per_minute: u32,
+    /// Lobby reads (GET /api/matches[/id]) one client may make at once; 0: no limit.
+    #[arg(long, default_value_t = edge::DEFAULT_LOBBY_RATE.burst)]
+    lobby_burst: u32,
+    /// Lobby reads per minute per client once its burst is spent.
+    #[arg(long, default_value_t = edge::DEFAULT_LOBBY_RATE.per_minute)]
+    lobby_per_minute: u32,
+    /// Matches one client may host that no other client has joined; 0: no limit.
+    #[arg(long, default_value_t = edge::DEFAULT_MAX_OPEN_MATCHES_PER_CLIENT)]
+    max_open_matches_per_client: u32,
+    /// Simultaneous HTTP connections per client (not counting trusted proxies); 0: no limit.
+    #[arg(long, default_value_t = edge::DEFAULT_MAX_CONNECTIONS_PER_CLIENT)]
+    max_connections_per_client: u32,
+    /// Simultaneous WebSocket sessions per client; 0: no limit.
+    #[arg(long, default_value_t = edge::DEFAULT_MAX_WEBSOCKETS_PER_CLIENT)]
+    max_websockets_per_client: u32,
+    /// Turn every per-client limit off (load tests from one address).
+    #[arg(long)]
+    no_client_limits: bool,
+    /// Seconds a match created over HTTP lives if nobody ever connects to it.
+    #[arg(long, default_value_t = edge::DEFAULT_UNJOINED_MATCH_TIMEOUT.as_secs())]
+    unjoined_match_timeout: u64,
+    /// Seconds a request's head may take to arrive (also the idle keep-alive timeout).
+    #[arg(long, default_value_t = edge::DEFAULT_HEADER_READ_TIMEOUT.as_secs())]
+    header_read_timeout: u64,
+    /// Seconds a request may take, body included, before it is answered 408.
+    #[arg(long, default_value_t = edge::DEFAULT_REQUEST_TIMEOUT.as_secs())]
+    request_timeout: u64,
+    /// Seconds a WebSocket session may take to send Join after the upgrade.
+    #[arg(long, default_value_t = kappa_server::config::JOIN_TIMEOUT.as_secs())]
+    join_timeout: u64,
+}
+
+impl Args {
+    /// The edge's settings from the flags.
+    fn edge(&self) -> EdgeConfig {
+        let mut trusted_proxies = TrustedProxies::default();
+        for t in &self.trusted_proxy {
+            trusted_proxies.extend(t.clone());
+        }
+        let mut allowed_origins = AllowedOrigins::default();
+        for o in &self.allowed_origin {
+            allowed_origins.extend(o.clone());
+        }
+        let config = EdgeConfig {
+            trusted_proxies,
+            allowed_origins,
+            create_rate: Rate::new(self.create_burst, self.create_per_minute),
+            lobby_rate: Rate::new(self.lobby_burst, self.lobby_per_minute),
+            max_open_matches_per_client: self.max_open_matches_per_client,
+            max_connections_per_client: self.max_connections_per_client,
+            max_websockets_per_client: self.max_websockets_per_client,
+            unjoined_match_timeout: Duration::from_secs(self.unjoined_match_timeout),
+            header_read_timeout: Duration::from_secs(self.header_read_timeout),
+            request_timeout: Duration::from_secs(self.request_timeout),
+            join_timeout: Duration::from_secs(self.join_timeout),
+        };
+        if self.no_client_limits {
+            config.without_client_limits()
+        } else {
+            config
+        }
+    }
 }
 
 async fn shutdown_signal() {
@@ -101,6 +182,17 @@ async fn main() -> anyhow::Result<()> {
     if args.snapshot_rate == 0 || 60 % args.snapshot_rate != 0 {
         anyhow::bail!("--snapshot-rate must divide 60 (60, 30, 20, 15, 12, 10, …)");
     }
+    for (flag, secs) in [
+        ("--header-read-timeout", args.header_read_timeout),
+        ("--request-timeout", args.request_timeout),
+        ("--join-timeout", args.join_timeout),
+        ("--unjoined-match-timeout", args.unjoined_match_timeout),
+    ] {
+        if secs == 0 {
+            anyhow::bail!("{flag} must be at least 1 second");
+        }
+    }
+    let edge = args.edge();
     let config = ServerConfig {
         bind: args.bind,
         static_dir: args.static_dir,
@@ -108,6 +200,7 @@ async fn main() -> anyhow::Result<()> {
         snapshot_rate: args.snapshot_rate,
         empty_match_timeout: Duration::from_secs(args.empty_match_timeout),
         max_connections: args.max_connections,
+        edge,
     };
     if let Some(dir) = &config.static_dir
         && !dir.join("index.html").exists()

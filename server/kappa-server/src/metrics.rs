@@ -34,6 +34,13 @@ pub struct ErrorLabel {
     pub error: &'static str,
 }
 
+/// A label naming a limit of the edge.
+#[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
+pub struct LimitLabel {
+    /// `edge::Limit::name`, e.g. `match_creation`.
+    pub limit: &'static str,
+}
+
 /// Every metric, cheap to clone (each is an `Arc` inside).
 #[derive(Clone)]
 pub struct Metrics {
@@ -67,6 +74,8 @@ pub struct Metrics {
     pub replays_written: Counter,
     /// WebSocket upgrades refused with 503 at the connection limit.
     pub connections_refused: Counter,
+    /// Requests and connections refused at the edge, by limit.
+    pub http_refused: Family<LimitLabel, Counter>,
 }
 
 impl Metrics {
@@ -87,6 +96,7 @@ impl Metrics {
             inputs_late: Counter::default(),
             replays_written: Counter::default(),
             connections_refused: Counter::default(),
+            http_refused: Family::default(),
         };
         registry.register("kappa_matches", "Matches running", m.matches.clone());
         registry.register(
@@ -153,6 +163,11 @@ impl Metrics {
             "kappa_connections_refused",
             "WebSocket upgrades refused at the connection limit (HTTP 503)",
             m.connections_refused.clone(),
+        );
+        registry.register(
+            "kappa_http_refused",
+            "Requests and connections refused at the edge (429, 403, 408, 413 or cut), by limit",
+            m.http_refused.clone(),
         );
         m
     }

@@ -1,6 +1,8 @@
 //! The live matches: created over HTTP, looked up by id or join code, removed when their task ends.
 
 use std::collections::BTreeMap;
+use std::net::IpAddr;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -33,6 +35,22 @@ pub struct MatchEntry {
     pub tx: mpsc::Sender<Command>,
     /// Counts published by the match task.
     pub occupancy: Arc<Mutex<Occupancy>>,
+    /// The client that created it over HTTP (its per-client key), if any.
+    pub host: Option<IpAddr>,
+    /// Set when a client other than the host opened a session on it: it no longer counts among
+    /// the host's open matches.
+    pub claimed: AtomicBool,
+    /// Set when anybody opened a session on it: it is not reclaimed as never joined.
+    pub touched: AtomicBool,
+}
+
+/// Why [`Registry::insert_hosted`] made no match.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InsertRefused {
+    /// The server runs [`crate::config::MAX_MATCHES`].
+    Full,
+    /// The host already has as many open matches as it may.
+    HostCap,
 }
 
 /// What the lobby shows of a match.
@@ -77,6 +95,12 @@ impl MatchEntry {
     }
 }
 
+fn open_hosted(map: &BTreeMap<String, Arc<MatchEntry>>, host: IpAddr) -> usize {
+    map.values()
+        .filter(|m| m.host == Some(host) && !m.claimed.load(Ordering::Relaxed))
+        .count()
+}
+
 /// All live matches, in id order.
 #[derive(Default)]
 pub struct Registry {
@@ -105,9 +129,29 @@ impl Registry {
         &self,
         make: impl FnOnce(String, String) -> MatchEntry,
     ) -> Option<Arc<MatchEntry>> {
+        self.insert_hosted(None, make).ok()
+    }
+
+    /// As [`Self::insert_with`]; with `host_cap = Some((host, cap))` (`cap > 0`), also refused when
+    /// `host` already has `cap` open matches ([`Self::open_hosted_by`]), checked under the same
+    /// lock as the insert.
+    ///
+    /// # Errors
+    /// [`InsertRefused`]: the server is full, or the host is at its cap.
+    pub fn insert_hosted(
+        &self,
+        host_cap: Option<(IpAddr, u32)>,
+        make: impl FnOnce(String, String) -> MatchEntry,
+    ) -> Result<Arc<MatchEntry>, InsertRefused> {
         let mut map = self.lock();
         if map.len() >= crate::config::MAX_MATCHES {
-            return None;
+            return Err(InsertRefused::Full);
+        }
+        if let Some((host, cap)) = host_cap
+            && cap > 0
+            && open_hosted(&map, host) >= cap as usize
+        {
+            return Err(InsertRefused::HostCap);
         }
         let (id, code) = loop {
             let id: String = random_bytes::<8>()
@@ -124,7 +168,12 @@ impl Registry {
         };
         let entry = Arc::new(make(id.clone(), code));
         map.insert(id, entry.clone());
-        Some(entry)
+        Ok(entry)
+    }
+
+    /// Matches `host` created that no other client has opened a session on.
+    pub fn open_hosted_by(&self, host: IpAddr) -> usize {
+        open_hosted(&self.lock(), host)
     }
 
     /// Look a match up by id or by join code (case-insensitive).

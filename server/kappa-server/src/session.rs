@@ -21,7 +21,6 @@ use tokio::time::Instant;
 use tracing::{debug, info};
 
 use crate::command::{Command, ConnId, JoinRequest};
-use crate::config::JOIN_TIMEOUT;
 use crate::mailbox::{ClientLink, Closer, Outbox, Pending, Side};
 use crate::metrics::{ErrorLabel, Metrics, RoleLabel};
 use crate::registry::MatchEntry;
@@ -90,12 +89,14 @@ pub fn error_name(code: u16) -> &'static str {
     }
 }
 
-/// Run one session to its end. `_permit` holds a place in the server's connection limit.
+/// Run one session to its end: it must send `Join` within `join_timeout` (`--join-timeout`).
+/// `_permit` holds a place in the server's connection limit.
 pub async fn run(
     socket: WebSocket,
     entry: Arc<MatchEntry>,
     requested: Requested,
     metrics: Metrics,
+    join_timeout: std::time::Duration,
     _permit: tokio::sync::OwnedSemaphorePermit,
 ) {
     let conn: ConnId = NEXT_CONN.fetch_add(1, Ordering::Relaxed);
@@ -103,7 +104,7 @@ pub async fn run(
     let clock = Clock(Instant::now());
     let mut machine = ServerSession::new(requested.role, requested.name.as_deref(), clock.now_us());
     let join = match tokio::time::timeout(
-        JOIN_TIMEOUT,
+        join_timeout,
         read_join(&mut stream, &mut machine, &clock),
     )
     .await

@@ -420,7 +420,13 @@ async fn a_connection_flood_beyond_the_limit_gets_503_and_the_tick_rate_holds() 
     let _serial = SERIAL.lock().await;
     const LIMIT: usize = 16;
     const FLOOD: usize = 200;
-    let server = start(&["--max-connections", &LIMIT.to_string()]).await;
+    // The global cap, from one address: the per-client limits (tests/abuse.rs) are off.
+    let server = start(&[
+        "--max-connections",
+        &LIMIT.to_string(),
+        "--no-client-limits",
+    ])
+    .await;
     let id = create(&server, serde_json::json!({"surface": "elliptic"})).await;
     let mut bots = vec![
         connect(&server, &id, Role::Player, "p0").await,
