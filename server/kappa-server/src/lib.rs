@@ -189,8 +189,30 @@ pub fn app(state: AppState) -> Router {
             StatusCode::REQUEST_TIMEOUT,
             timeout,
         ))
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            count_timeouts,
+        ))
         .layer(axum::middleware::from_fn(edge::headers::security_headers))
         .with_state(state)
+}
+
+/// Middleware: count (and log, within bounds) the requests `--request-timeout` answered 408.
+async fn count_timeouts(
+    State(state): State<AppState>,
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    let client = state.client(req.extensions().get::<Peer>(), req.headers());
+    let resp = next.run(req).await;
+    if resp.status() == StatusCode::REQUEST_TIMEOUT {
+        let r = Refusal {
+            limit: Limit::RequestTimeout,
+            retry_after: None,
+        };
+        state.clients.refused(client, r, Instant::now());
+    }
+    resp
 }
 
 /// A JSON error body `{"error": "…"}` with a status.

@@ -432,6 +432,7 @@ async fn slow_header_and_slow_body_clients_are_cut_while_healthz_answers() {
         "/healthz answered throughout (worst {worst:?})"
     );
     assert!(refused_total(&server, "header_timeout").await >= 20);
+    assert_eq!(refused_total(&server, "request_timeout").await, 1);
 }
 
 #[tokio::test]
