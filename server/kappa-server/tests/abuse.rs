@@ -431,7 +431,8 @@ async fn slow_header_and_slow_body_clients_are_cut_while_healthz_answers() {
         worst < Duration::from_secs(5),
         "/healthz answered throughout (worst {worst:?})"
     );
-    assert!(refused_total(&server, "header_timeout").await >= 20);
+    // The idle keep-alive close is not a refusal: only the 20 that never sent a whole head.
+    assert_eq!(refused_total(&server, "header_timeout").await, 20);
     assert_eq!(refused_total(&server, "request_timeout").await, 1);
 }
 

@@ -12,6 +12,7 @@ use std::convert::Infallible;
 use std::future::Future;
 use std::net::SocketAddr;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 use axum::Router;
@@ -129,8 +130,13 @@ async fn serve_connection(
     clients: &Clients,
     graceful: CancellationToken,
 ) {
+    // Whether a request head arrived: a timeout after one is an idle keep-alive connection
+    // closing, not a refusal.
+    let served = Arc::new(AtomicBool::new(false));
+    let seen = served.clone();
     let service = hyper::service::service_fn(move |mut req: hyper::Request<Incoming>| {
         let mut router = router.clone();
+        seen.store(true, Ordering::Relaxed);
         async move {
             if let Some(r) = refusal {
                 let mut resp = r.into_response();
@@ -162,7 +168,7 @@ async fn serve_connection(
         }
     };
     if let Err(e) = result {
-        if e.is_timeout() {
+        if e.is_timeout() && !served.load(Ordering::Relaxed) {
             let key = client_key(peer.ip());
             clients.refused(
                 key,
@@ -172,6 +178,8 @@ async fn serve_connection(
                 },
                 Instant::now(),
             );
+        } else if e.is_timeout() {
+            debug!(%peer, "idle keep-alive connection closed");
         } else {
             debug!(%peer, "connection ended: {e}");
         }
