@@ -24,6 +24,8 @@ use crate::metrics::{LimitLabel, Metrics};
 pub const MAX_CLIENTS: usize = 100_000;
 /// How often idle entries are swept.
 const SWEEP_INTERVAL: Duration = Duration::from_secs(30);
+/// How often a full table is swept.
+const FULL_SWEEP_INTERVAL: Duration = Duration::from_secs(1);
 /// One refusal line per client per this long at most.
 const LOG_INTERVAL_PER_CLIENT: Duration = Duration::from_secs(60);
 /// Refusal lines in all: 20 at once, then one a second.
@@ -259,8 +261,11 @@ impl Clients {
     /// under (the overflow key when the table is full).
     fn with<R>(&self, key: IpAddr, now: Instant, f: impl FnOnce(&mut Client) -> R) -> (IpAddr, R) {
         let mut t = self.lock();
-        if now.saturating_duration_since(t.swept) >= SWEEP_INTERVAL
-            || t.clients.len() >= MAX_CLIENTS
+        let since = now.saturating_duration_since(t.swept);
+        // A full table is swept sooner, but still at most once a second: a sweep walks every
+        // entry, and a table full of busy clients must not cost that on every request.
+        if since >= SWEEP_INTERVAL
+            || (t.clients.len() >= MAX_CLIENTS && since >= FULL_SWEEP_INTERVAL)
         {
             let config = &self.config;
             t.clients.retain(|_, c| !c.is_idle(config, now));
@@ -465,6 +470,47 @@ mod tests {
         let later = t0 + Duration::from_secs(3600);
         assert!(c.take_lobby(ip(4), later).is_ok());
         assert_eq!(c.len(), 1, "only the client just seen is kept");
+    }
+
+    #[test]
+    fn a_full_table_of_busy_clients_puts_newcomers_in_one_overflow_entry() {
+        let c = clients(|e| e.max_websockets_per_client = 1);
+        let t0 = Instant::now();
+        let held: Vec<Slot> = (0..MAX_CLIENTS as u32)
+            .map(|i| {
+                c.websocket(IpAddr::V4(Ipv4Addr::from(0x0A00_0000 + i)), t0)
+                    .expect("a place")
+            })
+            .collect();
+        assert_eq!(c.len(), MAX_CLIENTS);
+        let newcomer = c
+            .websocket(IpAddr::V4(Ipv4Addr::new(192, 0, 2, 1)), t0)
+            .expect("a place");
+        assert_eq!(newcomer.key, OVERFLOW);
+        assert_eq!(
+            c.len(),
+            MAX_CLIENTS + 1,
+            "bounded: one entry for all newcomers"
+        );
+        let r = c.websocket(IpAddr::V4(Ipv4Addr::new(192, 0, 2, 2)), t0);
+        assert_eq!(
+            r.err().map(|r| r.limit),
+            Some(Limit::Websockets),
+            "they share its limits"
+        );
+        drop(held);
+        // Once the busy clients are gone, a sweep (due a second later when full) frees the table.
+        let later = t0 + Duration::from_secs(2);
+        assert!(
+            c.take_lobby(IpAddr::V4(Ipv4Addr::new(192, 0, 2, 3)), later)
+                .is_ok()
+        );
+        assert_eq!(
+            c.len(),
+            2,
+            "the overflow entry (still held) and the newcomer"
+        );
+        drop(newcomer);
     }
 
     #[test]
