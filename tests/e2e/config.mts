@@ -10,8 +10,9 @@
  */
 
 import { spawn, type ChildProcess } from 'node:child_process';
-import { mkdirSync } from 'node:fs';
-import { mkdtempSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync } from 'node:fs';
+import assert from 'node:assert/strict';
+import { after, before } from 'node:test';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -189,4 +190,27 @@ export async function hook(page: Page): Promise<HookSnapshot> {
 
 export async function pixels(page: Page): Promise<{ width: number; height: number; nonBlank: number; boundary: number }> {
   return page.evaluate(() => (window as unknown as { __kappa: { pixels(): { width: number; height: number; nonBlank: number; boundary: number } } }).__kappa.pixels());
+}
+
+/** The real server a suite runs against. */
+export type Server = Awaited<ReturnType<typeof startServer>>;
+
+/**
+ * A suite's server and browser: `before` its tests it checks the built binary and client, starts
+ * both and hands them to `ready`; `after` them it stops both.
+ */
+export function serverAndBrowser(ready: (server: Server, browser: Browser) => void): void {
+  let server: Server | undefined;
+  let browser: Browser | undefined;
+  before(async () => {
+    assert.ok(existsSync(SERVER_BIN), `no server binary at ${SERVER_BIN}: cargo build --release -p kappa-server`);
+    assert.ok(existsSync(`${STATIC_DIR}/index.html`), 'no client/dist: npm run build -w client');
+    server = await startServer();
+    browser = await launch();
+    ready(server, browser);
+  });
+  after(async () => {
+    await browser?.close();
+    await server?.stop();
+  });
 }

@@ -11,24 +11,15 @@
  */
 
 import assert from 'node:assert/strict';
-import { existsSync } from 'node:fs';
-import { after, before, test } from 'node:test';
+import { test } from 'node:test';
 import type { Browser, Page } from 'playwright-core';
-import { SERVER_BIN, STATIC_DIR, artifact, hook, launch, newPage, startServer, waitForHook } from './config.mts';
+import { artifact, hook, newPage, type Server, serverAndBrowser, waitForHook } from './config.mts';
 
-let server: Awaited<ReturnType<typeof startServer>>;
+let server: Server;
 let browser: Browser;
-
-before(async () => {
-  assert.ok(existsSync(SERVER_BIN), `no server binary at ${SERVER_BIN}: cargo build --release -p kappa-server`);
-  assert.ok(existsSync(`${STATIC_DIR}/index.html`), 'no client/dist: npm run build -w client');
-  server = await startServer();
-  browser = await launch();
-});
-
-after(async () => {
-  await browser?.close();
-  await server?.stop();
+serverAndBrowser((s, b) => {
+  server = s;
+  browser = b;
 });
 
 interface Loudness {

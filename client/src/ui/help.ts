@@ -9,6 +9,7 @@
 import type { SurfaceName } from '../geom/surface';
 import { ACTIONS, type Action, DEFAULT_BINDINGS, MAX_KEYS_PER_ACTION, keyLabel } from './input';
 import { type SettingsStore, rebind } from './settings';
+import { el } from './dom';
 
 /** One line per surface: what is glued and what that does to a ship. */
 export const SURFACE_HELP: { readonly [S in SurfaceName]: string } = {
@@ -39,18 +40,6 @@ function typing(target: EventTarget | null): boolean {
   return target instanceof HTMLTextAreaElement || target instanceof HTMLSelectElement || (target instanceof HTMLElement && target.isContentEditable);
 }
 
-function el<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Readonly<Record<string, string>> = {}, ...children: (Node | string)[]): HTMLElementTagNameMap[K] {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === 'class') {
-      e.className = v;
-    } else {
-      e.setAttribute(k, v);
-    }
-  }
-  e.append(...children);
-  return e;
-}
 
 export class HelpOverlay {
   readonly root: HTMLElement;

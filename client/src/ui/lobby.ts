@@ -6,6 +6,7 @@
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
 import { type MatchSummary, getMatch, hostMatch, listMatches } from './api';
 import { formatUrl, parseJoinInput, type Role } from './url';
+import { el as h } from './dom';
 
 const NAME_KEY = 'kappa.name';
 const POLL_MS = 2000;
@@ -24,18 +25,6 @@ export function savedName(): string {
   }
 }
 
-function h<K extends keyof HTMLElementTagNameMap>(tag: K, attrs: Record<string, string> = {}, ...children: (Node | string)[]): HTMLElementTagNameMap[K] {
-  const e = document.createElement(tag);
-  for (const [k, v] of Object.entries(attrs)) {
-    if (k === 'class') {
-      e.className = v;
-    } else {
-      e.setAttribute(k, v);
-    }
-  }
-  e.append(...children);
-  return e;
-}
 
 export class Lobby {
   readonly root: HTMLElement;
