@@ -22,8 +22,11 @@
 //!   (free port, temp data dir, log file, RSS from `/proc`, SIGTERM).
 //! - [`prom`]: a small parser of the Prometheus text exposition and histogram quantiles.
 //! - [`verify`]: re-runs a replay with `Replay::play_with` against the hashes the bots saw.
-//! - [`soak`]: the `kappa-soak` run: matches, bots, sampling, shutdown, verification,
-//!   thresholds; [`report`]: its JSON report and SVG chart.
+//! - [`soak`]: the `kappa-soak` run — [`soak::args`] (the command line), then one module per
+//!   phase: the child server and the matches, the bots, sampling `/metrics`, replay
+//!   verification, thresholds, and the run that strings them together.
+//! - [`report`]: its JSON report ([`report::Report`], [`report::figures`]), the text summary
+//!   ([`report::summary`]) and the SVG chart ([`report::chart`]).
 //!
 //! ## Errors
 //! Per-message conditions (a snapshot that does not apply, a refused join) are typed values
