@@ -75,7 +75,7 @@ macro_rules! protocol_consts {
 
 protocol_consts! { list_version, "Version";
     /// The protocol version carried by `Join` and `Welcome` (SPEC §3, §4.1).
-    pub const PROTOCOL_VERSION: u16 = 1;
+    pub const PROTOCOL_VERSION: u16 = 2;
 }
 
 protocol_consts! { list_types, "Message types (byte 0 of every message, SPEC §3–4)";
@@ -251,6 +251,22 @@ protocol_consts! { list_fields, "Field values (SPEC §3–4)";
     pub const EVENT_SCORE: u8 = 5;
     /// Event kind: a new wave started.
     pub const EVENT_WAVE: u8 = 6;
+    /// Event kind: a round started.
+    pub const EVENT_ROUND_STARTED: u8 = 7;
+    /// Event kind: a round ended; its standings follow.
+    pub const EVENT_ROUND_ENDED: u8 = 8;
+    /// Event kind: one player's place and statistics in the round that just ended.
+    pub const EVENT_STANDING: u8 = 9;
+    /// `RoundEnded.reason`: every player is out of lives.
+    pub const ROUND_END_ALL_OUT: u8 = 0;
+    /// `RoundEnded.reason`: one player is left with lives (PvP).
+    pub const ROUND_END_LAST_ALIVE: u8 = 1;
+    /// `RoundEnded.reason`: a score reached the score limit (PvP).
+    pub const ROUND_END_SCORE_LIMIT: u8 = 2;
+    /// `RoundEnded.reason`: the round's time limit was reached (PvP).
+    pub const ROUND_END_TIME_LIMIT: u8 = 3;
+    /// `RoundEnded.winner` when nobody was in the round.
+    pub const ROUND_NO_WINNER: u8 = 0xFF;
     /// `Death.by` when a rock killed the ship.
     pub const DEATH_BY_ROCK: u8 = 0xFF;
 }

@@ -8,7 +8,8 @@ use crate::error::DecodeError;
 use crate::list::List;
 use crate::motion::{BodyMotion, PoseResidual, QPose, ShipMotion};
 use crate::msg::{
-    ClientMsg, EntityKind, Event, Role, RosterEntry, ServerMsg, Shape, SurfaceCode, Token, Welcome,
+    ClientMsg, EntityKind, Event, Role, RosterEntry, RoundEnd, RoundStats, ServerMsg, Shape,
+    SurfaceCode, Token, Welcome,
 };
 use crate::snapshot::{
     BulletRecord, PlayerRecord, RockRecord, RockSize, ShipRecord, Snapshot, SnapshotHeader,
@@ -144,7 +145,50 @@ fn event_json(e: &Event) -> Value {
         Event::Death { slot, by } => json!({"kind": "death", "slot": slot, "by": by}),
         Event::Score { slot, score } => json!({"kind": "score", "slot": slot, "score": score}),
         Event::Wave { number } => json!({"kind": "wave", "number": number}),
+        Event::RoundStarted { round } => json!({"kind": "roundStarted", "round": round}),
+        Event::RoundEnded {
+            round,
+            reason,
+            winner,
+            next_in_ticks,
+        } => json!({
+            "kind": "roundEnded", "round": round, "reason": round_end_str(reason),
+            "winner": winner, "nextInTicks": next_in_ticks,
+        }),
+        Event::Standing {
+            round,
+            rank,
+            slot,
+            stats: s,
+        } => json!({
+            "kind": "standing", "round": round, "rank": rank, "slot": slot,
+            "stats": {
+                "score": s.score, "rocks": s.rocks, "kills": s.kills, "deaths": s.deaths,
+                "shots": s.shots, "hits": s.hits, "ticksAlive": s.ticks_alive,
+                "crossings": s.crossings, "mirroredCrossings": s.mirrored_crossings,
+            },
+        }),
     }
+}
+
+/// The JSON names of [`RoundEnd`], in wire order.
+const ROUND_END_NAMES: [(&str, RoundEnd); 4] = [
+    ("allOut", RoundEnd::AllOut),
+    ("lastAlive", RoundEnd::LastAlive),
+    ("scoreLimit", RoundEnd::ScoreLimit),
+    ("timeLimit", RoundEnd::TimeLimit),
+];
+
+fn round_end_str(r: RoundEnd) -> &'static str {
+    ROUND_END_NAMES[usize::from(r.to_u8())].0
+}
+
+fn round_end_of(k: &str) -> Result<RoundEnd, JsonError> {
+    ROUND_END_NAMES
+        .iter()
+        .find(|(n, _)| *n == k)
+        .map(|(_, r)| *r)
+        .ok_or_else(|| format!("bad reason {k}"))
 }
 
 /// The JSON form of a server message.
@@ -426,6 +470,37 @@ fn event_of(v: &Value) -> Result<Event, JsonError> {
         "wave" => Event::Wave {
             number: o.int("number")?,
         },
+        "roundStarted" => Event::RoundStarted {
+            round: o.int("round")?,
+        },
+        "roundEnded" => Event::RoundEnded {
+            round: o.int("round")?,
+            reason: round_end_of(o.str("reason")?)?,
+            winner: o.int("winner")?,
+            next_in_ticks: o.int("nextInTicks")?,
+        },
+        "standing" => {
+            let s = Obj::of(o.get("stats")?)?;
+            let rocks: Vec<u32> = list_of(&s, "rocks", int_of)?;
+            Event::Standing {
+                round: o.int("round")?,
+                rank: o.int("rank")?,
+                slot: o.int("slot")?,
+                stats: RoundStats {
+                    score: s.int("score")?,
+                    rocks: rocks
+                        .try_into()
+                        .map_err(|_| "rocks: not 3 numbers".to_owned())?,
+                    kills: s.int("kills")?,
+                    deaths: s.int("deaths")?,
+                    shots: s.int("shots")?,
+                    hits: s.int("hits")?,
+                    ticks_alive: s.int("ticksAlive")?,
+                    crossings: s.int("crossings")?,
+                    mirrored_crossings: s.int("mirroredCrossings")?,
+                },
+            }
+        }
         k => return Err(format!("bad event kind {k}")),
     })
 }

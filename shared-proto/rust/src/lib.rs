@@ -62,8 +62,8 @@ pub use error::{DecodeError, EncodeError};
 pub use list::{List, ListItem, ListIter};
 pub use motion::{BodyMotion, PoseResidual, QPose, ShipMotion};
 pub use msg::{
-    ClientMsg, EntityKind, Event, Role, RosterEntry, ServerMsg, Shape, SurfaceCode, Token, Welcome,
-    check_name,
+    ClientMsg, EntityKind, Event, Role, RosterEntry, RoundEnd, RoundStats, ServerMsg, Shape,
+    SurfaceCode, Token, Welcome, check_name,
 };
 pub use parts::{encode_snapshot_parts, encode_snapshot_parts_vec};
 pub use quant::{dequantize_pose, quantize_pose};

@@ -19,7 +19,7 @@ use crate::consts::{
     PROTOCOL_VERSION,
 };
 use crate::error::{DecodeError, EncodeError};
-pub use crate::events::{EntityKind, Event};
+pub use crate::events::{EntityKind, Event, RoundEnd, RoundStats};
 use crate::events::{MIN_EVENT_BYTES, read_event, write_event};
 pub use crate::fields::{Role, Token, check_name, is_forbidden_name_char};
 use crate::fields::{check_slot, read_name, read_token, write_name};

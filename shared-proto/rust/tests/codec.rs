@@ -7,8 +7,8 @@ use kappa_proto::samples::{
 };
 use kappa_proto::{
     BodyMotion, BulletRecord, ClientMsg, DecodeError, EncodeError, EntityKind, Event, List,
-    PlayerRecord, PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, ServerMsg,
-    ShipMotion, ShipRecord, Snapshot, SnapshotHeader, SurfaceCode, Welcome, check_name,
+    PlayerRecord, PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, RoundEnd,
+    ServerMsg, ShipMotion, ShipRecord, Snapshot, SnapshotHeader, SurfaceCode, Welcome, check_name,
 };
 
 fn client_round_trip(m: &ClientMsg<'_>) -> usize {
@@ -34,7 +34,7 @@ fn server_round_trip(m: &ServerMsg<'_>) -> usize {
 fn every_client_variant_round_trips() {
     assert_eq!(
         client_round_trip(&ClientMsg::Join {
-            version: 1,
+            version: 2,
             role: Role::Spectator,
             token: [7; 16],
             name: "Ünïcødé ok",
@@ -88,7 +88,7 @@ fn every_server_variant_round_trips() {
     let shape = [[1i8, -1], [-128, 127]];
     let shapes = [List::from_slice(&shape[..]), List::from_slice(&[][..])];
     server_round_trip(&ServerMsg::Welcome(Welcome {
-        version: 1,
+        version: 2,
         role: Role::Player,
         slot: 15,
         token: [0xAB; 16],
@@ -183,12 +183,26 @@ fn exact_bytes() {
         ClientMsg::Ack { tick: 0 }.encode_vec(),
         Ok(vec![0x03, 0, 0, 0, 0])
     );
-    let mut join = vec![0x01, 1, 0, 0];
+    let ended = [Event::RoundEnded {
+        round: 3,
+        reason: RoundEnd::ScoreLimit,
+        winner: 0xFF,
+        next_in_ticks: 300,
+    }];
+    assert_eq!(
+        ServerMsg::Events {
+            tick: 1,
+            events: List::from_slice(&ended)
+        }
+        .encode_vec(),
+        Ok(vec![0x83, 1, 0, 0, 0, 1, 0, 8, 3, 0, 2, 0xFF, 0x2C, 0x01])
+    );
+    let mut join = vec![0x01, 2, 0, 0];
     join.extend([0; 16]);
     join.extend([3, b'A', b'd', b'a']);
     assert_eq!(
         ClientMsg::Join {
-            version: 1,
+            version: 2,
             role: Role::Player,
             token: [0; 16],
             name: "Ada"
@@ -283,7 +297,7 @@ fn encoder_rejects_what_the_decoder_would() {
     );
     assert_eq!(
         bad(ClientMsg::Join {
-            version: 1,
+            version: 2,
             role: Role::Player,
             token: [0; 16],
             name: ""

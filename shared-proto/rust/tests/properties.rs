@@ -10,8 +10,8 @@ use kappa_proto::parts::encode_snapshot_parts_vec;
 use kappa_proto::samples::SampleTable;
 use kappa_proto::{
     BodyMotion, BulletRecord, ClientMsg, EncodeError, EntityKind, Event, List, PlayerRecord,
-    PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, ServerMsg, ShipMotion,
-    ShipRecord, SnapshotHeader, SurfaceCode, Welcome, check_name,
+    PoseResidual, QPose, RockRecord, RockSize, Role, RosterEntry, RoundEnd, RoundStats, ServerMsg,
+    ShipMotion, ShipRecord, SnapshotHeader, SurfaceCode, Welcome, check_name,
 };
 use proptest::prelude::*;
 
@@ -49,7 +49,7 @@ fn client() -> impl Strategy<Value = OwnedClient> {
 fn with_client<R>(o: &OwnedClient, f: impl FnOnce(&ClientMsg<'_>) -> R) -> R {
     let m = match o {
         OwnedClient::Join(role, token, name) => ClientMsg::Join {
-            version: 1,
+            version: 2,
             role: *role,
             token: *token,
             name,
@@ -291,8 +291,70 @@ fn event() -> impl Strategy<Value = Event> {
             .prop_map(|(slot, by)| Event::Death { slot, by }),
         (0u8..16, any::<u32>()).prop_map(|(slot, score)| Event::Score { slot, score }),
         any::<u16>().prop_map(|number| Event::Wave { number }),
+        any::<u16>().prop_map(|round| Event::RoundStarted { round }),
+        (
+            any::<u16>(),
+            round_end(),
+            prop_oneof![0u8..16, Just(0xFF)],
+            any::<u16>()
+        )
+            .prop_map(|(round, reason, winner, next_in_ticks)| Event::RoundEnded {
+                round,
+                reason,
+                winner,
+                next_in_ticks
+            }),
+        (any::<u16>(), 1u8..=16, 0u8..16, round_stats()).prop_map(|(round, rank, slot, stats)| {
+            Event::Standing {
+                round,
+                rank,
+                slot,
+                stats,
+            }
+        }),
     ]
 }
+
+fn round_end() -> impl Strategy<Value = RoundEnd> {
+    prop_oneof![
+        Just(RoundEnd::AllOut),
+        Just(RoundEnd::LastAlive),
+        Just(RoundEnd::ScoreLimit),
+        Just(RoundEnd::TimeLimit)
+    ]
+}
+
+fn round_stats() -> impl Strategy<Value = RoundStats> {
+    prop::array::uniform11(any::<u32>()).prop_map(|v| RoundStats {
+        score: v[0],
+        rocks: [v[1], v[2], v[3]],
+        kills: v[4],
+        deaths: v[5],
+        shots: v[6],
+        hits: v[7],
+        ticks_alive: v[8],
+        crossings: v[9],
+        mirrored_crossings: v[10],
+    })
+}
+
+/// The longest prefix of `events` whose `Events` message fits `MAX_SERVER_MESSAGE_BYTES`.
+fn fitting(mut events: Vec<Event>) -> Vec<Event> {
+    let mut room = MAX_SERVER_MESSAGE_BYTES - EVENTS_HEADER_BYTES;
+    let fit = events
+        .iter()
+        .take_while(|e| {
+            let fits = e.wire_len() <= room;
+            room = room.saturating_sub(e.wire_len());
+            fits
+        })
+        .count();
+    events.truncate(fit);
+    events
+}
+
+/// Type, tick and count of an `Events` message.
+const EVENTS_HEADER_BYTES: usize = 7;
 
 fn finite() -> impl Strategy<Value = f64> {
     any::<f64>().prop_filter("finite", |x| x.is_finite())
@@ -338,7 +400,7 @@ fn server() -> impl Strategy<Value = OwnedServer> {
         welcome,
         snapshot().prop_map(|(h, t)| OwnedServer::Snapshot(h, t)),
         (any::<u32>(), prop::collection::vec(event(), 0..80))
-            .prop_map(|(t, e)| OwnedServer::Events(t, e)),
+            .prop_map(|(t, e)| OwnedServer::Events(t, fitting(e))),
         (any::<u32>(), any::<u32>()).prop_map(|(n, t)| OwnedServer::Pong(n, t)),
         (any::<u16>(), text.clone()).prop_map(|(c, t)| OwnedServer::Error(c, t)),
         (any::<u16>(), text).prop_map(|(c, t)| OwnedServer::Kick(c, t)),
@@ -358,7 +420,7 @@ fn with_server<R>(o: &OwnedServer, f: impl FnOnce(&ServerMsg<'_>) -> R) -> R {
         OwnedServer::Welcome(w) => {
             let shapes: Vec<_> = w.shapes.iter().map(|s| List::from_slice(s)).collect();
             f(&ServerMsg::Welcome(Welcome {
-                version: 1,
+                version: 2,
                 role: w.role,
                 slot: w.slot,
                 token: w.token,
@@ -485,7 +547,8 @@ proptest! {
                         prop_assert_eq!(ships, s.ships.iter().collect::<Vec<_>>());
                         prop_assert_eq!(removed, s.removed.iter().collect::<Vec<_>>());
                     } else {
-                        let allowed = matches!(m, ServerMsg::Welcome(_) | ServerMsg::Events { .. });
+                        // Events are cut to fit (`fitting`), so only a Welcome may be too large.
+                        let allowed = matches!(m, ServerMsg::Welcome(_));
                         prop_assert!(allowed, "unexpected TooLarge");
                     }
                 }
@@ -493,6 +556,14 @@ proptest! {
             }
             Ok(())
         })?;
+    }
+
+    #[test]
+    fn event_wire_len_is_its_encoded_size(e in event()) {
+        let events = [e];
+        let one = ServerMsg::Events { tick: 0, events: List::from_slice(&events) };
+        let n = one.encode_vec().unwrap().len();
+        prop_assert_eq!(n, EVENTS_HEADER_BYTES + e.wire_len());
     }
 
     #[test]

@@ -3,7 +3,7 @@
 // ## Version
 
 /** The protocol version carried by `Join` and `Welcome` (SPEC §3, §4.1). */
-export const PROTOCOL_VERSION = 1;
+export const PROTOCOL_VERSION = 2;
 
 // ## Message types (byte 0 of every message, SPEC §3–4)
 
@@ -168,6 +168,22 @@ export const EVENT_DEATH = 4;
 export const EVENT_SCORE = 5;
 /** Event kind: a new wave started. */
 export const EVENT_WAVE = 6;
+/** Event kind: a round started. */
+export const EVENT_ROUND_STARTED = 7;
+/** Event kind: a round ended; its standings follow. */
+export const EVENT_ROUND_ENDED = 8;
+/** Event kind: one player's place and statistics in the round that just ended. */
+export const EVENT_STANDING = 9;
+/** `RoundEnded.reason`: every player is out of lives. */
+export const ROUND_END_ALL_OUT = 0;
+/** `RoundEnded.reason`: one player is left with lives (PvP). */
+export const ROUND_END_LAST_ALIVE = 1;
+/** `RoundEnded.reason`: a score reached the score limit (PvP). */
+export const ROUND_END_SCORE_LIMIT = 2;
+/** `RoundEnded.reason`: the round's time limit was reached (PvP). */
+export const ROUND_END_TIME_LIMIT = 3;
+/** `RoundEnded.winner` when nobody was in the round. */
+export const ROUND_NO_WINNER = 255;
 /** `Death.by` when a rock killed the ship. */
 export const DEATH_BY_ROCK = 255;
 

@@ -1,12 +1,12 @@
-// Game events (SPEC §4.5): one tagged record each, read and written after the Events header
+// Game events (SPEC §4.5), the round events with their statistics among them: one tagged record each, read and written after the Events header
 // (codec.ts), with the smallest size the header's count is checked against.
 
 import { BitReader, BitWriter } from './bits';
 import * as C from './consts.generated';
-import { DecodeError } from './errors';
+import { DecodeError, invalid } from './errors';
 import { checkSlot, requireSlot } from './fields';
-import type { GameEvent } from './messages';
-import { ENTITY_KINDS } from './messages';
+import type { GameEvent, RoundStats } from './messages';
+import { ENTITY_KINDS, ROUND_END_REASONS } from './messages';
 
 /** Read one event (its kind byte first). */
 export function readEvent(r: BitReader): GameEvent {
@@ -37,6 +37,23 @@ export function readEvent(r: BitReader): GameEvent {
     }
     case C.EVENT_WAVE:
       return { kind: 'wave', number: r.readU16() };
+    case C.EVENT_ROUND_STARTED:
+      return { kind: 'roundStarted', round: r.readU16() };
+    case C.EVENT_ROUND_ENDED: {
+      const round = r.readU16();
+      const reason = ROUND_END_REASONS[r.readU8()];
+      if (reason === undefined) throw new DecodeError('BAD_VALUE');
+      const winner = r.readU8();
+      if (winner !== C.ROUND_NO_WINNER) checkSlot(winner);
+      return { kind: 'roundEnded', round, reason, winner, nextInTicks: r.readU16() };
+    }
+    case C.EVENT_STANDING: {
+      const round = r.readU16();
+      const rank = r.readU8();
+      if (rank === 0) throw new DecodeError('BAD_VALUE');
+      const slot = checkSlot(r.readU8());
+      return { kind: 'standing', round, rank, slot, stats: readStats(r) };
+    }
     default:
       throw new DecodeError('BAD_VALUE');
   }
@@ -77,6 +94,56 @@ export function writeEvent(w: BitWriter, e: GameEvent): void {
       w.writeU8(C.EVENT_WAVE);
       w.writeU16(e.number);
       return;
+    case 'roundStarted':
+      w.writeU8(C.EVENT_ROUND_STARTED);
+      w.writeU16(e.round);
+      return;
+    case 'roundEnded': {
+      const reason = ROUND_END_REASONS.indexOf(e.reason);
+      if (reason < 0) throw invalid('BAD_VALUE');
+      if (e.winner !== C.ROUND_NO_WINNER) requireSlot(e.winner);
+      w.writeU8(C.EVENT_ROUND_ENDED);
+      w.writeU16(e.round);
+      w.writeU8(reason);
+      w.writeU8(e.winner);
+      w.writeU16(e.nextInTicks);
+      return;
+    }
+    case 'standing':
+      requireSlot(e.slot);
+      if (e.rank === 0) throw invalid('BAD_VALUE');
+      w.writeU8(C.EVENT_STANDING);
+      w.writeU16(e.round);
+      w.writeU8(e.rank);
+      w.writeU8(e.slot);
+      writeStats(w, e.stats);
+      return;
+  }
+}
+
+function readStats(r: BitReader): RoundStats {
+  const v: number[] = [];
+  for (let i = 0; i < 11; i++) v.push(r.readU32());
+  const [score, large, medium, small, kills, deaths, shots, hits, ticksAlive, crossings, mirrored] = v as [
+    number, number, number, number, number, number, number, number, number, number, number,
+  ];
+  return {
+    score,
+    rocks: [large, medium, small],
+    kills,
+    deaths,
+    shots,
+    hits,
+    ticksAlive,
+    crossings,
+    mirroredCrossings: mirrored,
+  };
+}
+
+function writeStats(w: BitWriter, s: RoundStats): void {
+  if (!Array.isArray(s.rocks) || s.rocks.length !== 3) throw invalid('BAD_VALUE');
+  for (const x of [s.score, ...s.rocks, s.kills, s.deaths, s.shots, s.hits, s.ticksAlive, s.crossings, s.mirroredCrossings]) {
+    w.writeU32(x);
   }
 }
 

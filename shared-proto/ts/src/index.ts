@@ -1,4 +1,4 @@
-// kappa-proto: the Kappa Arcade wire protocol v1 (shared-proto/SPEC.md) for the browser client.
+// kappa-proto: the Kappa Arcade wire protocol (version: PROTOCOL_VERSION) (shared-proto/SPEC.md) for the browser client.
 //
 // Layout (mirror of the Rust crate shared-proto/rust):
 // - consts.generated.ts: every protocol constant (generated from consts.rs; do not edit).

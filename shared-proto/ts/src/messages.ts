@@ -2,7 +2,7 @@
 // fields.rs, welcome.rs, events.rs, snapshot.rs and motion.rs). Field names follow the JSON form
 // of SPEC §9; only `token` (bytes) and `hash` (a u64) have richer types here than in JSON.
 //
-// The byte fields with named values (role, surface, rock size, entity kind) take their codes from
+// The byte fields with named values (role, surface, rock size, entity kind, round end) take their codes from
 // the generated constants (consts.rs); here each code gets its name, the JSON form's string
 // (SPEC §9, as in shared-proto/rust/src/json.rs), and `byCode` turns that into the wire-order
 // list the codec indexes. The client checks the surface names against its generated kernel data.
@@ -16,6 +16,10 @@ import {
   ROCK_SMALL,
   ROLE_PLAYER,
   ROLE_SPECTATOR,
+  ROUND_END_ALL_OUT,
+  ROUND_END_LAST_ALIVE,
+  ROUND_END_SCORE_LIMIT,
+  ROUND_END_TIME_LIMIT,
   SURFACE_ELLIPTIC,
   SURFACE_GENUS2,
   SURFACE_TORUS,
@@ -59,11 +63,22 @@ export type EntityKind = keyof typeof ENTITY_KIND_CODES;
 /** The entity kinds in wire order (index = code). */
 export const ENTITY_KINDS: readonly EntityKind[] = byCode(ENTITY_KIND_CODES);
 
+/** `RoundEnded.reason` codes by name. */
+export const ROUND_END_CODES = {
+  allOut: ROUND_END_ALL_OUT,
+  lastAlive: ROUND_END_LAST_ALIVE,
+  scoreLimit: ROUND_END_SCORE_LIMIT,
+  timeLimit: ROUND_END_TIME_LIMIT,
+} as const;
+export type RoundEndReason = keyof typeof ROUND_END_CODES;
+/** The round end reasons in wire order (index = code). */
+export const ROUND_END_REASONS: readonly RoundEndReason[] = byCode(ROUND_END_CODES);
+
 // ---- Client → server (SPEC §3)
 
 export interface Join {
   readonly type: 'Join';
-  /** Always 1 when decoded; the encoder writes any value (for tests). */
+  /** Always PROTOCOL_VERSION when decoded; the encoder writes any value (for tests). */
   readonly version: number;
   readonly role: Role;
   /** 16 bytes; all zero asks for a new slot. */
@@ -194,7 +209,40 @@ export type GameEvent =
   | { readonly kind: 'split'; readonly parent: number; readonly a: number; readonly b: number }
   | { readonly kind: 'death'; readonly slot: number; readonly by: number }
   | { readonly kind: 'score'; readonly slot: number; readonly score: number }
-  | { readonly kind: 'wave'; readonly number: number };
+  | { readonly kind: 'wave'; readonly number: number }
+  | { readonly kind: 'roundStarted'; readonly round: number }
+  | {
+      readonly kind: 'roundEnded';
+      readonly round: number;
+      readonly reason: RoundEndReason;
+      /** The winner's slot, or ROUND_NO_WINNER. */
+      readonly winner: number;
+      readonly nextInTicks: number;
+    }
+  | {
+      readonly kind: 'standing';
+      readonly round: number;
+      /** Place, from 1. */
+      readonly rank: number;
+      readonly slot: number;
+      readonly stats: RoundStats;
+    };
+
+/** A player's statistics for one round, as a `standing` event carries them (each a u32). */
+export interface RoundStats {
+  readonly score: number;
+  /** Rocks destroyed: large, medium, small. */
+  readonly rocks: readonly [number, number, number];
+  readonly kills: number;
+  readonly deaths: number;
+  readonly shots: number;
+  readonly hits: number;
+  readonly ticksAlive: number;
+  /** Crossings of glued edges whose deck map keeps orientation. */
+  readonly crossings: number;
+  /** Crossings of glued edges whose deck map reverses orientation (RP²'s rim). */
+  readonly mirroredCrossings: number;
+}
 
 export interface Events {
   readonly type: 'Events';

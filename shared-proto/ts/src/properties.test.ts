@@ -6,10 +6,10 @@ import { describe, expect, it } from 'vitest';
 import vectors from '../../vectors/proto.json';
 import { clientMsgBytes, decodeClientMsg, decodeServerMsg, encodeServerMsg, serverMsgBytes } from './codec';
 import { nameDefect } from './fields';
-import { MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, Q } from './consts.generated';
+import { MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, PROTOCOL_VERSION, Q } from './consts.generated';
 import { DecodeError, EncodeError } from './errors';
 import { fromHex, messageToJson } from './json';
-import { ENTITY_KINDS, ROCK_SIZES, ROLES, SURFACES } from './messages';
+import { ENTITY_KINDS, ROCK_SIZES, ROLES, ROUND_END_REASONS, SURFACES } from './messages';
 import type {
   BodyMotion,
   BulletRecord,
@@ -33,7 +33,7 @@ const name = fc
   .filter((s) => nameDefect(s) === null);
 
 const clientMsg: fc.Arbitrary<ClientMsg> = fc.oneof(
-  fc.record({ type: fc.constant('Join' as const), version: fc.constant(1), role, token, name }),
+  fc.record({ type: fc.constant('Join' as const), version: fc.constant(PROTOCOL_VERSION), role, token, name }),
   fc.record({
     type: fc.constant('Input' as const),
     seq: u32,
@@ -136,6 +136,31 @@ const event: fc.Arbitrary<GameEvent> = fc.oneof(
   fc.record({ kind: fc.constant('death' as const), slot, by: fc.oneof(slot, fc.constant(0xff)) }),
   fc.record({ kind: fc.constant('score' as const), slot, score: u32 }),
   fc.record({ kind: fc.constant('wave' as const), number: u16 }),
+  fc.record({ kind: fc.constant('roundStarted' as const), round: u16 }),
+  fc.record({
+    kind: fc.constant('roundEnded' as const),
+    round: u16,
+    reason: fc.constantFrom(...ROUND_END_REASONS),
+    winner: fc.oneof(slot, fc.constant(0xff)),
+    nextInTicks: u16,
+  }),
+  fc.record({
+    kind: fc.constant('standing' as const),
+    round: u16,
+    rank: fc.integer({ min: 1, max: 16 }),
+    slot,
+    stats: fc.record({
+      score: u32,
+      rocks: fc.tuple(u32, u32, u32),
+      kills: u32,
+      deaths: u32,
+      shots: u32,
+      hits: u32,
+      ticksAlive: u32,
+      crossings: u32,
+      mirroredCrossings: u32,
+    }),
+  }),
 );
 
 const text = fc.string({ unit: 'binary', maxLength: 40 }).filter((s) => new TextEncoderLike().length(s) <= 255);
@@ -171,13 +196,13 @@ const serverMsg: fc.Arbitrary<ServerMsg> = fc.oneof(
     })
     .map((w) => ({
       type: 'Welcome' as const,
-      version: 1,
+      version: PROTOCOL_VERSION,
       ...w,
       slot: w.role === 'spectator' ? 0xff : w.slot,
       token: w.role === 'spectator' ? new Uint8Array(16) : w.token,
     })),
   snapshot,
-  fc.record({ type: fc.constant('Events' as const), tick: u32, events: fc.array(event, { maxLength: 80 }) }),
+  fc.record({ type: fc.constant('Events' as const), tick: u32, events: fc.array(event, { maxLength: 24 }) }), // 24 standings (45 bytes) still fit
   fc.record({ type: fc.constant('Pong' as const), nonce: u32, tick: u32 }),
   fc.record({ type: fc.constant('Error' as const), code: u16, text }),
   fc.record({ type: fc.constant('Kick' as const), code: u16, text }),

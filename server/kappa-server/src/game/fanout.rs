@@ -31,6 +31,18 @@ impl Game {
                 .and_then(|s| self.slots[usize::from(s)].as_ref())
                 .map_or(0, |s| wire_tick(s.input_ack));
             let outbox = &c.link.outbox;
+            // A newcomer's catch-up goes ahead of the interval's events (which may already
+            // hold the next round's start).
+            let own: Vec<Bytes>;
+            let before = if c.catch_up.is_empty() {
+                before
+            } else {
+                own = std::mem::take(&mut c.catch_up)
+                    .into_iter()
+                    .chain(before.iter().cloned())
+                    .collect();
+                &own
+            };
             let batch = outbox.batch() as u64;
             let ends = (index + c.phase / self.interval) % batch == batch - 1;
             let later = c.phase % self.interval;

@@ -68,6 +68,9 @@ struct Client {
     /// phases, so every tick carries `1/(SPECTATOR_BATCH × interval)` of their writes (SPEC
     /// §4.2); a player's phase is 0 (every snapshot, at once).
     phase: u64,
+    /// Messages for this client alone, sent once ahead of the next interval's events: the
+    /// results of the round that ended, for a client that joined during the results phase.
+    catch_up: Vec<bytes::Bytes>,
 }
 
 /// One player slot: a connected player, a dropped one within its rejoin grace, or a bot.
@@ -151,6 +154,9 @@ pub struct Game {
     roster_dirty: bool,
     /// Events since the last snapshot, sent with the next one.
     pending_events: Vec<kappa_proto::msg::Event>,
+    /// The wire events of the last round's results (`RoundEnded`, then its `Standing`s) while
+    /// its results phase lasts, for clients joining during it; empty while a round is played.
+    results: Vec<kappa_proto::msg::Event>,
     /// Since when nobody is connected (`None`: someone is).
     empty_since: Option<Instant>,
     wire_constants: Vec<f64>,
@@ -183,6 +189,7 @@ impl Game {
             metrics,
             roster_dirty: false,
             pending_events: Vec::new(),
+            results: Vec::new(),
             empty_since: Some(now),
             wire_constants: kappa_net::wire_constants(),
             next_phase: 0,
@@ -240,8 +247,10 @@ impl Game {
             });
         }
         let events = self.recorder.step(&mut self.world, &inputs);
-        self.pending_events
-            .extend(events.iter().filter_map(wire::wire_event));
+        for e in events.iter().filter_map(wire::wire_event) {
+            wire::note_results(&mut self.results, &e);
+            self.pending_events.push(e);
+        }
         let now_tick = self.world.tick();
         let mut hashed = None;
         // Spectators' writes put off to this tick of the interval.

@@ -65,6 +65,7 @@ impl Game {
             phase = self.next_phase;
             self.next_phase = (self.next_phase + 1) % (SPECTATOR_BATCH as u64 * self.interval);
         }
+        let catch_up = self.results_catch_up();
         self.clients.insert(
             conn,
             Client {
@@ -72,6 +73,7 @@ impl Game {
                 slot,
                 link,
                 phase,
+                catch_up,
             },
         );
         self.roster_dirty = true;

@@ -473,3 +473,145 @@ fn spectators_are_refused_beyond_the_match_limit() {
     let (_, again) = join(&mut g, limit + 2, Role::Spectator, None);
     assert!(again.is_ok());
 }
+
+/// The events of every `Events` message the writer could take now, in order.
+fn events(l: &ClientLink) -> Vec<kappa_proto::msg::Event> {
+    let mut p = Pending::default();
+    if l.outbox.take(&mut p).now_or_never().is_none() {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    for m in &p.control {
+        if let ServerMsg::Events { events, .. } = ServerMsg::decode(m).expect("events decode") {
+            out.extend(events.iter());
+        }
+    }
+    out
+}
+
+/// A PvP match whose rounds end on a time limit of `round_ticks`.
+fn timed_game(round_ticks: u32, t0: Instant) -> Game {
+    let mut s = settings(4, 0);
+    s.config.pvp = true;
+    s.config.round_ticks = round_ticks;
+    Game::new(s, metrics(), t0)
+}
+
+#[test]
+fn round_events_reach_the_wire_with_slots_and_the_results_countdown() {
+    use kappa_proto::consts::{EVENT_ROUND_ENDED, EVENT_ROUND_STARTED, EVENT_STANDING};
+    use kappa_proto::msg::{Event as W, RoundEnd};
+    use kappa_sim::config::RESULTS_TICKS;
+    let t0 = Instant::now();
+    let mut g = timed_game(90, t0);
+    let (l, a) = join(&mut g, 1, Role::Player, None);
+    let (slot, _) = welcomed(a);
+    let mut seen = Vec::new();
+    for _ in 0..(90 + u64::from(RESULTS_TICKS) + 4) {
+        g.step(t0);
+        seen.extend(events(&l));
+    }
+    let rounds: Vec<W> = seen
+        .iter()
+        .copied()
+        .filter(|e| {
+            matches!(
+                e,
+                W::RoundStarted { .. } | W::RoundEnded { .. } | W::Standing { .. }
+            )
+        })
+        .collect();
+    assert_eq!(
+        rounds.len(),
+        4,
+        "start, end, one standing, next start: {rounds:?}"
+    );
+    assert_eq!(rounds[0], W::RoundStarted { round: 1 });
+    assert_eq!(
+        rounds[1],
+        W::RoundEnded {
+            round: 1,
+            reason: RoundEnd::TimeLimit,
+            winner: slot,
+            next_in_ticks: RESULTS_TICKS,
+        }
+    );
+    let W::Standing {
+        round,
+        rank,
+        slot: s,
+        stats,
+    } = rounds[2]
+    else {
+        panic!("expected a Standing, got {:?}", rounds[2]);
+    };
+    assert_eq!(
+        (round, rank, s),
+        (1, 1, slot),
+        "the player's slot, ranked first"
+    );
+    assert!(stats.ticks_alive > 0, "the ship flew: {stats:?}");
+    assert_eq!(stats.deaths, 0);
+    assert_eq!(rounds[3], W::RoundStarted { round: 2 });
+    // The codes the wire carries for them.
+    let kinds = [EVENT_ROUND_STARTED, EVENT_ROUND_ENDED, EVENT_STANDING];
+    assert_eq!(kinds, [7, 8, 9]);
+}
+
+#[test]
+fn a_client_joining_during_the_results_gets_them_with_the_time_left() {
+    use kappa_proto::msg::Event as W;
+    use kappa_sim::config::RESULTS_TICKS;
+    let t0 = Instant::now();
+    let mut g = timed_game(60, t0);
+    let (l, a) = join(&mut g, 1, Role::Player, None);
+    let (slot, _) = welcomed(a);
+    // Play the round out, then 30 ticks into the results phase.
+    for _ in 0..(60 + 30) {
+        g.step(t0);
+        events(&l);
+    }
+    let (late, a) = join(&mut g, 2, Role::Player, None);
+    welcomed(a);
+    g.step(t0);
+    g.step(t0);
+    let got = events(&late);
+    let Some(W::RoundEnded {
+        round,
+        winner,
+        next_in_ticks,
+        ..
+    }) = got.first().copied()
+    else {
+        panic!("the results come first: {got:?}");
+    };
+    assert_eq!((round, winner), (1, slot));
+    assert_eq!(
+        next_in_ticks,
+        RESULTS_TICKS - 30,
+        "the time left when it joined"
+    );
+    assert!(
+        matches!(got.get(1), Some(W::Standing { rank: 1, slot: s, .. }) if *s == slot),
+        "{got:?}"
+    );
+    // The earlier client does not get them twice.
+    assert!(
+        !events(&l).iter().any(|e| matches!(e, W::RoundEnded { .. })),
+        "no repeat for the others"
+    );
+    // A client joining while a round is played gets no results.
+    for _ in 0..u64::from(RESULTS_TICKS) {
+        g.step(t0);
+        events(&late);
+    }
+    let (mid, a) = join(&mut g, 3, Role::Spectator, None);
+    a.expect("spectator joins");
+    steps(&mut g, 2, t0);
+    let got = events(&mid);
+    assert!(
+        !got.iter()
+            .any(|e| matches!(e, W::RoundEnded { .. } | W::Standing { .. })),
+        "{got:?}"
+    );
+}

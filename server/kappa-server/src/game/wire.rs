@@ -1,19 +1,21 @@
 //! The messages a match builds from its state: the `Welcome` of a join, the `Roster`, the
-//! interval's `Events`, and the translation of simulation events to wire events.
+//! interval's `Events` (filled by size), the results of the round that ended for a client that
+//! joins during the results phase, and the translation of simulation events to wire events.
 
 use bytes::Bytes;
-use kappa_proto::consts::{PROTOCOL_VERSION, SPECTATOR_SLOT};
+use kappa_proto::consts::{
+    MAX_SERVER_MESSAGE_BYTES, PROTOCOL_VERSION, ROUND_NO_WINNER, SPECTATOR_SLOT,
+};
 use kappa_proto::list::List;
 use kappa_proto::msg::{Role, RosterEntry, ServerMsg, Token, Welcome};
-use kappa_sim::Event;
 use kappa_sim::config::TICKS_PER_SECOND;
+use kappa_sim::{Event, RoundEndReason, RoundPhase, RoundStats};
 use tracing::warn;
 
 use super::Game;
 
-/// Events per `Events` message: the largest event is 13 bytes, so 80 of them stay well inside
-/// `MAX_SERVER_MESSAGE_BYTES` (1200).
-const MAX_EVENTS_PER_MESSAGE: usize = 80;
+/// Type, tick and count of an `Events` message.
+const EVENTS_HEADER_BYTES: usize = 7;
 
 impl Game {
     pub(super) fn welcome(&self, role: Role, slot: Option<u8>, token: Token) -> Bytes {
@@ -47,19 +49,38 @@ impl Game {
         Bytes::from(msg.encode_vec().expect("welcome is encodable"))
     }
 
-    /// The interval's events, in messages of at most [`MAX_EVENTS_PER_MESSAGE`].
+    /// The interval's events, in messages of at most `MAX_SERVER_MESSAGE_BYTES`.
     pub(super) fn events_messages(&self, tick: u64) -> Vec<Bytes> {
-        let mut out = Vec::new();
-        for chunk in self.pending_events.chunks(MAX_EVENTS_PER_MESSAGE) {
-            let msg = ServerMsg::Events {
-                tick: wire_tick(tick),
-                events: List::from_slice(chunk),
-            };
-            if let Ok(bytes) = msg.encode_vec() {
-                out.push(Bytes::from(bytes));
-            }
+        events_messages(&self.pending_events, tick)
+    }
+
+    /// For a client joining now: the results of the round that ended, with the time left until
+    /// the next round, when the match is in its results phase (else nothing).
+    pub(super) fn results_catch_up(&self) -> Vec<Bytes> {
+        let round = self.world.round();
+        if round.phase != RoundPhase::Results {
+            return Vec::new();
         }
-        out
+        let left = u16::try_from(round.timer).unwrap_or(u16::MAX);
+        let events: Vec<kappa_proto::msg::Event> = self
+            .results
+            .iter()
+            .map(|e| match *e {
+                kappa_proto::msg::Event::RoundEnded {
+                    round,
+                    reason,
+                    winner,
+                    ..
+                } => kappa_proto::msg::Event::RoundEnded {
+                    round,
+                    reason,
+                    winner,
+                    next_in_ticks: left,
+                },
+                other => other,
+            })
+            .collect();
+        events_messages(&events, self.world.tick())
     }
 
     /// The encoded `Roster`.
@@ -89,6 +110,53 @@ impl Game {
             }
         }
     }
+}
+
+/// Keep the wire events of a round's results (its `RoundEnded` and `Standing`s) while the
+/// results phase lasts, for clients that join during it.
+pub(super) fn note_results(
+    results: &mut Vec<kappa_proto::msg::Event>,
+    e: &kappa_proto::msg::Event,
+) {
+    use kappa_proto::msg::Event as W;
+    match e {
+        W::RoundEnded { .. } => {
+            results.clear();
+            results.push(*e);
+        }
+        W::Standing { .. } => results.push(*e),
+        W::RoundStarted { .. } => results.clear(),
+        _ => {}
+    }
+}
+
+/// `events` in `Events` messages of at most `MAX_SERVER_MESSAGE_BYTES` each, in order.
+fn events_messages(events: &[kappa_proto::msg::Event], tick: u64) -> Vec<Bytes> {
+    let mut out = Vec::new();
+    let mut rest = events;
+    while !rest.is_empty() {
+        let mut room = MAX_SERVER_MESSAGE_BYTES - EVENTS_HEADER_BYTES;
+        let n = rest
+            .iter()
+            .take_while(|e| {
+                let fits = e.wire_len() <= room;
+                room = room.saturating_sub(e.wire_len());
+                fits
+            })
+            .count()
+            .max(1);
+        let (chunk, tail) = rest.split_at(n);
+        rest = tail;
+        let msg = ServerMsg::Events {
+            tick: wire_tick(tick),
+            events: List::from_slice(chunk),
+        };
+        match msg.encode_vec() {
+            Ok(bytes) => out.push(Bytes::from(bytes)),
+            Err(e) => warn!(error = %e, "events encoding failed"),
+        }
+    }
+    out
 }
 
 /// Ticks on the wire are u32 (2.2 years at 60 Hz).
@@ -130,10 +198,56 @@ pub(super) fn wire_event(e: &Event) -> Option<kappa_proto::msg::Event> {
         Event::WaveStarted { wave } => W::Wave {
             number: u16::try_from(wave).unwrap_or(u16::MAX),
         },
+        Event::RoundStarted { round } => W::RoundStarted {
+            round: wire_round(round),
+        },
+        Event::RoundEnded {
+            round,
+            reason,
+            winner,
+            ..
+        } => W::RoundEnded {
+            round: wire_round(round),
+            reason: match reason {
+                RoundEndReason::AllOut => kappa_proto::msg::RoundEnd::AllOut,
+                RoundEndReason::LastAlive => kappa_proto::msg::RoundEnd::LastAlive,
+                RoundEndReason::ScoreLimit => kappa_proto::msg::RoundEnd::ScoreLimit,
+                RoundEndReason::TimeLimit => kappa_proto::msg::RoundEnd::TimeLimit,
+            },
+            winner: winner.map_or(ROUND_NO_WINNER, |p| p.get()),
+            // The results phase starts with the event: it lasts RESULTS_TICKS.
+            next_in_ticks: kappa_sim::config::RESULTS_TICKS,
+        },
+        Event::Standing {
+            round,
+            rank,
+            player,
+            stats,
+        } => W::Standing {
+            round: wire_round(round),
+            rank,
+            slot: player.get(),
+            stats: wire_stats(&stats),
+        },
         Event::PlayerJoined { .. } | Event::PlayerLeft { .. } => return None,
-        // round events reach the wire with the protocol change of #12
-        Event::RoundEnded { .. } | Event::Standing { .. } | Event::RoundStarted { .. } => {
-            return None;
-        }
     })
+}
+
+/// Round numbers on the wire are u16 (saturating: 65 535 rounds).
+fn wire_round(round: u32) -> u16 {
+    u16::try_from(round).unwrap_or(u16::MAX)
+}
+
+fn wire_stats(s: &RoundStats) -> kappa_proto::msg::RoundStats {
+    kappa_proto::msg::RoundStats {
+        score: s.score,
+        rocks: s.rocks,
+        kills: s.kills,
+        deaths: s.deaths,
+        shots: s.shots,
+        hits: s.hits,
+        ticks_alive: s.ticks_alive,
+        crossings: s.crossings,
+        mirrored_crossings: s.mirrored_crossings,
+    }
 }

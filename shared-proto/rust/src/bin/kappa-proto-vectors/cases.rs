@@ -7,6 +7,7 @@
 //! content (`kappa_net::shapes()`, `wire_constants()`): the file must not change when the
 //! content does. Their values are those the file was first written with.
 
+use kappa_proto::RoundEnd;
 use kappa_proto::consts::{MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, Q};
 use kappa_proto::samples::{
     SampleTable, delta_header, keyframe_header, standard_delta_ships, standard_keyframe,
@@ -17,6 +18,7 @@ use kappa_proto::{
     ShipRecord, Snapshot, SnapshotHeader, SurfaceCode, Welcome,
 };
 
+use crate::events::{EVENTS, STATS};
 use crate::recipe::{Base, Bases, Edit, Field, Header, Recipe, enc_client, enc_server};
 use crate::{Cases, Dir};
 
@@ -47,7 +49,7 @@ const SHAPES: [Shape<'static>; 5] = [
 const CONSTANTS: [f64; 10] = [0.025, 0.02, 0.04, 0.08, 0.004, 3.5, 1.2, 2.0, 2.5, 1.6];
 
 const WELCOME: Welcome<'static> = Welcome {
-    version: 1,
+    version: 2,
     role: Role::Player,
     slot: 3,
     token: *b"\x9a\x01\x22\x33\x44\x55\x66\x77\x88\x99\xaa\xbb\xcc\xdd\xee\xff",
@@ -68,34 +70,6 @@ const SPECTATOR_WELCOME: Welcome<'static> = Welcome {
     ..WELCOME
 };
 
-const EVENTS: [Event; 9] = [
-    Event::Spawn {
-        id: 57,
-        kind: EntityKind::Bullet,
-    },
-    Event::Spawn {
-        id: 1,
-        kind: EntityKind::Ship,
-    },
-    Event::Destroy { id: u32::MAX },
-    Event::Split {
-        parent: 9,
-        a: 185,
-        b: 186,
-    },
-    Event::Death { slot: 3, by: 0xFF },
-    Event::Death { slot: 0, by: 15 },
-    Event::Score {
-        slot: 15,
-        score: 99_999,
-    },
-    Event::Wave { number: 65_535 },
-    Event::Spawn {
-        id: 200,
-        kind: EntityKind::Rock,
-    },
-];
-
 const ROSTER: [RosterEntry<'static>; 2] = [
     RosterEntry {
         slot: 0,
@@ -111,7 +85,7 @@ const ROSTER: [RosterEntry<'static>; 2] = [
 
 const fn join(name: &str) -> ClientMsg<'_> {
     ClientMsg::Join {
-        version: 1,
+        version: 2,
         role: Role::Player,
         token: [0; 16],
         name,
@@ -138,7 +112,7 @@ const CLIENT: [(&str, ClientMsg<'static>); 8] = [
     (
         "join_spectator_token_utf8_name",
         ClientMsg::Join {
-            version: 1,
+            version: 2,
             role: Role::Spectator,
             token: *b"\x00\x01\x02\x03\x04\x05\x06\x07\x08\x09\x0a\x0b\x0c\x0d\x0e\x0f",
             name: "Zoë κ-pilot ✈ ok",
@@ -484,6 +458,24 @@ impl Bases for Samples {
                     kind: EntityKind::Rock,
                 }]),
             }),
+            Base::RoundEndedEvent => enc_server(&ServerMsg::Events {
+                tick: 1,
+                events: List::from_slice(&[Event::RoundEnded {
+                    round: 1,
+                    reason: RoundEnd::AllOut,
+                    winner: 2,
+                    next_in_ticks: 300,
+                }]),
+            }),
+            Base::StandingEvent => enc_server(&ServerMsg::Events {
+                tick: 1,
+                events: List::from_slice(&[Event::Standing {
+                    round: 1,
+                    rank: 1,
+                    slot: 2,
+                    stats: STATS,
+                }]),
+            }),
             Base::Error => enc_server(&ServerMsg::Error {
                 code: 1,
                 text: "ab",
@@ -538,7 +530,8 @@ const MALFORMED: &[Malformed] = {
         ("join_truncated_in_token", C, Edited(Join, &[Truncate(10)]), E::Truncated),
         ("join_truncated_in_name", C, Edited(Join, &[DropLast]), E::Truncated),
         ("join_trailing_byte", C, Edited(Join, &[Append(0)]), E::TrailingBytes),
-        ("join_version_2", C, Edited(Join, &[Set(1, 2)]), E::VersionMismatch),
+        ("join_version_1", C, Edited(Join, &[Set(1, 1)]), E::VersionMismatch),
+        ("join_version_3", C, Edited(Join, &[Set(1, 3)]), E::VersionMismatch),
         ("join_role_2", C, Edited(Join, &[Set(3, 2)]), E::BadValue),
         ("join_name_empty", C, JoinName(b""), E::BadName),
         ("join_name_25_bytes", C, JoinName(b"abcdefghijklmnopqrstuvwxy"), E::BadName),
@@ -560,7 +553,7 @@ const MALFORMED: &[Malformed] = {
         ("server_client_type", S, Literal(&[0x04, 0, 0, 0, 0]), E::UnknownType),
         ("server_unknown_type_0x80", S, Literal(&[0x80]), E::UnknownType),
         ("server_oversize_1201", S, Repeat(0x84, MAX_SERVER_MESSAGE_BYTES + 1), E::Oversize),
-        ("welcome_version_2", S, Edited(Welcome, &[Set(1, 2)]), E::VersionMismatch),
+        ("welcome_version_1", S, Edited(Welcome, &[Set(1, 1)]), E::VersionMismatch),
         ("welcome_role_2", S, Edited(Welcome, &[Set(3, 2)]), E::BadValue),
         ("welcome_player_slot_16", S, Edited(Welcome, &[Set(4, 16)]), E::BadValue),
         ("welcome_spectator_slot_3", S, Edited(SpectatorWelcome, &[Set(4, 3)]), E::BadValue),
@@ -632,7 +625,13 @@ const MALFORMED: &[Malformed] = {
             Stream(Delta, &[Ue(0), Ue(0), Ue(0), Ue(0), Ue(1), Bits(3, 4), Bits(1, 3), Bits(1, 1), UePastU32]),
             E::BadValue),
         ("events_kind_0", S, Edited(DeathEvent, &[Set(7, 0)]), E::BadValue),
-        ("events_kind_7", S, Edited(DeathEvent, &[Set(7, 7)]), E::BadValue),
+        ("events_kind_10", S, Edited(DeathEvent, &[Set(7, 10)]), E::BadValue),
+        ("events_round_ended_reason_4", S, Edited(RoundEndedEvent, &[Set(10, 4)]), E::BadValue),
+        ("events_round_ended_winner_16", S, Edited(RoundEndedEvent, &[Set(11, 16)]), E::BadValue),
+        ("events_round_ended_truncated", S, Edited(RoundEndedEvent, &[DropLast]), E::Truncated),
+        ("events_standing_rank_0", S, Edited(StandingEvent, &[Set(10, 0)]), E::BadValue),
+        ("events_standing_slot_16", S, Edited(StandingEvent, &[Set(11, 16)]), E::BadValue),
+        ("events_standing_truncated", S, Edited(StandingEvent, &[DropLast]), E::Truncated),
         ("events_death_slot_16", S, Edited(DeathEvent, &[Set(8, 16)]), E::BadValue),
         ("events_death_by_16", S, Edited(DeathEvent, &[Set(9, 16)]), E::BadValue),
         ("events_count_beyond_bytes", S, Edited(DeathEvent, &[Set(5, 2)]), E::Truncated),

@@ -28,6 +28,7 @@ use kappa_proto::{ClientMsg, DecodeError, ServerMsg};
 use serde_json::{Value, json};
 
 mod cases;
+mod events;
 mod recipe;
 
 const COMMAND: &str =

@@ -26,6 +26,10 @@ pub(crate) enum Base {
     DeathEvent,
     /// `Events` holding one `Spawn`.
     SpawnEvent,
+    /// `Events` holding one `RoundEnded`.
+    RoundEndedEvent,
+    /// `Events` holding one `Standing`.
+    StandingEvent,
     /// `Error` with the text "ab".
     Error,
     /// A two-player `Roster`.
