@@ -14,10 +14,12 @@
  *   `world.rs`); every destroyed id is forgotten at the end of the message;
  * - `death` → `death`, with the killer (a slot, or 0xFF: a rock) and, for a kill by a bullet of
  *   this message whose path the view can follow, whether it crossed a glued side;
- * - `score` → `score` with the points added; `wave` → `wave`.
+ * - `score` → `score` with the points added; `wave` → `wave`;
+ * - `roundEnded` → `roundEnded` (reason, winner's slot and name, ticks to the next round),
+ *   `standing` → `standing` (rank, slot, name, statistics), `roundStarted` → `roundStarted`.
  */
 
-import type { Events } from 'kappa-proto';
+import { ROUND_NO_WINNER, type Events } from 'kappa-proto';
 import type { MutComplex } from '../geom/complex';
 import { type Isometry, type MutIsometry, composeInto, newIsometry, positionInto } from '../geom/isometry';
 import { expInto } from '../geom/motion';
@@ -132,6 +134,33 @@ export class EventTranslator {
         case 'wave': {
           const f = queue.push('wave', t);
           f.wave = ev.number;
+          break;
+        }
+        case 'roundStarted': {
+          const f = queue.push('roundStarted', t);
+          f.round = ev.round;
+          break;
+        }
+        case 'roundEnded': {
+          const f = queue.push('roundEnded', t);
+          f.round = ev.round;
+          f.reason = ev.reason;
+          f.nextInTicks = ev.nextInTicks;
+          if (ev.winner !== ROUND_NO_WINNER) {
+            f.slot = ev.winner;
+            f.name = view.nameOf(ev.winner);
+            f.mine = view.mySlot() === ev.winner;
+          }
+          break;
+        }
+        case 'standing': {
+          const f = queue.push('standing', t);
+          f.round = ev.round;
+          f.rank = ev.rank;
+          f.slot = ev.slot;
+          f.name = view.nameOf(ev.slot);
+          f.mine = view.mySlot() === ev.slot;
+          f.stats = ev.stats;
           break;
         }
       }

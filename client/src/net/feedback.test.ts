@@ -182,6 +182,28 @@ describe('feedback events from the match view', () => {
     expect(got.map((e) => e.score)).toEqual([20, 120, 0, 170]);
     expect(got[2]?.wave).toBe(3);
   });
+
+  it('a round ends with its winner and countdown, one standing per player by rank, then the next starts', () => {
+    const { sim, view, got } = setup('genus2', 2);
+    sim.advance(800);
+    sim.server.award(1, 70);
+    sim.server.award(0, 20);
+    sim.advance(300);
+    sim.server.endRound('lastAlive', 300, { kills: 2, crossings: 5, mirroredCrossings: 1 });
+    sim.advance(300);
+    sim.server.startRound();
+    sim.advance(300);
+    const rounds = got.filter((e) => e.kind === 'roundEnded' || e.kind === 'standing' || e.kind === 'roundStarted');
+    expect(rounds.map((e) => e.kind)).toEqual(['roundEnded', 'standing', 'standing', 'roundStarted']);
+    const [ended, first, second, started] = rounds as [FeedbackEvent, FeedbackEvent, FeedbackEvent, FeedbackEvent];
+    expect(ended).toMatchObject({ round: 1, reason: 'lastAlive', slot: 1, name: 'p1', nextInTicks: 300, mine: view.mySlot === 1 });
+    expect([first.rank, first.slot, first.name, first.stats?.score, first.stats?.kills]).toEqual([1, 1, 'p1', 70, 2]);
+    expect([second.rank, second.slot, second.name, second.stats?.score]).toEqual([2, 0, 'p0', 20]);
+    expect(second.stats?.mirroredCrossings).toBe(1);
+    expect(second.mine).toBe(view.mySlot === 0);
+    expect(started.round).toBe(2);
+    expect(started.tick).toBeGreaterThan(ended.tick);
+  });
 });
 
 describe('feedback queue', () => {

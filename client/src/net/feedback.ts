@@ -1,6 +1,6 @@
 /**
  * Feedback events: what the server's game events (SPEC §4.5: spawn, destroy, split, death, score,
- * wave) mean to the screen and the speakers, translated by `NetMatchView` (match-view.ts) with
+ * wave, and the round events) mean to the screen and the speakers, translated by `NetMatchView` (match-view.ts) with
  * what the client knows at the event tick: who (slot and roster name), what (entity kind, rock
  * size) and where (the entity's pose at the event tick, from its track's references: the
  * interpolated/predicted pose in the *simulated* surface's chart, reduced, before any view
@@ -15,7 +15,9 @@
  *
  * Kinds: `explode` (a rock or ship was hit: ship and rock `destroy` events, a rock's `split`),
  * `death` (a player lost a ship: the killer's slot, or a rock), `score`, `wave`, `spawn` (a ship
- * or rock entered; bullets are `shot`). A bullet's `destroy` (it hit something or expired: the
+ * or rock entered; bullets are `shot`), and the rounds: `roundEnded` (why, the winner, the
+ * results phase's length), one `standing` per player after it (rank, slot, the round's
+ * statistics), `roundStarted`. A bullet's `destroy` (it hit something or expired: the
  * wire does not say which) is not an event here.
  *
  * `spawn` and `shot` carry no pose (`hasPose` false): the server sends an interval's events just
@@ -28,10 +30,10 @@
  */
 
 import { type MutIsometry, copyIsometry, newIsometry } from '../geom/isometry';
-import type { EntityKind } from 'kappa-proto';
+import type { EntityKind, RoundEndReason, RoundStats } from 'kappa-proto';
 
 /** What a feedback event is. */
-export type FeedbackKind = 'explode' | 'death' | 'score' | 'wave' | 'spawn' | 'shot';
+export type FeedbackKind = 'explode' | 'death' | 'score' | 'wave' | 'spawn' | 'shot' | 'roundStarted' | 'roundEnded' | 'standing';
 
 /** One feedback event (a reused record: copy what you keep). */
 export interface FeedbackEvent {
@@ -64,8 +66,18 @@ export interface FeedbackEvent {
   hasPose: boolean;
   /** The pose at the event tick (sim chart, reduced): `pose(0)` the position. */
   readonly pose: MutIsometry;
-  /** death: whether the victim is this viewer's own player. */
+  /** death, standing: whether the player is this viewer's own. */
   mine: boolean;
+  /** roundStarted, roundEnded, standing: the round number; else 0. */
+  round: number;
+  /** standing: the place, from 1; else 0. */
+  rank: number;
+  /** roundEnded: why (the winner is `slot`/`name`, −1/'' for none); else null. */
+  reason: RoundEndReason | null;
+  /** roundEnded: ticks from the event until the next round starts. */
+  nextInTicks: number;
+  /** standing: the player's statistics for the round (an immutable decoded record); else null. */
+  stats: RoundStats | null;
 }
 
 export function newFeedbackEvent(): FeedbackEvent {
@@ -86,6 +98,11 @@ export function newFeedbackEvent(): FeedbackEvent {
     hasPose: false,
     pose: newIsometry(),
     mine: false,
+    round: 0,
+    rank: 0,
+    reason: null,
+    nextInTicks: 0,
+    stats: null,
   };
 }
 
@@ -106,6 +123,11 @@ export function resetFeedbackEvent(e: FeedbackEvent, kind: FeedbackKind, tick: n
   e.wave = 0;
   e.hasPose = false;
   e.mine = false;
+  e.round = 0;
+  e.rank = 0;
+  e.reason = null;
+  e.nextInTicks = 0;
+  e.stats = null;
   return e;
 }
 
@@ -127,6 +149,11 @@ export function copyFeedbackEvent(dst: FeedbackEvent, src: FeedbackEvent): Feedb
   dst.hasPose = src.hasPose;
   copyIsometry(dst.pose, src.pose);
   dst.mine = src.mine;
+  dst.round = src.round;
+  dst.rank = src.rank;
+  dst.reason = src.reason;
+  dst.nextInTicks = src.nextInTicks;
+  dst.stats = src.stats;
   return dst;
 }
 

@@ -3,7 +3,7 @@
 // lead, ping/RTT, reconnect with the rejoin token and backoff, error and kick codes.
 
 import { describe, expect, it } from 'vitest';
-import { ACK_INTERVAL_SNAPSHOTS, decodeClientMsg, serverMsgBytes } from 'kappa-proto';
+import { ACK_INTERVAL_SNAPSHOTS, PROTOCOL_VERSION, decodeClientMsg, serverMsgBytes } from 'kappa-proto';
 import type { ClientMsg, Input, ServerMsg, ShipRecord, Snapshot } from 'kappa-proto';
 import { surface } from '../geom/surface';
 import { Predictor, constantsFromWire } from './predict';
@@ -47,7 +47,7 @@ const TOKEN = new Uint8Array(16).map((_, i) => i + 1);
 function welcome(tick = 500, role: 'player' | 'spectator' = 'player'): ServerMsg {
   return {
     type: 'Welcome',
-    version: 1,
+    version: PROTOCOL_VERSION,
     role,
     slot: role === 'player' ? 3 : 0xff,
     token: role === 'player' ? TOKEN : new Uint8Array(16),
@@ -118,7 +118,7 @@ describe('session: join', () => {
     t.last().sink.opened();
     expect(s.state).toBe('joining');
     const [join] = t.last().sent;
-    expect(join).toMatchObject({ type: 'Join', version: 1, role: 'player', name: 'Ada' });
+    expect(join).toMatchObject({ type: 'Join', version: PROTOCOL_VERSION, role: 'player', name: 'Ada' });
     expect([...(join as { token: Uint8Array }).token]).toEqual(new Array(16).fill(0));
     t.clock.now = 80;
     t.deliver(welcome());

@@ -18,6 +18,7 @@ import { ShaderError } from '../render/gl';
 import { SoundEngine } from '../audio/engine';
 import { HelpOverlay } from './help';
 import { EventSounds } from './event-sounds';
+import { playerStatus } from './feed';
 import { Hud } from './hud';
 import { InputState } from './input';
 import type { Connection } from './net';
@@ -327,7 +328,7 @@ export class App {
     this.hudPlayers.replaceChildren(
       ...v.players().map((p) => {
         const row = el('div', `player${p.slot === v.mySlot ? ' me' : ''}${p.connected ? '' : ' gone'}`);
-        row.textContent = `${p.slot === v.mySlot ? '▶ ' : ''}${p.name} — ${p.score} pts · ${'♥'.repeat(Math.max(0, Math.min(9, p.lives)))}${p.alive ? '' : ' (respawning)'}`;
+        row.textContent = `${p.slot === v.mySlot ? '▶ ' : ''}${p.name} — ${p.score} pts · ${'♥'.repeat(Math.max(0, Math.min(9, p.lives)))}${playerStatus(p.alive, p.lives)}`;
         return row;
       }),
     );

@@ -73,6 +73,7 @@ describe('EventSounds', () => {
       rockDestroyed: (size: number, w: Where) => calls.push(`rock ${size} ${w.distance.toFixed(3)}`),
       shipExploded: (w: Where) => calls.push(`ship ${w.distance.toFixed(3)}`),
       waveStarted: () => calls.push('wave'),
+      roundOver: () => calls.push('round over'),
     };
     return { calls, sounds: new EventSounds(sink) };
   }
@@ -97,6 +98,16 @@ describe('EventSounds', () => {
     resetFeedbackEvent(e, 'wave', 12);
     sounds.play(e, s, null);
     expect(calls).toEqual(['rock 2 0.200', 'ship 0.200', 'wave']);
+  });
+
+  it('plays the round-over sound once when a round ends, not for its standings or the next start', () => {
+    const { calls, sounds } = recorder();
+    const e = newFeedbackEvent();
+    for (const kind of ['roundEnded', 'standing', 'standing', 'roundStarted'] as const) {
+      resetFeedbackEvent(e, kind, 20);
+      sounds.play(e, surface('genus2'), null);
+    }
+    expect(calls).toEqual(['round over']);
   });
 
   it('stays silent for an explosion without a pose', () => {

@@ -5,7 +5,7 @@
  *   (the nearest image of the event, so a blast just across a glued edge is heard close by and
  *   from that side; on RP² a mirrored own ship hears left and right swapped, as it sees them).
  *   All of it is the kernel's: nearest lift, inverse and product, distance from the origin.
- * - `EventSounds`: which sound an event plays. The own ship's fire and thrust come from its
+ * - `EventSounds`: which sound an event plays (a round's end: `roundOver`). The own ship's fire and thrust come from its
  *   buttons (`ship-sounds.ts`), not from here: events arrive one display delay late.
  */
 
@@ -49,6 +49,7 @@ export interface EventSoundSink {
   rockDestroyed(size: number, where: Where): unknown;
   shipExploded(where: Where): unknown;
   waveStarted(): unknown;
+  roundOver(): unknown;
 }
 
 export class EventSounds {
@@ -60,6 +61,10 @@ export class EventSounds {
   play(e: FeedbackEvent, s: Surface, own: Isometry | null): void {
     if (e.kind === 'wave') {
       this.sink.waveStarted();
+      return;
+    }
+    if (e.kind === 'roundEnded') {
+      this.sink.roundOver();
       return;
     }
     // a ship's death comes with its explosion (kind 'explode', entity 'ship'): one sound for both

@@ -3,7 +3,7 @@
 
 import { describe, expect, it } from 'vitest';
 import { type FeedbackEvent, newFeedbackEvent, resetFeedbackEvent } from '../net/feedback';
-import { killLine, respawnLine, scorePopup, waveBanner } from './feed';
+import { killLine, playerStatus, respawnLine, scorePopup, waveBanner } from './feed';
 
 function death(slot: number, name: string, bySlot: number, byName: string, acrossEdge: boolean | null): FeedbackEvent {
   const e = resetFeedbackEvent(newFeedbackEvent(), 'death', 100);
@@ -56,5 +56,13 @@ describe('pop-ups, banner, countdown', () => {
     expect(respawnLine(false, 2, 100, 90, 400, 60)).toBe('Respawning in 0.0 s');
     expect(respawnLine(false, 0, 100, 90, 120, 60)).toBe('Out of lives');
     expect(respawnLine(false, 1, Number.NaN, 90, 120, 60)).toBe('Respawning…');
+  });
+});
+
+describe('players line status', () => {
+  it('flying, respawning, and out of lives watching until the next round', () => {
+    expect(playerStatus(true, 2)).toBe('');
+    expect(playerStatus(false, 2)).toBe(' (respawning)');
+    expect(playerStatus(false, 0)).toBe(' out — watching');
   });
 });

@@ -1,7 +1,7 @@
 /**
  * The words of the HUD's feedback (pure: no DOM; `hud.ts` shows them): the kill feed's lines
  * ("ann shot ben — across a glued edge", "bot 1 was hit by a rock"), score pop-ups, the wave
- * banner and the respawn countdown.
+ * banner, the respawn countdown and the players line's status.
  */
 
 import type { FeedbackEvent } from '../net/feedback';
@@ -47,4 +47,14 @@ export function respawnLine(alive: boolean, lives: number, deathTick: number, re
   if (!Number.isFinite(deathTick) || !Number.isFinite(displayTick)) return 'Respawning…';
   const s = Math.max(0, (deathTick + respawnTicks - displayTick) / ticksPerSecond);
   return `Respawning in ${s.toFixed(1)} s`;
+}
+
+/**
+ * What the HUD's players line says after a player's score and lives: '' while flying,
+ * " (respawning)" while a ship is due, " out — watching" with no lives left (the player watches
+ * until the next round).
+ */
+export function playerStatus(alive: boolean, lives: number): string {
+  if (alive) return '';
+  return lives <= 0 ? ' out — watching' : ' (respawning)';
 }

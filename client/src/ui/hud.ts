@@ -8,7 +8,8 @@
  * - the respawn countdown of this viewer's downed ship (`#respawn`, from the death's tick and
  *   `RESPAWN_TICKS`), "Out of lives" at none left;
  * - name tags next to every ship (`#tags`: HTML placed where the scene draws the ship), so ships
- *   are told apart by more than colour.
+ *   are told apart by more than colour;
+ * - the round's results table with its "next round in N s" (`#results`, `results.ts`).
  * Other parts (sound) subscribe with {@link Hud.listen}: every event, with its kind and pose.
  * The words are `feed.ts`'s.
  */
@@ -23,6 +24,7 @@ import type { PanelRect } from '../render/camera';
 import { ParticlePool } from '../render/particles';
 import { SLOT_COLORS, type SceneBuilder } from '../render/scene';
 import { killLine, respawnLine, scorePopup, waveBanner } from './feed';
+import { ResultsOverlay } from './results';
 
 /** Kill-feed lines shown at most, and for how long, ms. */
 const FEED_LINES = 5;
@@ -73,6 +75,8 @@ export class Hud {
   private readonly bannerEl = div('wave-banner hidden', 'wave-banner');
   private readonly respawnEl = div('respawn hidden', 'respawn');
   private readonly tagsEl = div('tags', 'tags');
+  /** The round's results table. */
+  readonly results = new ResultsOverlay(TICKS_PER_SECOND);
   private readonly tags: HTMLDivElement[] = [];
   private feedTimes: number[] = [];
   private bannerUntil = 0;
@@ -85,7 +89,7 @@ export class Hud {
   constructor(root: HTMLElement) {
     this.liveEl.setAttribute('aria-live', 'polite');
     this.liveEl.setAttribute('role', 'log');
-    root.append(this.tagsEl, this.feedEl, this.liveEl, this.popupsEl, this.bannerEl, this.respawnEl);
+    root.append(this.tagsEl, this.feedEl, this.liveEl, this.popupsEl, this.bannerEl, this.respawnEl, this.results.root);
     const motion = typeof window.matchMedia === 'function' ? window.matchMedia('(prefers-reduced-motion: reduce)') : null;
     if (motion !== null) {
       this.particles.reducedMotion = motion.matches;
@@ -115,6 +119,7 @@ export class Hud {
     this.deathTick = Number.NaN;
     this.respawnText = '';
     this.respawnEl.classList.add('hidden');
+    this.results.reset();
     for (const e of [this.feedEl, this.popupsEl, this.tagsEl]) e.classList.toggle('hidden', !inMatch);
   }
 
@@ -124,8 +129,10 @@ export class Hud {
     for (let i = 0; i < n; i++) {
       const e = this.events[i] as FeedbackEvent;
       this.onEvent(view, e, nowMs);
+      this.results.onEvent(e, view.mySlot);
       for (const fn of this.listeners) fn(copyFeedbackEvent(this.scratch, e));
     }
+    this.results.frame(view.displayTick);
     this.expire(nowMs);
     const me = view.mySlot === null ? undefined : view.players().find((p) => p.slot === view.mySlot);
     const line = me === undefined ? null : respawnLine(me.alive, me.lives, this.deathTick, RESPAWN_TICKS, view.displayTick, TICKS_PER_SECOND);

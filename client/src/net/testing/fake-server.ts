@@ -5,8 +5,9 @@
  * at their ticks (as `kappa-server` does), rocks on geodesics; it publishes references with the
  * publisher's rules (re-issue on a button change, a deviation > REF_TOLERANCE, or old age) as
  * keyframes every snapshot interval, with the table CRC. Bullets fly on geodesics like rocks;
- * game events queued by a test (`emit`, `addBullet`, `destroy`) go out in one Events message
- * just before the next snapshot, stamped with its tick, as `kappa-server` sends them.
+ * game events queued by a test (`emit`, `addBullet`, `destroy`, and a round's end and start:
+ * `endRound`, `startRound`) go out in one Events message just before the next snapshot, stamped
+ * with its tick, as `kappa-server` sends them.
  */
 
 import {
@@ -14,12 +15,13 @@ import {
   PROTOCOL_VERSION,
   REF_TOLERANCE,
   ROCK_SIZES,
+  ROUND_NO_WINNER,
   decodeClientMsg,
   quantizeShipVelocity,
   quantizeSpeed,
   serverMsgBytes,
 } from 'kappa-proto';
-import type { BulletRecord, ClientMsg, GameEvent, RockRecord, ServerMsg, ShipRecord } from 'kappa-proto';
+import type { BulletRecord, ClientMsg, GameEvent, RockRecord, RoundEndReason, RoundStats, ServerMsg, ShipRecord } from 'kappa-proto';
 import type { Isometry } from '../../geom/isometry';
 import { surface as surfaceOf } from '../../geom/surface';
 import type { SurfaceName } from '../../geom/surface';
@@ -41,6 +43,9 @@ import type { Dialer, Transport, TransportSink } from '../transport';
 import { computeTableCrc } from '../table';
 import type { Reference } from '../table';
 import { DEFAULT_LIVES, MAX_PLAYERS, SHAPES, TICKS_PER_SECOND, WIRE_CONSTANTS } from '../../content.generated';
+
+/** A round's statistics before anything happened. */
+const ZERO_STATS: RoundStats = { score: 0, rocks: [0, 0, 0], kills: 0, deaths: 0, shots: 0, hits: 0, ticksAlive: 0, crossings: 0, mirroredCrossings: 0 };
 
 export class FakeClock {
   now = 0;
@@ -218,6 +223,29 @@ export class FakeServer {
     const total = (this.scores.get(slot) ?? 0) + points;
     this.scores.set(slot, total);
     this.emit({ kind: 'score', slot, score: total });
+  }
+
+  /** The round being played or shown (from 1). */
+  round = 1;
+
+  /**
+   * End the round for `reason`: its RoundEnded (the best scorer wins, none without ships) and a
+   * Standing per ship's slot, best score first, whose statistics hold the score and `stats`.
+   */
+  endRound(reason: RoundEndReason, nextInTicks: number, stats: Partial<RoundStats> = {}): void {
+    const slots = [...this.ships.keys()].sort((a, b) => (this.scores.get(b) ?? 0) - (this.scores.get(a) ?? 0) || a - b);
+    this.emit({ kind: 'roundEnded', round: this.round, reason, winner: slots[0] ?? ROUND_NO_WINNER, nextInTicks });
+    slots.forEach((slot, i) => {
+      const full: RoundStats = { ...ZERO_STATS, ...stats, score: this.scores.get(slot) ?? 0 };
+      this.emit({ kind: 'standing', round: this.round, rank: i + 1, slot, stats: full });
+    });
+  }
+
+  /** Start the next round: its RoundStarted, scores reset. */
+  startRound(): void {
+    this.round++;
+    this.scores.clear();
+    this.emit({ kind: 'roundStarted', round: this.round });
   }
 
   /** Queue a game event for the next snapshot. */
