@@ -36,6 +36,7 @@ import { arctanK } from '../geom/trig';
 import type { MatchView, ViewEntity } from '../net/view';
 import type { MutComplex } from '../geom/complex';
 import { type CameraMode, fitDisplayRadius, followCamera, project } from './camera';
+import { followedIndex } from './follow';
 import { InstanceBuffer, ItemBuffer, SegmentBuffer, type ShapeRange, packRgba } from './instances';
 import { OverlayBuilder } from './overlays';
 import type { ParticlePool } from './particles';
@@ -190,6 +191,8 @@ export class SceneBuilder {
   fillAdditive = false;
   /** Per panel: instances of bodies drawn (ghosts and tiles included). */
   readonly panelBodies = [0, 0, 0];
+  /** The slot whose ship the camera follows when the viewer has none (out of lives, spectating); −1: the first. */
+  watch = -1;
   /** Per panel: the index of the entity the camera and overlays follow, −1 if none. */
   readonly followed = [-1, -1, -1];
   /** Per panel: the camera used (follow only with a followed ship) and the display radius. */
@@ -261,17 +264,8 @@ export class SceneBuilder {
       }
       const kv = panel.kappa;
       const u = panel.projection;
-      // the followed ship: own, else the first ship
-      let follow = -1;
-      for (let i = 0; i < n; i++) {
-        const e = this.entities[i] as ViewEntity;
-        if (e.kind === 'ship' && (follow < 0 || e.slot === view.mySlot)) {
-          follow = i;
-          if (e.slot === view.mySlot) {
-            break;
-          }
-        }
-      }
+      // the followed ship: own, else the watched one, else the first ship (follow.ts)
+      const follow = followedIndex(this.entities, n, view.mySlot, this.watch);
       let placed = follow >= 0;
       if (follow >= 0) {
         const pose = (this.entities[follow] as ViewEntity).pose;

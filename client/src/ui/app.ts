@@ -12,15 +12,16 @@ import type { MatchView, ViewEntity } from '../net/view';
 import type { CameraMode } from '../render/camera';
 import { Renderer } from '../render/renderer';
 import { type PanelView, SceneBuilder } from '../render/scene';
+import { nextWatched } from '../render/follow';
 import { domainShape, gaussBonnet } from '../render/shapes';
 import { surfaceForKappa } from '../render/viewmap';
 import { ShaderError } from '../render/gl';
 import { SoundEngine } from '../audio/engine';
-import { HelpOverlay } from './help';
+import { HelpOverlay, typing } from './help';
 import { EventSounds } from './event-sounds';
 import { playerStatus } from './feed';
 import { Hud } from './hud';
-import { InputState } from './input';
+import { InputState, WATCH_KEY } from './input';
 import type { Connection } from './net';
 import { type Settings, SettingsStore, browserStorage } from './settings';
 import { LocalShipSounds } from './ship-sounds';
@@ -139,6 +140,7 @@ export class App {
     const unlock = (): void => this.sound.unlock();
     window.addEventListener('keydown', unlock, { capture: true });
     window.addEventListener('pointerdown', unlock, { capture: true });
+    window.addEventListener('keydown', (e) => this.onWatchKey(e));
     this.help = new HelpOverlay(root, this.store, () => (this.inMatch ? this.view.surface : null), (open) => this.input.setEnabled(!open));
     this.store.subscribe((s) => this.applySettings(s));
     document.addEventListener('visibilitychange', () => this.sound.setPaused(document.hidden));
@@ -214,6 +216,7 @@ export class App {
     this.touch.classList.toggle('hidden', !inMatch || view.mySlot === null);
     this.syncControls();
     this.feedback.reset(inMatch);
+    this.scene.watch = -1;
     this.lastHud = 0; // the HUD follows at the next frame
     this.help.sync();
     if (inMatch && !this.store.value.helpSeen) {
@@ -314,6 +317,21 @@ export class App {
     const t2 = performance.now();
     this.buildMs = this.buildMs * 0.9 + (t1 - t0) * 0.1;
     this.renderMs = this.renderMs * 0.9 + (t2 - t1) * 0.1;
+  }
+
+  /**
+   * The watch key (C): a viewer without a ship of its own (out of lives, respawning, spectating)
+   * has the follow camera move to the next flying ship (render/follow.ts).
+   */
+  private onWatchKey(e: KeyboardEvent): void {
+    if (e.code !== WATCH_KEY || e.repeat || e.ctrlKey || e.metaKey || e.altKey || !this.inMatch || typing(e.target)) return;
+    const players = this.view.players();
+    const me = players.find((p) => p.slot === this.view.mySlot);
+    if (me?.alive === true) return;
+    this.scene.watch = nextWatched(
+      this.scene.watch,
+      players.filter((p) => p.alive).map((p) => p.slot),
+    );
   }
 
   private updateHud(): void {

@@ -54,7 +54,7 @@ describe('pop-ups, banner, countdown', () => {
     expect(respawnLine(false, 2, 100, 90, 100, 60)).toBe('Respawning in 1.5 s');
     expect(respawnLine(false, 2, 100, 90, 160, 60)).toBe('Respawning in 0.5 s');
     expect(respawnLine(false, 2, 100, 90, 400, 60)).toBe('Respawning in 0.0 s');
-    expect(respawnLine(false, 0, 100, 90, 120, 60)).toBe('Out of lives');
+    expect(respawnLine(false, 0, 100, 90, 120, 60)).toBe('Out of lives — watching (C: next ship)');
     expect(respawnLine(false, 1, Number.NaN, 90, 120, 60)).toBe('Respawning…');
   });
 });

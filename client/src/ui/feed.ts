@@ -39,11 +39,11 @@ export function waveBanner(e: FeedbackEvent): string | null {
 
 /**
  * The respawn line of this viewer's downed ship: "Respawning in 1.2 s" from the death's tick, the
- * respawn delay and the shown tick, "Out of lives" when none are left; null while alive.
+ * respawn delay and the shown tick, "Out of lives — watching (C: next ship)" when none are left; null while alive.
  */
 export function respawnLine(alive: boolean, lives: number, deathTick: number, respawnTicks: number, displayTick: number, ticksPerSecond: number): string | null {
   if (alive) return null;
-  if (lives <= 0) return 'Out of lives';
+  if (lives <= 0) return 'Out of lives — watching (C: next ship)';
   if (!Number.isFinite(deathTick) || !Number.isFinite(displayTick)) return 'Respawning…';
   const s = Math.max(0, (deathTick + respawnTicks - displayTick) / ticksPerSecond);
   return `Respawning in ${s.toFixed(1)} s`;

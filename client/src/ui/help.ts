@@ -32,7 +32,7 @@ const GAMEPAD_LINES = [
 const TOUCH_LINES = ['◀ ▶ (bottom right): turn', '▲: thrust', '●: fire (hold to repeat)'];
 
 /** Whether a key event is typing into a text field (the help keys must not fire there). */
-function typing(target: EventTarget | null): boolean {
+export function typing(target: EventTarget | null): boolean {
   if (target instanceof HTMLInputElement) {
     return !['range', 'checkbox', 'radio', 'button'].includes(target.type);
   }
@@ -100,7 +100,7 @@ export class HelpOverlay {
       el('p', { class: 'help-note' }, 'Click a key to change it, then press the new key (Esc cancels).'),
       this.keys,
       el('div', { class: 'help-row' }, reset, this.remapStatus),
-      el('p', { class: 'help-note' }, '? or H: this help · Esc: close it'),
+      el('p', { class: 'help-note' }, '? or H: this help · Esc: close it · C: watch the next ship (when out of lives or spectating, follow camera)'),
       el('h3', {}, 'Gamepad'),
       list(GAMEPAD_LINES),
       el('h3', {}, 'Touch'),

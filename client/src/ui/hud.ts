@@ -6,7 +6,7 @@
  *   (`#killfeed-live`) for screen readers;
  * - score pop-ups (`#popups`, "+20"), a wave banner (`#wave-banner`, "Wave 3");
  * - the respawn countdown of this viewer's downed ship (`#respawn`, from the death's tick and
- *   `RESPAWN_TICKS`), "Out of lives" at none left;
+ *   `RESPAWN_TICKS`), "Out of lives — watching" at none left;
  * - name tags next to every ship (`#tags`: HTML placed where the scene draws the ship), so ships
  *   are told apart by more than colour;
  * - the round's results table with its "next round in N s" (`#results`, `results.ts`).

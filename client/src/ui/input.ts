@@ -2,7 +2,7 @@
  * Input → the protocol's button bits (1 left, 2 right, 4 thrust, 8 fire): keyboard (remappable
  * key bindings, by default arrows / WASD + space), the Gamepad API (stick or d-pad, A / right
  * trigger), on-screen touch buttons. Also the keys the app keeps for itself (help, Esc, Tab),
- * which no binding may take, and readable key names.
+ * which no binding may take, the watch key, and readable key names.
  */
 
 export const LEFT = 1;
@@ -31,6 +31,12 @@ export const MAX_KEYS_PER_ACTION = 3;
 
 /** Keys the app itself uses: help (`?` is Shift+Slash, `H`), closing dialogs, moving focus. */
 export const RESERVED_CODES: ReadonlySet<string> = new Set(['KeyH', 'Slash', 'Escape', 'Tab']);
+
+/**
+ * The watch key: a viewer without a ship (out of lives, respawning, spectating) follows the next
+ * flying ship. Not reserved: it acts only while the viewer has no ship, when bindings do nothing.
+ */
+export const WATCH_KEY = 'KeyC';
 
 /** The key → button map of a set of bindings. */
 export function keyMap(bindings: Bindings): ReadonlyMap<string, number> {
