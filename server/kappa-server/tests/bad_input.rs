@@ -55,7 +55,7 @@ async fn bad_input_is_refused_and_harmless() {
     // Wrong version.
     let mut ws = raw(server.addr, &path).await;
     let j = ClientMsg::Join {
-        version: 2,
+        version: PROTOCOL_VERSION + 1,
         role: Role::Player,
         token: [0; 16],
         name: "eve",
