@@ -16,7 +16,8 @@
  *   this message whose path the view can follow, whether it crossed a glued side;
  * - `score` → `score` with the points added; `wave` → `wave`;
  * - `roundEnded` → `roundEnded` (reason, winner's slot and name, ticks to the next round),
- *   `standing` → `standing` (rank, slot, name, statistics), `roundStarted` → `roundStarted`.
+ *   `standing` → `standing` (rank, slot, name, statistics), `roundStarted` → `roundStarted`;
+ *   the destroys just before a `roundStarted` (the new round clearing the field) explode nothing.
  */
 
 import { ROUND_NO_WINNER, type Events } from 'kappa-proto';
@@ -60,12 +61,15 @@ export class EventTranslator {
   private readonly landed = new Map<number, number>();
   /** The ids destroyed in the message being translated. */
   private readonly destroyed: number[] = [];
+  /** Between a roundEnded and the next roundStarted: the results phase. */
+  private inResults = false;
 
   /** Forget everything (another match). */
   reset(): void {
     this.bulletSpawn.clear();
     this.lastScore.clear();
     this.landed.clear();
+    this.inResults = false;
   }
 
   /**
@@ -77,7 +81,12 @@ export class EventTranslator {
     this.landed.clear();
     this.lastScore.clear();
     this.destroyed.length = 0;
-    for (const ev of e.events) {
+    // A new round clears the field just before its roundStarted (world/rounds.rs): those
+    // destroys remove, they do not explode; nor does anything in the results phase (nothing
+    // collides then), which also covers a clearing split over two messages.
+    const cleared = e.events.findIndex((ev) => ev.kind === 'roundStarted');
+    for (let i = 0; i < e.events.length; i++) {
+      const ev = e.events[i] as Events['events'][number];
       switch (ev.kind) {
         case 'spawn': {
           if (ev.entityKind === 'bullet') this.rememberBullet(ev.id, t);
@@ -98,6 +107,7 @@ export class EventTranslator {
             this.landed.set(body.owner, ev.id);
             break;
           }
+          if (this.inResults || i < cleared) break;
           const own = body.kind === 'ship' && body.slot === view.mySlot();
           const f = (own ? ownQueue : queue).push('explode', t);
           f.id = ev.id;
@@ -137,11 +147,13 @@ export class EventTranslator {
           break;
         }
         case 'roundStarted': {
+          this.inResults = false;
           const f = queue.push('roundStarted', t);
           f.round = ev.round;
           break;
         }
         case 'roundEnded': {
+          this.inResults = true;
           const f = queue.push('roundEnded', t);
           f.round = ev.round;
           f.reason = ev.reason;

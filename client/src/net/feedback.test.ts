@@ -185,6 +185,7 @@ describe('feedback events from the match view', () => {
 
   it('a round ends with its winner and countdown, one standing per player by rank, then the next starts', () => {
     const { sim, view, got } = setup('genus2', 2);
+    sim.server.addRock(0.2, 0.1, 0, 0.001);
     sim.advance(800);
     sim.server.award(1, 70);
     sim.server.award(0, 20);
@@ -203,6 +204,9 @@ describe('feedback events from the match view', () => {
     expect(second.mine).toBe(view.mySlot === 0);
     expect(started.round).toBe(2);
     expect(started.tick).toBeGreaterThan(ended.tick);
+    // the new round's clearing of the field removes the rock without an explosion
+    expect(sim.server.rocks.size).toBe(0);
+    expect(got.filter((e) => e.kind === 'explode')).toEqual([]);
   });
 });
 

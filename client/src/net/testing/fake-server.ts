@@ -241,8 +241,9 @@ export class FakeServer {
     });
   }
 
-  /** Start the next round: its RoundStarted, scores reset. */
+  /** Start the next round as the simulation does: rocks and bullets destroyed, then its RoundStarted; scores reset. */
   startRound(): void {
+    for (const id of [...this.rocks.keys(), ...this.bullets.keys()]) this.destroy(id);
     this.round++;
     this.scores.clear();
     this.emit({ kind: 'roundStarted', round: this.round });
