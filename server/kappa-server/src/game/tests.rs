@@ -615,3 +615,42 @@ fn a_client_joining_during_the_results_gets_them_with_the_time_left() {
         "{got:?}"
     );
 }
+
+#[test]
+fn a_co_op_round_ends_when_every_bot_is_out_of_lives() {
+    use kappa_proto::msg::{Event as W, RoundEnd};
+    let t0 = Instant::now();
+    let mut s = settings(3, 2);
+    s.config.lives = 1;
+    let mut g = Game::new(s, metrics(), t0);
+    let (l, a) = join(&mut g, 1, Role::Player, None);
+    a.expect("a third slot is free");
+    // Nobody steers the joined ship: the rocks get everyone within a few minutes of play.
+    let mut ended = None;
+    let mut standings = Vec::new();
+    for _ in 0..(60 * 600) {
+        g.step(t0);
+        for e in events(&l) {
+            match e {
+                W::RoundEnded { reason, .. } => ended = Some(reason),
+                W::Standing { slot, stats, .. } if ended.is_some() => standings.push((slot, stats)),
+                _ => {}
+            }
+        }
+        if ended.is_some() && standings.len() == 3 {
+            break;
+        }
+    }
+    assert_eq!(
+        ended,
+        Some(RoundEnd::AllOut),
+        "the round ended with everyone out"
+    );
+    let mut slots: Vec<u8> = standings.iter().map(|s| s.0).collect();
+    slots.sort_unstable();
+    assert_eq!(slots, vec![0, 1, 2], "a standing per player, bots included");
+    assert!(
+        standings.iter().all(|(_, st)| st.deaths == 1),
+        "one life each, lost: {standings:?}"
+    );
+}
