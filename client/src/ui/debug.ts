@@ -35,7 +35,8 @@ export interface KappaDebug {
    * Feedback: live debris particles and the debris instances drawn in the last frame, explosions
    * so far and the last one (sim chart position; `screen`: where it is drawn in panel 0, CSS
    * pixels from the page's top left, null if not placed), the kill feed's lines, the wave banner
-   * and respawn line shown ('' when hidden).
+   * and respawn line shown ('' when hidden), the results table's rows (cells; empty when hidden)
+   * and countdown line, and the slot the watcher camera prefers (−1: the first ship).
    */
   feedback(): {
     particles: number;
@@ -46,6 +47,9 @@ export interface KappaDebug {
     banner: string;
     respawn: string;
     tags: string[];
+    results: string[][];
+    nextRound: string;
+    watch: number;
   };
   /**
    * Draw a frame now with the debris and again without it, and count the pixels of the box of
@@ -140,6 +144,11 @@ export function installDebugHook(app: App): void {
         banner: text('wave-banner'),
         respawn: text('respawn'),
         tags,
+        results: hud.results.visible
+          ? [...document.querySelectorAll<HTMLTableRowElement>('#results tbody tr')].map((tr) => [...tr.cells].map((c) => c.textContent ?? ''))
+          : [],
+        nextRound: hud.results.visible ? (document.querySelector('#results .results-next')?.textContent ?? '') : '',
+        watch: app.scene.watch,
       };
     },
     debrisPixels: (x, y, r) => {
