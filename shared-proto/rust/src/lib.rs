@@ -1,6 +1,6 @@
 //! # Layout
-//! The Kappa Arcade wire protocol v1 (`shared-proto/SPEC.md`; §n below refers to it) as a pure
-//! codec: bytes in, typed messages out, and back. No I/O, no clock, no allocation on the decode
+//! The Kappa Arcade wire protocol (`shared-proto/SPEC.md`, version `PROTOCOL_VERSION`; §n below
+//! refers to it) as a pure codec: bytes in, typed messages out, and back. No I/O, no clock, no allocation on the decode
 //! path, and no geometry: every field is an integer (or a float constant of the `Welcome`), and
 //! turning poses into isometries is `kappa-net`'s layer. The TypeScript mirror is `shared-proto/ts`; both reproduce
 //! `shared-proto/vectors/proto.json` byte for byte.
