@@ -25,24 +25,18 @@ use crate::{Cases, Dir};
 // ---------------------------------------------------------------------------------------------
 // Sample data
 
-const SHIP_OUTLINE: [[i8; 2]; 4] = [[127, 0], [-90, 80], [-50, 0], [-90, -80]];
-const ROCK_OUTLINE: [[i8; 2]; 8] = [
-    [127, 0],
-    [80, 90],
-    [0, 120],
-    [-95, 85],
-    [-127, 0],
-    [-85, -95],
-    [0, -127],
-    [95, -80],
-];
-const BULLET_OUTLINE: [[i8; 2]; 0] = [];
+// Codec samples, not the game's outlines (those have one home, `kappa_net::shapes()`): a
+// triangle with the extreme i8 values and an irregular pentagon, so the vectors pin the signed
+// byte encoding at its ends; the bullet has no vertices, as in the game.
+const SAMPLE_TRIANGLE: [[i8; 2]; 3] = [[127, 0], [-128, 127], [-1, -128]];
+const SAMPLE_PENTAGON: [[i8; 2]; 5] = [[100, 3], [31, 97], [-81, 59], [-80, -58], [30, -96]];
+const SAMPLE_EMPTY: [[i8; 2]; 0] = [];
 const SHAPES: [Shape<'static>; 5] = [
-    List::from_slice(&SHIP_OUTLINE),
-    List::from_slice(&ROCK_OUTLINE),
-    List::from_slice(&ROCK_OUTLINE),
-    List::from_slice(&ROCK_OUTLINE),
-    List::from_slice(&BULLET_OUTLINE),
+    List::from_slice(&SAMPLE_TRIANGLE),
+    List::from_slice(&SAMPLE_PENTAGON),
+    List::from_slice(&SAMPLE_PENTAGON),
+    List::from_slice(&SAMPLE_PENTAGON),
+    List::from_slice(&SAMPLE_EMPTY),
 ];
 
 /// Placeholder simulation constants.
