@@ -6,7 +6,9 @@
 //!
 //! ## Layout
 //! - [`config`]: command-line settings and the server's own limits.
-//! - [`registry`]: the live matches, by id and join code.
+//! - [`registry`]: the live matches, by id and join code; quick play's choice among them.
+//! - [`options`]: the bodies of the match API and their check (a request → a `MatchConfig`).
+//! - [`quickplay`]: `POST /api/quickplay`: join the fullest open public match or host one.
 //! - [`command`]: the messages from the sessions to a match task (join, input, leave).
 //! - [`game`]: one match's rules, sans IO (joins, rejoin grace, inputs, the tick, snapshots
 //!   per baseline and spectator phases, the empty-match timeout); time is an argument.
@@ -31,6 +33,8 @@ pub mod game;
 pub mod mailbox;
 pub mod match_task;
 pub mod metrics;
+pub mod options;
+pub mod quickplay;
 pub mod random;
 pub mod registry;
 pub mod session;
@@ -45,13 +49,12 @@ use axum::extract::ws::WebSocketUpgrade;
 use axum::extract::{DefaultBodyLimit, Path, Query, State};
 use axum::http::{HeaderMap, HeaderValue, StatusCode, header};
 use axum::response::{IntoResponse, Response};
-use axum::routing::get;
+use axum::routing::{get, post};
 use axum::{Extension, Json, Router};
-use kappa_geom::SurfaceKind;
-use kappa_proto::consts::{MAX_CLIENT_MESSAGE_BYTES, MAX_NAME_BYTES, MAX_PLAYERS_PER_MATCH};
+use kappa_proto::consts::{MAX_CLIENT_MESSAGE_BYTES, MAX_NAME_BYTES};
 use kappa_proto::msg::Role;
 use kappa_sim::MatchConfig;
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use tokio::net::TcpListener;
 use tokio::sync::{Semaphore, mpsc};
 use tokio_util::sync::CancellationToken;
@@ -67,6 +70,7 @@ use crate::edge::serve::Peer;
 use crate::edge::{Limit, Refusal};
 use crate::game::{MatchSettings, Occupancy};
 use crate::metrics::Metrics;
+pub use crate::options::{CreateMatch, Created, Hosting, MatchOptions};
 use crate::random::random_bytes;
 use crate::registry::{InsertRefused, MatchEntry, Registry};
 
@@ -103,6 +107,9 @@ pub struct Shared {
     pub match_runtime: Option<tokio::runtime::Handle>,
     /// The most recent finished matches (newest last, at most [`FINISHED_KEPT`]).
     pub finished: Mutex<Vec<Finished>>,
+    /// Held while a quick play chooses or hosts its match: concurrent quick plays see each
+    /// other's choice (see [`quickplay`]).
+    pub quickplay: Mutex<()>,
 }
 
 /// How many finished matches [`Shared::finished`] remembers.
@@ -149,6 +156,7 @@ impl Shared {
             tasks: TaskTracker::new(),
             match_runtime,
             finished: Mutex::new(Vec::new()),
+            quickplay: Mutex::new(()),
         })
     }
 
@@ -175,6 +183,7 @@ pub fn app(state: AppState) -> Router {
     let mut router = Router::new()
         .route("/api/matches", get(list_matches).post(create_match))
         .route("/api/matches/{id}", get(get_match))
+        .route("/api/quickplay", post(quickplay::quickplay))
         .route("/ws/{id}", get(websocket))
         .route("/healthz", get(|| async { "ok" }))
         .route("/readyz", get(readyz))
@@ -216,58 +225,8 @@ async fn count_timeouts(
 }
 
 /// A JSON error body `{"error": "…"}` with a status.
-fn error(status: StatusCode, text: &str) -> Response {
+pub(crate) fn error(status: StatusCode, text: &str) -> Response {
     (status, Json(serde_json::json!({ "error": text }))).into_response()
-}
-
-/// `POST /api/matches` body.
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct CreateMatch {
-    /// `torus`, `elliptic` or `genus2`.
-    pub surface: String,
-    /// 1..=16; default 8.
-    #[serde(default)]
-    pub max_players: Option<u8>,
-    /// Match options.
-    #[serde(default)]
-    pub options: MatchOptions,
-}
-
-/// Options of a new match.
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MatchOptions {
-    /// Bullets hit other players.
-    #[serde(default)]
-    pub pvp: bool,
-    /// A ship's own bullets hit it.
-    #[serde(default)]
-    pub friendly_fire: bool,
-    /// Lives per player, 1..=9; default 3.
-    #[serde(default)]
-    pub lives: Option<u8>,
-    /// Waves of rocks (default on); off gives a calm field to explore the geometry in.
-    #[serde(default)]
-    pub rocks: Option<bool>,
-    /// House bots taking the first slots (0..=max_players; default 0).
-    #[serde(default)]
-    pub bots: u8,
-}
-
-/// `POST /api/matches` answer.
-#[derive(Debug, Serialize, Deserialize)]
-pub struct Created {
-    /// Id for URLs.
-    pub id: String,
-    /// Short join code.
-    pub code: String,
-    /// Page that joins as a player.
-    pub join_url: String,
-    /// Page that spectates.
-    pub spectate_url: String,
-    /// The WebSocket path.
-    pub ws_url: String,
 }
 
 async fn create_match(
@@ -297,50 +256,41 @@ async fn create_match(
         }
         Err(e) => return error(StatusCode::BAD_REQUEST, &e.body_text()),
     };
-    let surface: SurfaceKind = match req.surface.parse() {
-        Ok(s) => s,
-        Err(e) => return error(StatusCode::BAD_REQUEST, &format!("{e}")),
+    let hosting = match req.hosting() {
+        Ok(h) => h,
+        Err(e) => return error(StatusCode::BAD_REQUEST, &e),
     };
-    let max_players = req.max_players.unwrap_or(8);
-    if max_players == 0 || usize::from(max_players) > MAX_PLAYERS_PER_MATCH {
-        return error(
-            StatusCode::BAD_REQUEST,
-            &format!("max_players must be 1..={MAX_PLAYERS_PER_MATCH}"),
-        );
+    match host_match(&state, client, hosting) {
+        Ok(entry) => (StatusCode::CREATED, Json(Created::of(&entry))).into_response(),
+        Err(refused) => refused_answer(&state, client, refused),
     }
-    let config = MatchConfig {
-        pvp: req.options.pvp,
-        friendly_fire: req.options.friendly_fire,
-        lives: req.options.lives.unwrap_or(3),
-        waves: req.options.rocks.unwrap_or(true),
-        ..MatchConfig::new(surface)
-    };
-    if !config.is_valid() {
-        return error(StatusCode::BAD_REQUEST, "lives must be 1..=9");
-    }
-    if req.options.bots > max_players {
-        return error(StatusCode::BAD_REQUEST, "bots must be 0..=max_players");
-    }
+}
+
+/// Start the match `hosting` describes for `client`, with a fresh seed.
+///
+/// # Errors
+/// [`InsertRefused`]: the server is full, or the client is at its cap of open matches.
+pub(crate) fn host_match(
+    state: &AppState,
+    client: IpAddr,
+    hosting: Hosting,
+) -> Result<Arc<MatchEntry>, InsertRefused> {
     let seed = u64::from_le_bytes(random_bytes::<8>());
-    match spawn_hosted_match(
-        &state,
+    spawn_hosted_match(
+        state,
         Some(client),
-        config,
-        max_players,
+        hosting.config,
+        hosting.max_players,
         seed,
-        req.options.bots,
-    ) {
-        Ok(entry) => {
-            let created = Created {
-                join_url: format!("/?match={}&role=player", entry.id),
-                spectate_url: format!("/?match={}&role=spectator", entry.id),
-                ws_url: format!("/ws/{}", entry.id),
-                id: entry.id.clone(),
-                code: entry.code.clone(),
-            };
-            (StatusCode::CREATED, Json(created)).into_response()
-        }
-        Err(InsertRefused::HostCap) => {
+        hosting.bots,
+        hosting.private,
+    )
+}
+
+/// The answer to a host whose match the registry refused.
+pub(crate) fn refused_answer(state: &AppState, client: IpAddr, refused: InsertRefused) -> Response {
+    match refused {
+        InsertRefused::HostCap => {
             let wait = state.config.edge.unjoined_match_timeout;
             let r = Refusal {
                 limit: Limit::OpenMatches,
@@ -348,7 +298,7 @@ async fn create_match(
             };
             state.refuse(client, r)
         }
-        Err(InsertRefused::Full) => error(
+        InsertRefused::Full => error(
             StatusCode::SERVICE_UNAVAILABLE,
             "the server runs as many matches as it can",
         ),
@@ -363,12 +313,12 @@ pub fn spawn_match(
     seed: u64,
     bots: u8,
 ) -> Option<Arc<MatchEntry>> {
-    spawn_hosted_match(state, None, config, max_players, seed, bots).ok()
+    spawn_hosted_match(state, None, config, max_players, seed, bots, false).ok()
 }
 
 /// As [`spawn_match`], for the client `host` (its per-client key): refused when it already
 /// hosts `--max-open-matches-per-client` matches nobody else opened a session on; ended after
-/// `--unjoined-match-timeout` if nobody at all has by then.
+/// `--unjoined-match-timeout` if nobody at all has by then. A `private` match is unlisted.
 ///
 /// # Errors
 /// [`InsertRefused`]: the server is full, or the host is at its cap.
@@ -379,6 +329,7 @@ pub fn spawn_hosted_match(
     max_players: u8,
     seed: u64,
     bots: u8,
+    private: bool,
 ) -> Result<Arc<MatchEntry>, InsertRefused> {
     let (tx, rx) = mpsc::channel(MATCH_COMMAND_QUEUE);
     let occupancy = Arc::new(Mutex::new(Occupancy::default()));
@@ -396,6 +347,9 @@ pub fn spawn_hosted_match(
             host,
             claimed: false.into(),
             touched: false.into(),
+            private,
+            closing: false.into(),
+            handed_out: Mutex::new(Vec::new()),
         })?;
     let settings = MatchSettings {
         id: entry.id.clone(),
@@ -450,6 +404,7 @@ fn reclaim_if_never_joined(state: &AppState, entry: Arc<MatchEntry>) {
         }
         if !entry.touched.load(Ordering::Relaxed) {
             info!(match_id = %entry.id, "nobody joined the match: it ends");
+            entry.closing.store(true, Ordering::Relaxed);
             let _ = entry.tx.send(Command::Shutdown).await;
         }
     }));
@@ -548,6 +503,7 @@ async fn websocket(
         Err(r) => return state.refuse(client, r),
     };
     entry.touched.store(true, Ordering::Relaxed);
+    entry.session_opened();
     if entry.host != Some(client) {
         entry.claimed.store(true, Ordering::Relaxed);
     }

@@ -1,11 +1,13 @@
-//! The live matches: created over HTTP, looked up by id or join code, removed when their task ends.
+//! The live matches: created over HTTP, looked up by id or join code, chosen by quick play
+//! (the fullest open public one), removed when their task ends.
 
 use std::collections::BTreeMap;
 use std::net::IpAddr;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
+use kappa_geom::SurfaceKind;
 use kappa_sim::MatchConfig;
 use serde::Serialize;
 use tokio::sync::mpsc;
@@ -18,6 +20,9 @@ use crate::random::random_bytes;
 const CODE_ALPHABET: &[u8; 32] = b"0123456789ABCDEFGHJKMNPQRSTVWXYZ";
 /// Length of a join code (30 bits: collisions among ≤ 256 live matches are retried).
 const CODE_LEN: usize = 6;
+/// A player quick play sent to a match holds its slot this long, or until a session opens on
+/// the match, whichever comes first (the join timeout plus the time to load the page).
+pub const HAND_OUT_HOLD: Duration = Duration::from_secs(15);
 
 /// One live match as the registry knows it.
 pub struct MatchEntry {
@@ -40,8 +45,15 @@ pub struct MatchEntry {
     /// Set when a client other than the host opened a session on it: it no longer counts among
     /// the host's open matches.
     pub claimed: AtomicBool,
-    /// Set when anybody opened a session on it: it is not reclaimed as never joined.
+    /// Set when anybody opened a session on it (or quick play sent somebody to it): it is not
+    /// reclaimed as never joined.
     pub touched: AtomicBool,
+    /// Unlisted: not in [`Registry::list`], never chosen by [`Registry::fullest_open`].
+    pub private: bool,
+    /// Set once the match is told to end (nobody joined it): quick play passes it by.
+    pub closing: AtomicBool,
+    /// When quick play sent players here who have not opened a session yet (oldest first).
+    pub handed_out: Mutex<Vec<Instant>>,
 }
 
 /// Why [`Registry::insert_hosted`] made no match.
@@ -74,6 +86,12 @@ pub struct MatchSummary {
     pub pvp: bool,
     /// Friendly fire on.
     pub friendly_fire: bool,
+    /// Unlisted (only ever shown by `GET /api/matches/{id or code}`).
+    pub private: bool,
+    /// PvP round time limit, seconds (0: none).
+    pub round_seconds: u32,
+    /// PvP round score limit, points (0: none).
+    pub score_limit: u32,
 }
 
 impl MatchEntry {
@@ -91,6 +109,41 @@ impl MatchEntry {
             age_seconds: self.created.elapsed().as_secs(),
             pvp: self.config.pvp,
             friendly_fire: self.config.friendly_fire,
+            private: self.private,
+            round_seconds: self.config.round_ticks / kappa_sim::config::TICKS_PER_SECOND,
+            score_limit: self.config.score_limit,
+        }
+    }
+
+    fn hand_outs(&self) -> std::sync::MutexGuard<'_, Vec<Instant>> {
+        // Held only for a push, a retain or a removal.
+        self.handed_out.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// Players connected (bots included) plus the players quick play sent here within
+    /// [`HAND_OUT_HOLD`] who have not opened a session yet.
+    pub fn claimed_slots(&self, now: Instant) -> u32 {
+        let players = self
+            .occupancy
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .players;
+        let mut h = self.hand_outs();
+        h.retain(|&t| now.saturating_duration_since(t) < HAND_OUT_HOLD);
+        players + u32::try_from(h.len()).unwrap_or(u32::MAX)
+    }
+
+    /// Quick play sent a player here at `now`: hold a slot for it.
+    pub fn hand_out(&self, now: Instant) {
+        self.hand_outs().push(now);
+        self.touched.store(true, Ordering::Relaxed);
+    }
+
+    /// A session opened on the match: it takes the place of the oldest hand-out, if any.
+    pub fn session_opened(&self) {
+        let mut h = self.hand_outs();
+        if !h.is_empty() {
+            h.remove(0);
         }
     }
 }
@@ -191,9 +244,31 @@ impl Registry {
         self.lock().remove(id);
     }
 
-    /// The lobby: every match, in id order.
+    /// The lobby: every public match, in id order.
     pub fn list(&self) -> Vec<MatchSummary> {
-        self.lock().values().map(|m| m.summary()).collect()
+        self.lock()
+            .values()
+            .filter(|m| !m.private)
+            .map(|m| m.summary())
+            .collect()
+    }
+
+    /// Quick play's choice: the public match (on `surface`, if given) with the most claimed
+    /// slots ([`MatchEntry::claimed_slots`]) that still has a free one and is not closing; of
+    /// equals, the oldest. `None` if there is none.
+    pub fn fullest_open(
+        &self,
+        surface: Option<SurfaceKind>,
+        now: Instant,
+    ) -> Option<Arc<MatchEntry>> {
+        self.lock()
+            .values()
+            .filter(|m| !m.private && !m.closing.load(Ordering::Relaxed))
+            .filter(|m| surface.is_none_or(|s| m.config.surface == s))
+            .map(|m| (m.claimed_slots(now), m))
+            .filter(|(claimed, m)| *claimed < u32::from(m.max_players))
+            .max_by(|(a, m), (b, n)| a.cmp(b).then(n.created.cmp(&m.created)))
+            .map(|(_, m)| m.clone())
     }
 
     /// Every match's command sender (to broadcast shutdown).
