@@ -1,4 +1,7 @@
-/** The server's HTTP API (server/kappa-server/src/lib.rs): host, list, look up matches. */
+/**
+ * The server's HTTP API (server/kappa-server/src/lib.rs, options.rs, quickplay.rs): host, list,
+ * look up matches, quick play.
+ */
 
 import type { SurfaceName } from '../geom/surface';
 
@@ -12,12 +15,31 @@ export interface MatchSummary {
   readonly age_seconds: number;
   readonly pvp: boolean;
   readonly friendly_fire: boolean;
+  /** Unlisted (only ever seen when looked up by id or code). */
+  readonly private?: boolean;
+  /** PvP round time limit, s (0: none). */
+  readonly round_seconds?: number;
+  /** PvP round score limit, points (0: none). */
+  readonly score_limit?: number;
+}
+
+export interface MatchOptions {
+  readonly pvp: boolean;
+  readonly friendly_fire: boolean;
+  readonly lives: number;
+  readonly rocks: boolean;
+  /** Unlisted: joined by code or link only. */
+  readonly private?: boolean;
+  /** PvP round time limit, s, 0..=3600 (0: none); absent: the server's default. */
+  readonly round_seconds?: number;
+  /** PvP round score limit, points (0: none); absent: the server's default. */
+  readonly score_limit?: number;
 }
 
 export interface HostOptions {
   readonly surface: SurfaceName;
   readonly max_players: number;
-  readonly options: { readonly pvp: boolean; readonly friendly_fire: boolean; readonly lives: number; readonly rocks: boolean };
+  readonly options: MatchOptions;
 }
 
 export interface Created {
@@ -26,6 +48,14 @@ export interface Created {
   readonly join_url: string;
   readonly spectate_url: string;
   readonly ws_url: string;
+  readonly surface?: SurfaceName;
+  readonly private?: boolean;
+}
+
+/** What `POST /api/quickplay` answered: the match, and whether it was hosted for this request. */
+export interface QuickPlayed {
+  readonly match: Created;
+  readonly hosted: boolean;
 }
 
 async function json<T>(r: Response): Promise<T> {
@@ -56,6 +86,20 @@ export async function hostMatch(opts: HostOptions): Promise<Created> {
   return json<Created>(
     await fetch('/api/matches', { method: 'POST', headers: { 'content-type': 'application/json' }, body: JSON.stringify(opts) }),
   );
+}
+
+/**
+ * Quick play: join the fullest open public match (on `surface`, if given) or host one. 201 means
+ * the server hosted it, 200 that it found one.
+ */
+export async function quickPlay(surface: SurfaceName | null): Promise<QuickPlayed> {
+  const r = await fetch('/api/quickplay', {
+    method: 'POST',
+    headers: { 'content-type': 'application/json' },
+    body: JSON.stringify(surface === null ? {} : { surface }),
+  });
+  const match = await json<Created>(r);
+  return { match, hosted: r.status === 201 };
 }
 
 /** The WebSocket URL of a match on this page's server. */

@@ -1,15 +1,21 @@
 /**
- * The lobby: name entry, the live list of matches (polled), host a match, join by link or code.
- * Joining navigates to the match's shareable URL, which opens the match screen.
+ * The lobby: name entry, "Play now" (quick play), the live list of matches (polled), host a
+ * match (public or private, PvP round limits), join by link or code. Joining navigates to the
+ * match's shareable URL, which opens the match screen; hosting a private match first shows its
+ * code and link to share. The form → request logic is pure, in host-form.ts.
  */
 
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
-import { type MatchSummary, getMatch, hostMatch, listMatches } from './api';
+import { type Created, type MatchSummary, getMatch, hostMatch, listMatches, quickPlay } from './api';
+import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest, privateShareText, quickPlaySurface, shareLink } from './host-form';
 import { formatUrl, parseJoinInput, type Role } from './url';
 import { el as h } from './dom';
 
 const NAME_KEY = 'kappa.name';
 const POLL_MS = 2000;
+/** After hosting a private match the lobby shows its code this long, then enters it (a match
+ * nobody opens a session on within the server's `--unjoined-match-timeout`, 15 s, ends). */
+const SHARE_SECONDS = 10;
 
 const SURFACE_TEXT: Readonly<Record<SurfaceName, string>> = {
   torus: 'flat torus (κ = 0): opposite edges of a square glued',
@@ -31,7 +37,9 @@ export class Lobby {
   private readonly list: HTMLElement;
   private readonly message: HTMLElement;
   private readonly nameInput: HTMLInputElement;
+  private readonly share: HTMLElement;
   private timer: number | undefined;
+  private shareTimer: number | undefined;
 
   constructor(parent: HTMLElement, private readonly go: (url: string) => void) {
     this.nameInput = h('input', { id: 'name', maxlength: '24', placeholder: 'your name', autocomplete: 'nickname' });
@@ -49,9 +57,35 @@ export class Lobby {
     const pvp = h('input', { id: 'host-pvp', type: 'checkbox' });
     const ff = h('input', { id: 'host-ff', type: 'checkbox' });
     const rocks = h('input', { id: 'host-rocks', type: 'checkbox', checked: '' });
+    const priv = h('input', { id: 'host-private', type: 'checkbox' });
+    const roundMinutes = h('input', { id: 'host-round-minutes', type: 'number', min: '0', max: '60', value: String(DEFAULT_ROUND_MINUTES) });
+    const scoreLimit = h('input', { id: 'host-score-limit', type: 'number', min: '0', step: '500', value: String(DEFAULT_SCORE_LIMIT), class: 'wide' });
+    const limits = h('div', { class: 'row', id: 'host-limits' }, 'PvP round ends after ', h('label', {}, roundMinutes, ' min'), ' or at ', h('label', {}, scoreLimit, ' points'), ' (0: no limit)');
+    const showLimits = (): void => {
+      limits.hidden = !pvp.checked;
+    };
+    pvp.addEventListener('change', showLimits);
+    showLimits();
     const host = h('button', { id: 'host', class: 'primary' }, 'Host a match');
     host.addEventListener('click', () => {
-      void this.host(surface.value as SurfaceName, Number(maxPlayers.value), Number(lives.value), pvp.checked, ff.checked, rocks.checked);
+      void this.host({
+        surface: surface.value as SurfaceName,
+        maxPlayers: Number(maxPlayers.value),
+        lives: Number(lives.value),
+        pvp: pvp.checked,
+        friendlyFire: ff.checked,
+        rocks: rocks.checked,
+        private: priv.checked,
+        roundMinutes: Number(roundMinutes.value),
+        scoreLimit: Number(scoreLimit.value),
+      });
+    });
+    this.share = h('div', { id: 'host-share', class: 'share' });
+    this.share.hidden = true;
+    const playSurface = h('select', { id: 'play-surface', 'aria-label': 'surface for quick play' }, h('option', { value: '' }, 'any surface'), ...SURFACE_NAMES.map((s) => h('option', { value: s }, s)));
+    const playNow = h('button', { id: 'play-now', class: 'primary play-now' }, 'Play now');
+    playNow.addEventListener('click', () => {
+      void this.playNow(quickPlaySurface(playSurface.value));
     });
     const joinInput = h('input', { id: 'join-code', placeholder: 'join code or link' });
     const join = h('button', { id: 'join' }, 'Join');
@@ -70,13 +104,16 @@ export class Lobby {
       h('h1', {}, 'Kappa Arcade'),
       h('p', { class: 'tagline' }, 'Asteroids on closed surfaces of curvature κ = −1, 0, +1 — and watch any match in any κ.'),
       h('div', { class: 'row' }, h('label', { for: 'name' }, 'Name'), this.nameInput),
+      h('div', { class: 'row' }, playNow, playSurface, h('span', { class: 'hint' }, 'joins the fullest open match, or starts one')),
       h(
         'fieldset',
         {},
         h('legend', {}, 'Host'),
         h('div', { class: 'row' }, surface),
-        h('div', { class: 'row' }, h('label', {}, 'players ', maxPlayers), h('label', {}, 'lives ', lives), h('label', {}, pvp, ' PvP'), h('label', {}, ff, ' friendly fire'), h('label', {}, rocks, ' rocks')),
+        h('div', { class: 'row' }, h('label', {}, 'players ', maxPlayers), h('label', {}, 'lives ', lives), h('label', {}, pvp, ' PvP'), h('label', {}, ff, ' friendly fire'), h('label', {}, rocks, ' rocks'), h('label', {}, priv, ' private (unlisted)')),
+        limits,
         h('div', { class: 'row' }, host),
+        this.share,
       ),
       h('fieldset', {}, h('legend', {}, 'Join'), h('div', { class: 'row' }, joinInput, join, watch)),
       h('fieldset', {}, h('legend', {}, 'Live matches'), this.list),
@@ -129,19 +166,60 @@ export class Lobby {
     );
   }
 
-  private async host(surface: SurfaceName, maxPlayers: number, lives: number, pvp: boolean, friendlyFire: boolean, rocks: boolean): Promise<void> {
+  private async playNow(surface: SurfaceName | null): Promise<void> {
+    this.say('Finding a match…');
+    try {
+      const { match, hosted } = await quickPlay(surface);
+      this.say(hosted ? `No open match: hosted ${match.code}.` : `Joining ${match.code}.`);
+      this.go(formatUrl({ match: match.id, role: 'player', name: this.name() }));
+    } catch (e) {
+      this.say(`Could not find a match: ${e instanceof Error ? e.message : String(e)}`);
+    }
+  }
+
+  private async host(form: HostForm): Promise<void> {
     this.say('Hosting…');
     try {
-      const created = await hostMatch({
-        surface,
-        max_players: Math.max(1, Math.min(16, Math.round(maxPlayers) || 8)),
-        options: { pvp, friendly_fire: friendlyFire, lives: Math.max(1, Math.min(9, Math.round(lives) || 3)), rocks },
-      });
+      const created = await hostMatch(hostRequest(form));
+      if (created.private === true) {
+        this.showShare(created);
+        return;
+      }
       this.say(`Match ${created.code} hosted.`);
       this.go(formatUrl({ match: created.id, role: 'player', name: this.name() }));
     } catch (e) {
       this.say(`Could not host: ${e instanceof Error ? e.message : String(e)}`);
     }
+  }
+
+  /** A private match is not listed: show its code and link, and a button to enter it. */
+  private showShare(created: Created): void {
+    const link = h('input', { id: 'share-link', readonly: '', value: shareLink(location.origin, created), 'aria-label': 'link to share' });
+    link.addEventListener('focus', () => link.select());
+    const enter = h('button', { id: 'share-enter', class: 'primary' }, 'Enter the match');
+    const countdown = h('span', { class: 'hint', id: 'share-countdown' });
+    const go = (): void => {
+      window.clearInterval(this.shareTimer);
+      this.go(formatUrl({ match: created.id, role: 'player', name: this.name() }));
+    };
+    enter.addEventListener('click', go);
+    this.share.replaceChildren(
+      h('p', {}, privateShareText(created)),
+      h('div', { class: 'row' }, 'Code ', h('strong', { id: 'share-code', class: 'code' }, created.code), link),
+      h('div', { class: 'row' }, enter, countdown),
+    );
+    this.share.hidden = false;
+    this.say(`Private match ${created.code} hosted.`);
+    let left = SHARE_SECONDS;
+    countdown.textContent = `entering in ${left} s`;
+    window.clearInterval(this.shareTimer);
+    this.shareTimer = window.setInterval(() => {
+      left -= 1;
+      countdown.textContent = `entering in ${left} s`;
+      if (left <= 0) {
+        go();
+      }
+    }, 1000);
   }
 
   private async joinBy(text: string, role: Role): Promise<void> {
@@ -160,6 +238,7 @@ export class Lobby {
 
   dispose(): void {
     window.clearTimeout(this.timer);
+    window.clearInterval(this.shareTimer);
     this.root.remove();
   }
 }
