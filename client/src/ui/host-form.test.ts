@@ -1,6 +1,6 @@
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import { quickPlay } from './api';
-import { type HostForm, hostRequest, privateShareText, quickPlaySurface, shareLink } from './host-form';
+import { type HostForm, hostRequest, privateShareText, quickPlaySurface, roundLimitsText, shareLink } from './host-form';
 
 const form: HostForm = {
   surface: 'genus2',
@@ -43,6 +43,13 @@ describe('the host form', () => {
     const created = { id: 'ab12', code: 'K7Q2ZX', join_url: '/?match=ab12&role=player', spectate_url: '', ws_url: '', private: true };
     expect(shareLink('https://arcade.example', created)).toBe('https://arcade.example/?match=ab12&role=player');
     expect(privateShareText(created)).toContain('K7Q2ZX');
+  });
+
+  it("describes a PvP match's round limits in the list", () => {
+    expect(roundLimitsText({ round_seconds: 180, score_limit: 5000 })).toBe(' (3 min, to 5000)');
+    expect(roundLimitsText({ round_seconds: 90, score_limit: 0 })).toBe(' (90 s, no score limit)');
+    expect(roundLimitsText({ round_seconds: 0, score_limit: 1500 })).toBe(' (no time limit, to 1500)');
+    expect(roundLimitsText({})).toBe('');
   });
 });
 

@@ -70,3 +70,13 @@ export function shareLink(origin: string, created: Created): string {
 export function privateShareText(created: Created): string {
   return `Private match ${created.code} hosted: it is not listed — share the code or the link.`;
 }
+
+/** The lobby list's note on a PvP match's round limits (`''` when the server did not say). */
+export function roundLimitsText(m: { readonly round_seconds?: number; readonly score_limit?: number }): string {
+  if (m.round_seconds === undefined || m.score_limit === undefined) {
+    return '';
+  }
+  const time = m.round_seconds === 0 ? 'no time limit' : m.round_seconds % 60 === 0 ? `${m.round_seconds / 60} min` : `${m.round_seconds} s`;
+  const score = m.score_limit === 0 ? 'no score limit' : `to ${m.score_limit}`;
+  return ` (${time}, ${score})`;
+}

@@ -7,7 +7,7 @@
 
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
 import { type Created, type MatchSummary, getMatch, hostMatch, listMatches, quickPlay } from './api';
-import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest, privateShareText, quickPlaySurface, shareLink } from './host-form';
+import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest, privateShareText, quickPlaySurface, roundLimitsText, shareLink } from './host-form';
 import { formatUrl, parseJoinInput, type Role } from './url';
 import { el as h } from './dom';
 
@@ -158,7 +158,7 @@ export class Lobby {
           { class: 'match', 'data-id': m.id },
           h('span', { class: 'surface' }, m.surface),
           h('span', { class: 'code' }, m.code),
-          h('span', {}, `${m.players}/${m.max_players} players · ${m.spectators} watching · ${m.age_seconds}s${m.pvp ? ' · PvP' : ''}`),
+          h('span', {}, `${m.players}/${m.max_players} players · ${m.spectators} watching · ${m.age_seconds}s${m.pvp ? ` · PvP${roundLimitsText(m)}` : ''}`),
           join,
           watch,
         );
