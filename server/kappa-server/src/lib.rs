@@ -229,17 +229,43 @@ pub(crate) fn error(status: StatusCode, text: &str) -> Response {
     (status, Json(serde_json::json!({ "error": text }))).into_response()
 }
 
+/// 503 while the server shuts down: hosting and quick play are refused then.
+pub(crate) fn shutting_down(state: &AppState) -> Option<Response> {
+    state.shutdown.is_cancelled().then(|| {
+        error(
+            StatusCode::SERVICE_UNAVAILABLE,
+            "the server is shutting down",
+        )
+    })
+}
+
+/// The answer to a request body that could not be read: over the size limit, the client's
+/// `BodySize` refusal (413, counted and logged like every refusal); otherwise 400 with the
+/// extractor's text.
+pub(crate) fn body_rejected(
+    state: &AppState,
+    client: IpAddr,
+    status: StatusCode,
+    text: &str,
+) -> Response {
+    if status == StatusCode::PAYLOAD_TOO_LARGE {
+        let r = Refusal {
+            limit: Limit::BodySize,
+            retry_after: None,
+        };
+        return state.refuse(client, r);
+    }
+    error(StatusCode::BAD_REQUEST, text)
+}
+
 async fn create_match(
     State(state): State<AppState>,
     peer: Option<Extension<Peer>>,
     headers: HeaderMap,
     body: Result<Json<CreateMatch>, axum::extract::rejection::JsonRejection>,
 ) -> Response {
-    if state.shutdown.is_cancelled() {
-        return error(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "the server is shutting down",
-        );
+    if let Some(r) = shutting_down(&state) {
+        return r;
     }
     let client = state.client(peer.as_deref(), &headers);
     if let Err(r) = state.clients.take_create(client, Instant::now()) {
@@ -247,14 +273,7 @@ async fn create_match(
     }
     let Json(req) = match body {
         Ok(b) => b,
-        Err(e) if e.status() == StatusCode::PAYLOAD_TOO_LARGE => {
-            let r = Refusal {
-                limit: Limit::BodySize,
-                retry_after: None,
-            };
-            return state.refuse(client, r);
-        }
-        Err(e) => return error(StatusCode::BAD_REQUEST, &e.body_text()),
+        Err(e) => return body_rejected(&state, client, e.status(), &e.body_text()),
     };
     let hosting = match req.hosting() {
         Ok(h) => h,

@@ -20,9 +20,8 @@ use axum::{Extension, Json};
 use kappa_geom::SurfaceKind;
 
 use crate::edge::serve::Peer;
-use crate::edge::{Limit, Refusal};
 use crate::options::{Created, Hosting, QuickPlay, parse_surface};
-use crate::{AppState, error, host_match, refused_answer};
+use crate::{AppState, body_rejected, error, host_match, refused_answer, shutting_down};
 
 /// The surface a quick play hosts on when the request names none.
 pub const DEFAULT_SURFACE: SurfaceKind = SurfaceKind::Torus;
@@ -35,11 +34,8 @@ pub async fn quickplay(
     headers: HeaderMap,
     body: Result<Bytes, BytesRejection>,
 ) -> Response {
-    if state.shutdown.is_cancelled() {
-        return error(
-            StatusCode::SERVICE_UNAVAILABLE,
-            "the server is shutting down",
-        );
+    if let Some(r) = shutting_down(&state) {
+        return r;
     }
     let client = state.client(peer.as_deref(), &headers);
     if let Err(r) = state.clients.take_lobby(client, Instant::now()) {
@@ -47,14 +43,7 @@ pub async fn quickplay(
     }
     let body = match body {
         Ok(b) => b,
-        Err(e) if e.status() == StatusCode::PAYLOAD_TOO_LARGE => {
-            let r = Refusal {
-                limit: Limit::BodySize,
-                retry_after: None,
-            };
-            return state.refuse(client, r);
-        }
-        Err(e) => return error(StatusCode::BAD_REQUEST, &e.body_text()),
+        Err(e) => return body_rejected(&state, client, e.status(), &e.body_text()),
     };
     let req = match parse_body(&body) {
         Ok(q) => q,
