@@ -2,13 +2,17 @@
  * `DemoMatchView`: a purely local match for the lobby background, offline play and tests. Rocks
  * and bullets follow geodesics (`P ← P·exp(hξ)`, reduced on the surface: GEOMETRY.md §5, §7),
  * bot ships fly geodesic circles, and the own ship (if any) obeys the buttons with the ship
- * integrator of §6.7. No game rules (no collisions, no score): it only moves things.
+ * integrator of §6.7 (the kernel's `shipStepInPlace`). No game rules (no collisions, no score): it
+ * only moves things. Allocation-free per tick and per frame (each body owns its pose record, the
+ * kernel's `*Into` functions write them in place), so that the fps bench measures drawing, not
+ * the garbage collector.
  */
 
 import { BUTTON_FIRE, BUTTON_THRUST, BUTTON_TURN_LEFT, BUTTON_TURN_RIGHT } from 'kappa-proto';
-import { compose, isometry, type Isometry } from '../geom/isometry';
-import { expTwist } from '../geom/motion';
-import { poseToIsometry } from '../geom/pose';
+import { composeInto, copyIsometry, type MutIsometry, newIsometry } from '../geom/isometry';
+import { expInto } from '../geom/motion';
+import { fromPoseInto } from '../geom/pose';
+import { newShipState, type ShipState, shipStepInPlace, turnStep, type TurnStep } from '../geom/integrate';
 import { type Surface, type SurfaceName, surface as surfaceOf } from '../geom/surface';
 import type { EntityKindName, MatchView, ViewEntity, ViewPlayer } from '../net/view';
 import {
@@ -33,14 +37,17 @@ export const STANDARD_SHAPES: readonly (readonly [number, number])[][] = SHAPES.
 interface Body {
   id: number;
   kind: EntityKindName;
-  pose: Isometry;
+  /** Owned by the body, written in place every tick (entities hand it out read-only). */
+  readonly pose: MutIsometry;
   radius: number;
   slot: number;
   size: number;
-  /** Turn rate and body velocity (metric units/s). */
+  /** Turn rate and body velocity (metric units/s); the own ship's velocity lives in `ship.u`. */
   omega: number;
   vr: number;
   vi: number;
+  /** The body's motion over one tick, `exp(hξ)` (rocks, bullets, bot ships: constant). */
+  readonly step: MutIsometry;
   /** Bullets: distance left. */
   left: number;
   thrusting: boolean;
@@ -74,6 +81,12 @@ export class DemoMatchView implements MatchView {
   private lastMs: number | null = null;
   private nextId = 1;
   private cooldown = 0;
+  /** The bot ships (bullets respawn at one of them). */
+  private readonly botShips: Body[] = [];
+  /** The own ship's integrator state (pose and velocity), when there is one. */
+  private readonly ship: ShipState = newShipState();
+  /** The own ship's turn steps for left, none and right (`turnStep` of −1, 0, +1 × the rate). */
+  private readonly turns: readonly TurnStep[] = [-1, 0, 1].map((d) => turnStep(d * SHIP_TURN_RATE, TICK));
 
   constructor(opts: DemoOptions) {
     this.surface = opts.surface;
@@ -101,11 +114,18 @@ export class DemoMatchView implements MatchView {
     const k = this.surf.kappa;
     const rho = this.surf.chartCircumradius * 0.8 * Math.sqrt(this.rand());
     const phi = 2 * Math.PI * this.rand();
-    const pose = this.surf.reducePose(
-      poseToIsometry(k, { a: { re: rho * Math.cos(phi), im: rho * Math.sin(phi) }, theta: 2 * Math.PI * this.rand(), parity: 0 }),
-    ).value;
-    const b: Body = { id: this.nextId++, kind, pose, radius, slot, size, omega, vr: speed, vi: 0, left: BULLET_RANGE, thrusting: false };
+    const pose = fromPoseInto(k, rho * Math.cos(phi), rho * Math.sin(phi), 2 * Math.PI * this.rand(), 0, newIsometry());
+    this.surf.reducePoseInPlace(pose);
+    const step = expInto(k, omega, speed, 0, TICK, newIsometry());
+    const b: Body = { id: this.nextId++, kind, pose, radius, slot, size, omega, vr: speed, vi: 0, step, left: BULLET_RANGE, thrusting: false };
     this.bodies.push(b);
+    if (kind === 'ship') {
+      if (slot === this.mySlot) {
+        copyIsometry(this.ship.pose, pose);
+      } else {
+        this.botShips.push(b);
+      }
+    }
     return b;
   }
 
@@ -126,8 +146,8 @@ export class DemoMatchView implements MatchView {
         this.steer(b);
         continue;
       }
-      const g = expTwist(k, b.omega, { re: b.vr, im: b.vi }, TICK);
-      b.pose = this.surf.reducePose(compose(k, b.pose, g)).value;
+      composeInto(k, b.pose, b.step, b.pose);
+      this.surf.reducePoseInPlace(b.pose);
       if (b.kind === 'bullet') {
         b.left -= BULLET_SPEED * TICK;
         if (b.left <= 0) {
@@ -137,52 +157,31 @@ export class DemoMatchView implements MatchView {
     }
   }
 
-  /** §6.7: turn half, thrust half, drift, thrust half, turn half, reduce. */
+  /** §6.7 with the kernel's ship step (the simulation's integrator), then reduce. */
   private steer(b: Body): void {
     const k = this.surf.kappa;
     const bits = this.buttons;
     const turn = (bits & BUTTON_TURN_LEFT ? 1 : 0) - (bits & BUTTON_TURN_RIGHT ? 1 : 0);
-    const omega = turn * SHIP_TURN_RATE;
-    const a = bits & BUTTON_THRUST ? SHIP_THRUST : 0;
-    b.thrusting = a > 0;
-    const half = (): void => {
-      const c = Math.cos((TICK * omega) / 4);
-      const s = Math.sin((TICK * omega) / 4);
-      b.pose = compose(k, b.pose, isometry(c, s, 0, 0, 0));
-      // u ← u e^{−ihω/2}
-      const cr = Math.cos((-TICK * omega) / 2);
-      const ci = Math.sin((-TICK * omega) / 2);
-      const vr = b.vr * cr - b.vi * ci;
-      b.vi = b.vr * ci + b.vi * cr;
-      b.vr = vr;
-    };
-    half();
-    b.vr += (TICK / 2) * a;
-    b.pose = compose(k, b.pose, expTwist(k, 0, { re: b.vr, im: b.vi }, TICK));
-    b.vr += (TICK / 2) * a;
-    half();
-    const sp = Math.hypot(b.vr, b.vi);
-    if (sp > SHIP_MAX_SPEED) {
-      b.vr *= SHIP_MAX_SPEED / sp;
-      b.vi *= SHIP_MAX_SPEED / sp;
-    }
-    b.pose = this.surf.reducePose(b.pose).value;
+    const thrust = bits & BUTTON_THRUST ? SHIP_THRUST : 0;
+    b.thrusting = thrust > 0;
+    shipStepInPlace(k, this.ship, this.turns[turn + 1] as TurnStep, thrust, SHIP_MAX_SPEED, TICK);
+    this.surf.reducePoseInPlace(this.ship.pose);
+    copyIsometry(b.pose, this.ship.pose);
     if (bits & BUTTON_FIRE && this.cooldown === 0) {
       this.cooldown = FIRE_COOLDOWN_TICKS;
       const bullet = this.bodies.find((x) => x.kind === 'bullet' && x.slot === b.slot);
       if (bullet !== undefined) {
-        bullet.pose = b.pose;
+        copyIsometry(bullet.pose, b.pose);
         bullet.left = BULLET_RANGE;
       }
     }
   }
 
   private respawnBullet(b: Body): void {
-    const ships = this.bodies.filter((x) => x.kind === 'ship' && x.slot !== this.mySlot);
-    const from = ships[Math.floor(this.rand() * ships.length)];
+    const from = this.botShips[Math.floor(this.rand() * this.botShips.length)];
     b.left = BULLET_RANGE;
     if (from !== undefined) {
-      b.pose = from.pose;
+      copyIsometry(b.pose, from.pose);
       b.slot = from.slot;
     }
   }
@@ -201,7 +200,8 @@ export class DemoMatchView implements MatchView {
       this.step();
     }
     this.lastMs += ticks * 1000 * TICK;
-    this.bodies.forEach((b, i) => {
+    for (let i = 0; i < this.bodies.length; i++) {
+      const b = this.bodies[i] as Body;
       const e = out[i];
       if (e === undefined) {
         out[i] = { id: b.id, kind: b.kind, pose: b.pose, radius: b.radius, slot: b.slot, size: b.size, invulnerable: false, thrusting: b.thrusting };
@@ -215,7 +215,7 @@ export class DemoMatchView implements MatchView {
         e.invulnerable = false;
         e.thrusting = b.thrusting;
       }
-    });
+    }
     return this.bodies.length;
   }
 
