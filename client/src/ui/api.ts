@@ -21,6 +21,16 @@ export interface MatchSummary {
   readonly round_seconds?: number;
   /** PvP round score limit, points (0: none). */
   readonly score_limit?: number;
+  /** The round's best scores, best first (at most 3, scores above 0 only). */
+  readonly leaders?: readonly Leader[];
+  /** The round's best score (0 while nobody has scored). */
+  readonly top_score?: number;
+}
+
+/** One line of a match's leaderboard in the lobby. */
+export interface Leader {
+  readonly name: string;
+  readonly score: number;
 }
 
 export interface MatchOptions {

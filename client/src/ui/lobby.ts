@@ -1,5 +1,6 @@
 /**
- * The lobby: name entry, "Play now" (quick play), the live list of matches (polled), host a
+ * The lobby: name entry, "Play now" (quick play), the live list of matches (polled; each row
+ * with its round's leaders, leaderboard.ts), host a
  * match (public or private, PvP round limits), join by link or code. Joining navigates to the
  * match's shareable URL, which opens the match screen; hosting a private match first shows its
  * code and link to share. The form → request logic is pure, in host-form.ts.
@@ -8,6 +9,7 @@
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
 import { type Created, type MatchSummary, getMatch, hostMatch, listMatches, quickPlay } from './api';
 import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest, privateShareText, quickPlaySurface, roundLimitsText, shareLink } from './host-form';
+import { leadersText, leadersTitle } from './leaderboard';
 import { formatUrl, parseJoinInput, type Role } from './url';
 import { el as h } from './dom';
 
@@ -159,6 +161,7 @@ export class Lobby {
           h('span', { class: 'surface' }, m.surface),
           h('span', { class: 'code' }, m.code),
           h('span', {}, `${m.players}/${m.max_players} players · ${m.spectators} watching · ${m.age_seconds}s${m.pvp ? ` · PvP${roundLimitsText(m)}` : ''}`),
+          h('span', { class: 'leaders', title: leadersTitle(m.leaders), 'aria-label': leadersTitle(m.leaders) }, leadersText(m.leaders)),
           join,
           watch,
         );

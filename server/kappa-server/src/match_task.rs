@@ -112,7 +112,8 @@ fn handle(game: &mut Game, cmd: Command, occupancy: &Mutex<Occupancy>) {
 /// Publish the game's lobby counts.
 fn publish(occupancy: &Mutex<Occupancy>, game: &Game) {
     let now = game.occupancy();
-    // Never poisoned: writers only store three integers.
+    // Never poisoned: writers only store a few integers and an `Arc` (the game built the
+    // leaderboard before, outside the lock).
     *occupancy.lock().unwrap_or_else(|e| e.into_inner()) = now;
 }
 

@@ -13,7 +13,7 @@ use serde::Serialize;
 use tokio::sync::mpsc;
 
 use crate::command::Command;
-use crate::game::Occupancy;
+use crate::game::{Leader, Occupancy};
 use crate::random::random_bytes;
 
 /// Characters of a join code: Crockford's base32 without I, L, O, U, easy to read aloud.
@@ -92,13 +92,23 @@ pub struct MatchSummary {
     pub round_seconds: u32,
     /// PvP round score limit, points (0: none).
     pub score_limit: u32,
+    /// The round's best scores, best first: at most [`crate::game::LEADERS`] players with a
+    /// score above 0 (`{"name", "score"}`).
+    pub leaders: Vec<Leader>,
+    /// The round's best score (0 while nobody has scored).
+    pub top_score: u32,
 }
 
 impl MatchEntry {
     /// The lobby view.
     pub fn summary(&self) -> MatchSummary {
-        // A poisoned lock only means a match task panicked while writing two integers.
-        let occ = *self.occupancy.lock().unwrap_or_else(|e| e.into_inner());
+        // A poisoned lock only means a match task panicked while storing a few integers and an
+        // `Arc`; the lock is held for that clone alone.
+        let occ = self
+            .occupancy
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone();
         MatchSummary {
             id: self.id.clone(),
             code: self.code.clone(),
@@ -112,6 +122,8 @@ impl MatchEntry {
             private: self.private,
             round_seconds: self.config.round_ticks / kappa_sim::config::TICKS_PER_SECOND,
             score_limit: self.config.score_limit,
+            top_score: occ.leaders.first().map_or(0, |l| l.score),
+            leaders: occ.leaders.to_vec(),
         }
     }
 

@@ -1,7 +1,8 @@
 //! Getting in, over real sockets on 127.0.0.1: quick play hosts a match and then finds it, picks
 //! the fullest open one, fills one match before hosting a second when requests arrive together;
 //! private matches are unlisted and never quick-played but joinable by code; the host's round
-//! limits reach the match; bad options are answered 400.
+//! limits reach the match; bad options are answered 400; the lobby's rows carry the round's
+//! leaderboard.
 
 mod support;
 
@@ -274,5 +275,63 @@ async fn round_limits_reach_the_match_and_bad_options_are_400() {
         lobby(&server).await.len(),
         2,
         "no refused request made a match"
+    );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_lobby_shows_each_matchs_round_leaders() {
+    let server = TestServer::start(|c| c.edge = c.edge.clone().without_client_limits()).await;
+    let (status, m) = post_matches(
+        &server,
+        json!({"surface": "torus", "max_players": 4, "options": {"bots": 3, "rocks": true}}),
+    )
+    .await;
+    assert_eq!(status, 201, "{m}");
+    let id = m["id"].as_str().expect("id").to_owned();
+    let fresh = &lobby(&server).await[0];
+    assert_eq!(fresh["leaders"], json!([]), "nobody scored yet: {fresh}");
+    assert_eq!(fresh["top_score"], 0);
+    // A spectator keeps the match alive while the bots shoot rocks.
+    let mut watcher = Client::connect(server.addr, &id, Role::Spectator, "eve", None)
+        .await
+        .expect("spectator joins");
+    let until = Instant::now() + Duration::from_secs(60);
+    let row = loop {
+        watcher.pump(Duration::from_millis(100)).await;
+        let row = lobby(&server)
+            .await
+            .into_iter()
+            .find(|r| r["id"] == id.as_str())
+            .expect("listed");
+        if row["top_score"].as_u64().unwrap_or(0) > 0 {
+            break row;
+        }
+        assert!(Instant::now() < until, "no bot scored within 60 s: {row}");
+    };
+    let leaders = row["leaders"].as_array().expect("leaders array");
+    assert!((1..=3).contains(&leaders.len()), "{row}");
+    let scores: Vec<u64> = leaders
+        .iter()
+        .map(|l| l["score"].as_u64().expect("score"))
+        .collect();
+    assert!(scores.windows(2).all(|w| w[0] >= w[1]), "best first: {row}");
+    assert!(scores.iter().all(|&s| s > 0), "scores above 0 only: {row}");
+    assert_eq!(row["top_score"].as_u64(), Some(scores[0]), "{row}");
+    for l in leaders {
+        let name = l["name"].as_str().expect("name");
+        assert!(
+            ["bot 1", "bot 2", "bot 3"].contains(&name),
+            "a bot's name: {row}"
+        );
+    }
+    let one: Value = reqwest::get(server.url(&format!("/api/matches/{id}")))
+        .await
+        .expect("GET")
+        .json()
+        .await
+        .expect("JSON");
+    assert!(
+        one["leaders"].is_array(),
+        "the single-match answer too: {one}"
     );
 }

@@ -12,8 +12,10 @@
 //! - `fanout.rs`: every client's snapshot of an interval: baselines, spectator batches and
 //!   their write phases (SPEC §4.2).
 //! - `wire.rs`: the messages the match builds (Welcome, Roster, Events).
+//! - `leaders.rs`: the lobby's leaderboard of the match (top round scores and names).
 
 mod fanout;
+mod leaders;
 mod players;
 #[cfg(test)]
 mod tests;
@@ -29,11 +31,11 @@ use kappa_proto::consts::{KICK_SHUTTING_DOWN, MAX_PLAYERS_PER_MATCH};
 use kappa_proto::msg::{Role, Token};
 use kappa_sim::config::TICKS_PER_SECOND;
 use kappa_sim::{Buttons, Input, MatchConfig, PlayerId, Recorder, World};
-use serde::Serialize;
 
 use crate::command::ConnId;
 use crate::mailbox::{ClientLink, Outbox, kick};
 use crate::metrics::Metrics;
+pub use leaders::{LEADERS, Leader};
 
 /// Settings of one match task.
 #[derive(Clone, Debug)]
@@ -114,8 +116,9 @@ impl Slot {
     }
 }
 
-/// Counts that a match publishes for the lobby (see [`Game::occupancy`]).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
+/// What a match publishes for the lobby (see [`Game::occupancy`]): counts, the tick and the
+/// leaderboard. Cloning it copies integers and one `Arc`.
+#[derive(Clone, Debug, Default)]
 pub struct Occupancy {
     /// Connected players.
     pub players: u32,
@@ -123,6 +126,8 @@ pub struct Occupancy {
     pub spectators: u32,
     /// The match's current tick.
     pub tick: u64,
+    /// The round's best scores, best first (at most [`LEADERS`]; scores above 0 only).
+    pub leaders: Arc<[Leader]>,
 }
 
 /// What a finished match leaves: the replay to store and the state it ended in.
@@ -165,6 +170,10 @@ pub struct Game {
     /// The outboxes to release `k` ticks after a snapshot, `k` in `1..interval`: spectators
     /// whose batch ended on it and whose write the phase puts off (index `k`; 0 unused).
     deferred: Vec<Vec<Arc<Outbox>>>,
+    /// The leaderboard, updated every tick (see `leaders.rs`).
+    board: leaders::Board,
+    /// Its lines as last built.
+    leaders: Arc<[Leader]>,
 }
 
 impl Game {
@@ -194,6 +203,8 @@ impl Game {
             wire_constants: kappa_net::wire_constants(),
             next_phase: 0,
             deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
+            board: leaders::Board::default(),
+            leaders: Arc::from([]),
         };
         game.add_bots();
         game
@@ -251,6 +262,7 @@ impl Game {
             wire::note_results(&mut self.results, &e);
             self.pending_events.push(e);
         }
+        self.update_leaders();
         let now_tick = self.world.tick();
         let mut hashed = None;
         // Spectators' writes put off to this tick of the interval.
@@ -291,7 +303,20 @@ impl Game {
             .is_some_and(|t| now.saturating_duration_since(t) >= self.settings.empty_timeout)
     }
 
-    /// The counts the lobby shows: connected players (and bots), spectators, the tick.
+    /// The leaderboard from the world's round scores and the slots' names.
+    fn update_leaders(&mut self) {
+        let key = leaders::top(self.world.players().map(|p| (p.id.index(), p.score)));
+        let slots = &self.slots;
+        self.leaders = self.board.update(key, |i| {
+            slots
+                .get(i)
+                .and_then(Option::as_ref)
+                .map_or("player", |s| s.name.as_str())
+        });
+    }
+
+    /// What the lobby shows: connected players (and bots), spectators, the tick, the
+    /// leaderboard.
     #[must_use]
     pub fn occupancy(&self) -> Occupancy {
         let players = self
@@ -304,6 +329,7 @@ impl Game {
             players: u32::try_from(players).unwrap_or(u32::MAX),
             spectators: u32::try_from(self.spectators).unwrap_or(u32::MAX),
             tick: self.world.tick(),
+            leaders: self.leaders.clone(),
         }
     }
 
