@@ -14,7 +14,9 @@
  *   `world.rs`); every destroyed id is forgotten at the end of the message;
  * - `death` → `death`, with the killer (a slot, or 0xFF: a rock) and, for a kill by a bullet of
  *   this message whose path the view can follow, whether it crossed a glued side;
- * - `score` → `score` with the points added; `wave` → `wave`;
+ * - `score` → `score` with the points added, at the pose of the rock or ship whose destroy came
+ *   last before it in the message (the sim awards the points right after destroying what was hit:
+ *   `world/resolve.rs`), so a pop-up shows where they were won; `wave` → `wave`;
  * - `roundEnded` → `roundEnded` (reason, winner's slot and name, ticks to the next round),
  *   `standing` → `standing` (rank, slot, name, statistics), `roundStarted` → `roundStarted`;
  *   the destroys just before a `roundStarted` (the new round clearing the field) explode nothing.
@@ -22,7 +24,7 @@
 
 import { ROUND_NO_WINNER, type Events } from 'kappa-proto';
 import type { MutComplex } from '../geom/complex';
-import { type Isometry, type MutIsometry, composeInto, newIsometry, positionInto } from '../geom/isometry';
+import { type Isometry, type MutIsometry, composeInto, copyIsometry, newIsometry, positionInto } from '../geom/isometry';
 import { expInto } from '../geom/motion';
 import { REDUCE_TOLERANCE } from '../geom/surface';
 import type { Predictor } from './predict';
@@ -61,6 +63,9 @@ export class EventTranslator {
   private readonly landed = new Map<number, number>();
   /** The ids destroyed in the message being translated. */
   private readonly destroyed: number[] = [];
+  /** The pose of the last rock or ship destroyed in the message being translated, if located. */
+  private readonly hit: MutIsometry = newIsometry();
+  private hitValid = false;
   /** Between a roundEnded and the next roundStarted: the results phase. */
   private inResults = false;
 
@@ -81,6 +86,7 @@ export class EventTranslator {
     this.landed.clear();
     this.lastScore.clear();
     this.destroyed.length = 0;
+    this.hitValid = false;
     // A new round clears the field just before its roundStarted (world/rounds.rs): those
     // destroys remove, they do not explode; nor does anything in the results phase (nothing
     // collides then), which also covers a clearing split over two messages.
@@ -107,6 +113,8 @@ export class EventTranslator {
             this.landed.set(body.owner, ev.id);
             break;
           }
+          copyIsometry(this.hit, this.scratch);
+          this.hitValid = true;
           if (this.inResults || i < cleared) break;
           const own = body.kind === 'ship' && body.slot === view.mySlot();
           const f = (own ? ownQueue : queue).push('explode', t);
@@ -139,6 +147,10 @@ export class EventTranslator {
           const before = this.lastScore.get(ev.slot) ?? view.scoreOf(ev.slot);
           f.points = before === null ? 0 : ev.score - before;
           this.lastScore.set(ev.slot, ev.score);
+          if (this.hitValid) {
+            copyIsometry(f.pose, this.hit);
+            f.hasPose = true;
+          }
           break;
         }
         case 'wave': {

@@ -75,6 +75,7 @@ describe('feedback events from the match view', () => {
           // as world.rs sends a hit rock: its Destroy, then the Split naming its children
           sim.server.destroy(id);
           sim.server.emit({ kind: 'split', parent: id, a: 9001, b: 9002 });
+          sim.server.award(0, 50);
         }
       };
       sim.advance(100);
@@ -98,6 +99,12 @@ describe('feedback events from the match view', () => {
       expect(d).toBeLessThan(speed * sim.server.predictor.constants.tick + 3e-3);
       expect(surfaceOf(name).contains(origin(e.pose))).toBe(true);
       expect(view.remotePose(id, e.tick + 1)).toBeNull();
+      // the points for it are placed where the rock was hit (the pop-up's anchor)
+      const score = got.find((g) => g.kind === 'score');
+      expect(score?.points).toBe(50);
+      expect(score?.hasPose).toBe(true);
+      if (score === undefined) throw new Error('no score');
+      expect(distance(name, score.pose, e.pose)).toBeLessThan(1e-12);
     });
   }
 
@@ -138,6 +145,10 @@ describe('feedback events from the match view', () => {
         expect(score?.name).toBe('p1');
         expect(score?.score).toBe(50);
         expect(score?.points).toBe(50);
+        // placed at the ship it killed
+        expect(score?.hasPose).toBe(true);
+        if (score === undefined || ex[0] === undefined) throw new Error('no score or explosion');
+        expect(distance(name, score.pose, ex[0].pose)).toBeLessThan(1e-12);
         expect(view.displayTick).toBeGreaterThan(d.tick);
         // the own ship's death and explosion came before the display tick reached them
         expect(early()).toBe(2);
@@ -181,6 +192,8 @@ describe('feedback events from the match view', () => {
     expect(got.map((e) => e.points)).toEqual([20, 100, 0, 50]);
     expect(got.map((e) => e.score)).toEqual([20, 120, 0, 170]);
     expect(got[2]?.wave).toBe(3);
+    // nothing was destroyed before them: no place to show them at
+    expect(got.filter((e) => e.kind === 'score').every((e) => !e.hasPose)).toBe(true);
   });
 
   it('a round ends with its winner and countdown, one standing per player by rank, then the next starts', () => {

@@ -20,6 +20,9 @@
  * statistics), `roundStarted`. A bullet's `destroy` (it hit something or expired: the
  * wire does not say which) is not an event here.
  *
+ * A `score` carries the pose of what was hit for the points (the rock or ship destroyed just before
+ * it), when the view located it.
+ *
  * `spawn` and `shot` carry no pose (`hasPose` false): the server sends an interval's events just
  * before its snapshot, so the new entity has no reference yet when its event is translated.
  *
@@ -62,7 +65,7 @@ export interface FeedbackEvent {
   points: number;
   /** wave: its number. */
   wave: number;
-  /** Whether `pose` holds the entity's pose at the event tick. */
+  /** Whether `pose` holds the entity's pose at the event tick (score: where the points were won). */
   hasPose: boolean;
   /** The pose at the event tick (sim chart, reduced): `pose(0)` the position. */
   readonly pose: MutIsometry;

@@ -4,7 +4,9 @@
  * - explosions: debris bursts at the event pose (`render/particles.ts`, drawn by the scene);
  * - a kill feed (`#killfeed`, the last lines, fading) mirrored into an `aria-live="polite"` log
  *   (`#killfeed-live`) for screen readers;
- * - score pop-ups (`#popups`, "+20"), a wave banner (`#wave-banner`, "Wave 3");
+ * - score pop-ups ("+20") where the points were won, placed through the scene's projection in
+ *   every view (`#popups-placed`, popups.ts), or in a column at the top when the event has no
+ *   place (`#popups`); a wave banner (`#wave-banner`, "Wave 3");
  * - the respawn countdown of this viewer's downed ship (`#respawn`, from the death's tick and
  *   `RESPAWN_TICKS`), "Out of lives — watching" at none left;
  * - name tags next to every ship (`#tags`: HTML placed where the scene draws the ship), so ships
@@ -24,6 +26,7 @@ import type { PanelRect } from '../render/camera';
 import { ParticlePool } from '../render/particles';
 import { SLOT_COLORS, type SceneBuilder } from '../render/scene';
 import { killLine, respawnLine, scorePopup, waveBanner } from './feed';
+import { POPUP_MS, PopupLayer, panelToCss } from './popups';
 import { ResultsOverlay } from './results';
 
 /** Kill-feed lines shown at most, and for how long, ms. */
@@ -31,7 +34,6 @@ const FEED_LINES = 5;
 const FEED_MS = 8000;
 /** Lines kept in the aria-live log. */
 const LIVE_LINES = 20;
-const POPUP_MS = 1200;
 const BANNER_MS = 2500;
 const ROCK_RGB = [0.86, 0.88, 0.92] as const;
 
@@ -72,6 +74,8 @@ export class Hud {
   private readonly feedEl = div('killfeed', 'killfeed');
   private readonly liveEl = div('sr-only', 'killfeed-live');
   private readonly popupsEl = div('popups', 'popups');
+  /** Score pop-ups placed where the points were won. */
+  readonly popups = new PopupLayer();
   private readonly bannerEl = div('wave-banner hidden', 'wave-banner');
   private readonly respawnEl = div('respawn hidden', 'respawn');
   private readonly tagsEl = div('tags', 'tags');
@@ -85,16 +89,21 @@ export class Hud {
   private readonly at = new Float64Array(2);
   private readonly scratch = newFeedbackEvent();
   private readonly point = { re: 0, im: 0 };
+  private readonly css = { x: 0, y: 0, opacity: 1 };
+  /** The time of the last {@link Hud.beforeFrame}, ms. */
+  private nowMs = 0;
 
   constructor(root: HTMLElement) {
     this.liveEl.setAttribute('aria-live', 'polite');
     this.liveEl.setAttribute('role', 'log');
-    root.append(this.tagsEl, this.feedEl, this.liveEl, this.popupsEl, this.bannerEl, this.respawnEl, this.results.root);
+    root.append(this.tagsEl, this.feedEl, this.liveEl, this.popups.root, this.popupsEl, this.bannerEl, this.respawnEl, this.results.root);
     const motion = typeof window.matchMedia === 'function' ? window.matchMedia('(prefers-reduced-motion: reduce)') : null;
     if (motion !== null) {
       this.particles.reducedMotion = motion.matches;
+      this.popups.reducedMotion = motion.matches;
       motion.addEventListener('change', () => {
         this.particles.reducedMotion = motion.matches;
+        this.popups.reducedMotion = motion.matches;
       });
     }
   }
@@ -115,16 +124,18 @@ export class Hud {
     this.feedTimes = [];
     this.feedEl.replaceChildren();
     this.popupsEl.replaceChildren();
+    this.popups.clear();
     this.bannerEl.classList.add('hidden');
     this.deathTick = Number.NaN;
     this.respawnText = '';
     this.respawnEl.classList.add('hidden');
     this.results.reset();
-    for (const e of [this.feedEl, this.popupsEl, this.tagsEl]) e.classList.toggle('hidden', !inMatch);
+    for (const e of [this.feedEl, this.popupsEl, this.popups.root, this.tagsEl]) e.classList.toggle('hidden', !inMatch);
   }
 
   /** Before the scene is built: take the view's new events (bursts, feed, banner, countdown). */
   beforeFrame(view: MatchView, nowMs: number): void {
+    this.nowMs = nowMs;
     const n = view.drainFeedback?.(this.events) ?? 0;
     for (let i = 0; i < n; i++) {
       const e = this.events[i] as FeedbackEvent;
@@ -143,10 +154,11 @@ export class Hud {
     }
   }
 
-  /** After the scene is built: place the name tags where the ships are drawn. */
+  /** After the scene is built: place the name tags where the ships are drawn, and the pop-ups. */
   afterFrame(view: MatchView, scene: SceneBuilder, rects: readonly PanelRect[], canvas: HTMLCanvasElement): void {
     const dpr = canvas.width / Math.max(1, canvas.clientWidth);
     const sim = surfaceOf(view.surface);
+    this.popups.frame(scene, sim, rects, canvas, this.nowMs);
     const players = view.players();
     let k = 0;
     for (let p = 0; p < rects.length; p++) {
@@ -154,8 +166,7 @@ export class Hud {
       for (let i = 0; i < scene.entityCount; i++) {
         const e = scene.entities[i];
         if (e === undefined || e.kind !== 'ship' || !scene.screenOf(p, sim, e.pose, this.at)) continue;
-        const x = (r.x + r.w / 2 + (this.at[0] as number)) / dpr;
-        const y = (canvas.height - (r.y + r.h / 2 + (this.at[1] as number))) / dpr;
+        const { x, y } = panelToCss(r, this.at, canvas.height, dpr, this.css);
         const tag = this.tag(k++);
         const name = players.find((q) => q.slot === e.slot)?.name ?? `player ${e.slot + 1}`;
         if (tag.textContent !== name) tag.textContent = name;
@@ -176,8 +187,8 @@ export class Hud {
     const r = rects[0];
     const k = surfaceOf(view.surface).kappa;
     if (r === undefined || !scene.screenOf(0, surfaceOf(view.surface), fromPoseInto(k, x, y, 0, 0, newIsometry()), this.at)) return null;
-    const dpr = canvas.width / Math.max(1, canvas.clientWidth);
-    return { x: (r.x + r.w / 2 + (this.at[0] as number)) / dpr, y: (canvas.height - (r.y + r.h / 2 + (this.at[1] as number))) / dpr };
+    const c = panelToCss(r, this.at, canvas.height, canvas.width / Math.max(1, canvas.clientWidth), this.css);
+    return { x: c.x, y: c.y };
   }
 
   private tag(k: number): HTMLDivElement {
@@ -213,6 +224,10 @@ export class Hud {
       case 'score': {
         const text = scorePopup(e, view.mySlot);
         if (text === null) return;
+        if (e.hasPose) {
+          this.popups.add(text, css(slotRgb(e.slot)), e.pose, nowMs);
+          return;
+        }
         const pop = document.createElement('div');
         pop.className = 'popup';
         pop.textContent = text;
