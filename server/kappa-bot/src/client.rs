@@ -193,6 +193,8 @@ pub struct BotStats {
     pub fire_ticks: u64,
     /// `Events` messages.
     pub events: u64,
+    /// `RoundEnded` events among them (round boundaries this session saw).
+    pub rounds_ended: u64,
     /// `Roster` messages.
     pub rosters: u64,
     /// `Pong`s received.
@@ -561,8 +563,13 @@ impl Bot {
                 }
                 None
             }
-            ServerMsg::Events { .. } => {
+            ServerMsg::Events { events, .. } => {
                 self.stats.events += 1;
+                let ended = events
+                    .iter()
+                    .filter(|e| matches!(e, kappa_proto::msg::Event::RoundEnded { .. }))
+                    .count();
+                self.stats.rounds_ended += ended as u64;
                 None
             }
             ServerMsg::Roster { .. } => {

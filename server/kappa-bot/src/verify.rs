@@ -56,6 +56,11 @@ pub struct Verification {
     pub desyncs: u64,
     /// Up to eight desyncs.
     pub examples: Vec<Desync>,
+    /// Round boundaries the re-run crossed (rounds started after the first).
+    pub rounds_ended: u64,
+    /// Hashes compared after the first round boundary (a round's end, its results phase and the
+    /// next round's fresh wave and lives are part of the state hash).
+    pub checked_after_round_1: u64,
 }
 
 /// Re-run `replay` and compare with `seen`.
@@ -74,8 +79,13 @@ pub fn verify(replay: &Replay, seen: &SeenHashes) -> Verification {
     };
     let result = replay.play_with(|world, _| {
         let t = world.tick();
+        let round = u64::from(world.round().number);
+        v.rounds_ended = v.rounds_ended.max(round.saturating_sub(1));
         if let Some(&published) = seen.by_tick.get(&t) {
             v.checked += 1;
+            if round > 1 {
+                v.checked_after_round_1 += 1;
+            }
             let replayed = world.state_hash();
             if replayed != published {
                 push(
@@ -168,5 +178,40 @@ mod tests {
         seen2.add(&[(600, 1)]);
         let v = verify(&replay, &seen2);
         assert_eq!(v.desyncs, 3);
+    }
+
+    #[test]
+    fn the_re_run_counts_round_boundaries_and_the_hashes_after_them() {
+        // PvP with a two-second time limit: round 2 starts after 2 s of play and 5 s of results.
+        let mut config = MatchConfig::new(SurfaceKind::Torus);
+        config.pvp = true;
+        config.round_ticks = 120;
+        let mut world = World::new(config, 9);
+        let mut rec = Recorder::start(&world).expect("fresh");
+        let players = [PlayerId::new(0).expect("0"), PlayerId::new(1).expect("1")];
+        for p in players {
+            rec.join(&mut world, p).expect("joins");
+        }
+        let mut hashes = Vec::new();
+        while world.round().number < 3 && world.tick() < 60 * 60 {
+            let t = world.tick();
+            let inputs = players.map(|player| Input {
+                tick: t,
+                player,
+                buttons: Buttons::LEFT,
+            });
+            rec.step(&mut world, &inputs);
+            if world.tick().is_multiple_of(60) {
+                hashes.push((world.tick(), world.state_hash()));
+            }
+        }
+        assert_eq!(world.round().number, 3, "two time limits ran out");
+        let after = hashes.iter().filter(|&&(t, _)| t > 7 * 60 + 60).count() as u64;
+        let mut seen = SeenHashes::default();
+        seen.add(&hashes);
+        let v = verify(&rec.finish(), &seen);
+        assert_eq!((v.desyncs, v.rounds_ended), (0, 2));
+        assert!(v.checked_after_round_1 >= after, "{v:?}");
+        assert!(v.checked_after_round_1 < v.checked, "{v:?}");
     }
 }

@@ -179,6 +179,15 @@ pub struct ReplayFigures {
     pub verified: u64,
     /// Ticks re-run in all.
     pub ticks: u64,
+    /// Round boundaries the re-runs crossed, all matches.
+    #[serde(default)]
+    pub rounds_ended: u64,
+    /// The fewest round boundaries one match's re-run crossed (`None`: nothing re-run).
+    #[serde(default)]
+    pub rounds_ended_min: Option<u64>,
+    /// Hashes compared after a match's first round boundary.
+    #[serde(default)]
+    pub hashes_after_round_1: u64,
 }
 
 /// Totals over the bots.
@@ -204,6 +213,9 @@ pub struct BotTotals {
     pub longest_gap_ms: f64,
     /// The players' scores added up at the end.
     pub total_score: u64,
+    /// `RoundEnded` events the bots received (each bot counts the rounds it saw end).
+    #[serde(default)]
+    pub rounds_ended_seen: u64,
 }
 
 #[cfg(test)]

@@ -20,7 +20,8 @@ pub use figures::{
     TickFigures,
 };
 
-/// One threshold: the figure, its limit, whether it passed.
+/// One threshold: the figure, its limit (an upper bound, or a lower one for [`Check::at_least`]),
+/// whether it passed.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Check {
     /// What is checked.
@@ -42,6 +43,17 @@ impl Check {
             value,
             limit,
             pass: value.is_some_and(|v| v <= limit),
+        }
+    }
+
+    /// `value ≥ limit`; an unmeasured value fails.
+    #[must_use]
+    pub fn at_least(name: &str, value: Option<f64>, limit: f64) -> Self {
+        Self {
+            name: name.to_owned(),
+            value,
+            limit,
+            pass: value.is_some_and(|v| v >= limit),
         }
     }
 }
@@ -142,5 +154,8 @@ mod tests {
         assert!(!Check::at_most("x", None, 1.0).pass);
         assert!(Check::at_most("x", Some(1.0), 1.0).pass);
         assert!(!Check::at_most("x", Some(1.5), 1.0).pass);
+        assert!(!Check::at_least("x", None, 1.0).pass);
+        assert!(Check::at_least("x", Some(2.0), 2.0).pass);
+        assert!(!Check::at_least("x", Some(1.0), 2.0).pass);
     }
 }

@@ -92,6 +92,16 @@ impl Report {
             self.panics,
             self.inputs_late
         );
+        let _ = writeln!(
+            s,
+            "  rounds: {} boundaries re-run (fewest in a match {}), {} hashes checked after a match's first round; the bots saw RoundEnded {} times",
+            self.replays.rounds_ended,
+            self.replays
+                .rounds_ended_min
+                .map_or_else(|| "n/a".into(), |m| m.to_string()),
+            self.replays.hashes_after_round_1,
+            self.bots.rounds_ended_seen
+        );
         for c in &self.checks {
             let _ = writeln!(
                 s,
@@ -104,5 +114,31 @@ impl Report {
         }
         let _ = writeln!(s, "  {}", if self.pass { "PASS" } else { "FAIL" });
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::report::{ReplayFigures, Report};
+
+    #[test]
+    fn the_summary_reports_the_round_boundaries() {
+        let mut r = Report {
+            replays: ReplayFigures {
+                expected: 3,
+                verified: 3,
+                ticks: 10_800,
+                rounds_ended: 8,
+                rounds_ended_min: Some(2),
+                hashes_after_round_1: 120,
+            },
+            ..Report::default()
+        };
+        r.bots.rounds_ended_seen = 32;
+        let s = r.summary();
+        assert!(
+            s.contains("rounds: 8 boundaries re-run (fewest in a match 2), 120 hashes checked after a match's first round; the bots saw RoundEnded 32 times"),
+            "{s}"
+        );
     }
 }

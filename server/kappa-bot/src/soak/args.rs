@@ -120,6 +120,14 @@ pub struct SoakArgs {
     /// Lives per player in the created matches (1..=9).
     #[arg(long, default_value_t = 9)]
     pub lives: u8,
+    /// PvP matches (the bots' bullets hit each other): rounds end at the last ship standing or
+    /// at `--round-seconds` (no score limit). Co-op rounds end only when every bot is out.
+    #[arg(long)]
+    pub pvp: bool,
+    /// With --pvp: the round time limit, seconds (0: none; default the server's, 180 s). Short
+    /// rounds make a soak span round boundaries (results phase, fresh wave, lives restored).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=3600))]
+    pub round_seconds: Option<u32>,
     /// Inputs go for the estimated server tick plus this many ticks.
     #[arg(long, default_value_t = crate::client::DEFAULT_LEAD_TICKS)]
     pub lead_ticks: u32,
@@ -168,6 +176,10 @@ pub struct SoakArgs {
     /// Threshold: entity jumps.
     #[arg(long, default_value_t = 0)]
     pub max_jumps: u64,
+    /// Threshold: round boundaries every match's replay re-run must cross, at least (0: no
+    /// check).
+    #[arg(long, default_value_t = 0)]
+    pub min_rounds: u64,
 }
 
 #[cfg(test)]

@@ -218,6 +218,7 @@ pub(super) fn totals(outcomes: &[Outcome]) -> Totals {
         bots.max_rtt_ms = bots.max_rtt_ms.max(s.max_rtt_ms);
         bots.longest_gap_ms = bots.longest_gap_ms.max(s.longest_gap_ms);
         bots.total_score += o.score;
+        bots.rounds_ended_seen += s.rounds_ended;
         snapshot_errors += s.decode_errors + s.apply_errors + s.crc_mismatches;
         stalls += s.stalls;
         jumps += s.jumps;

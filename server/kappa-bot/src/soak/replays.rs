@@ -1,6 +1,6 @@
 //! Desyncs: find every match's replay (the child's data directory, or `--replay-dir` after
 //! waiting up to `--replay-wait`), re-run them offline on up to two threads, and compare each
-//! with the `(tick, hash)` pairs its bots saw.
+//! with the `(tick, hash)` pairs its bots saw, counting the round boundaries each re-run crossed.
 
 use std::path::PathBuf;
 
@@ -101,6 +101,13 @@ pub(super) async fn verify_all(
                 Some(v) => {
                     replays.verified += 1;
                     replays.ticks += v.ticks;
+                    replays.rounds_ended += v.rounds_ended;
+                    replays.rounds_ended_min = Some(
+                        replays
+                            .rounds_ended_min
+                            .map_or(v.rounds_ended, |m| m.min(v.rounds_ended)),
+                    );
+                    replays.hashes_after_round_1 += v.checked_after_round_1;
                     desyncs += v.desyncs;
                     hashes_checked += v.checked;
                     for d in &v.examples {

@@ -60,9 +60,9 @@ pub async fn run(args: &SoakArgs) -> anyhow::Result<Report> {
     // The matches.
     let mut matches = Vec::new();
     let max_players = args.bots_per_match.max(1);
+    let options = server::match_options(args);
     for i in 0..args.matches as usize {
-        matches
-            .push(create_match(&http, &base, args.surface.of(i), max_players, args.lives).await?);
+        matches.push(create_match(&http, &base, args.surface.of(i), max_players, &options).await?);
     }
     info!(matches = matches.len(), "matches created");
 

@@ -80,17 +80,31 @@ pub(super) struct Created {
     pub(super) surface: SurfaceKind,
 }
 
+/// The `options` of the soak's matches (`POST /api/matches`): `--lives`, and with `--pvp` the
+/// round limits (`--round-seconds`; no score limit, so rounds end by the clock or the last ship).
+pub(super) fn match_options(args: &SoakArgs) -> serde_json::Value {
+    let mut o = serde_json::json!({ "lives": args.lives });
+    if args.pvp {
+        o["pvp"] = true.into();
+        o["score_limit"] = 0.into();
+        if let Some(s) = args.round_seconds {
+            o["round_seconds"] = s.into();
+        }
+    }
+    o
+}
+
 pub(super) async fn create_match(
     client: &reqwest::Client,
     base: &str,
     surface: SurfaceKind,
     max_players: u32,
-    lives: u8,
+    options: &serde_json::Value,
 ) -> anyhow::Result<Created> {
     let body = serde_json::json!({
         "surface": surface.as_str(),
         "max_players": max_players,
-        "options": { "lives": lives },
+        "options": options,
     });
     let r = client
         .post(format!("{base}/api/matches"))

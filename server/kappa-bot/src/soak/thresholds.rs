@@ -1,4 +1,5 @@
-//! The soak's thresholds: each figure of the report against its `--max-*` flag ([`Check`]); the
+//! The soak's thresholds: each figure of the report against its `--max-*` flag (and the round
+//! boundaries against `--min-rounds`) ([`Check`]); the
 //! child server's memory, panics, exit code and replays only when the soak started it.
 
 use super::SoakArgs;
@@ -58,6 +59,16 @@ pub(super) fn checks(
             0.0,
         ),
     ];
+    if args.min_rounds > 0 {
+        checks.push(Check::at_least(
+            "round boundaries re-run, fewest of a match (at least)",
+            verify_ok
+                .then_some(report.replays.rounds_ended_min)
+                .flatten()
+                .map(|v| v as f64),
+            args.min_rounds as f64,
+        ));
+    }
     if child_server {
         checks.push(Check::at_most(
             "RSS growth after warm-up (%)",
