@@ -1,6 +1,7 @@
 /**
  * The debug hook for tests: `window.__kappa`. Nothing here changes the game; the methods read the
- * current frame (and `pixels()` draws one more to read it back). Two test hooks touch the
+ * current frame (and `pixels()` draws one more to read it back); `explode(n)` adds debris bursts
+ * to what is drawn (the fps bench's live explosions; no game state changes). Two test hooks touch the
  * renderer only: `loseContext()` and `injectShaderModule()` exercise the recovery and the
  * compile-error paths in a real browser. The sound: the engine's state, and any sound rendered
  * offline through the game's own synth graph (its loudness), for the audio browser test.
@@ -36,7 +37,8 @@ export interface KappaDebug {
    * so far and the last one (sim chart position; `screen`: where it is drawn in panel 0, CSS
    * pixels from the page's top left, null if not placed), the kill feed's lines, the wave banner
    * and respawn line shown ('' when hidden), the results table's rows (cells; empty when hidden)
-   * and countdown line, and the slot the watcher camera prefers (−1: the first ship).
+   * and countdown line, the slot the watcher camera prefers (−1: the first ship), and the score
+   * pop-ups placed on the canvas now (text, centre in CSS pixels from the page's top left).
    */
   feedback(): {
     particles: number;
@@ -50,12 +52,18 @@ export interface KappaDebug {
     results: string[][];
     nextRound: string;
     watch: number;
+    popups: { text: string; x: number; y: number }[];
   };
   /**
    * Draw a frame now with the debris and again without it, and count the pixels of the box of
    * half-size `r` around CSS point (x, y) that differ: > 0 where debris is drawn there.
    */
   debrisPixels(x: number, y: number, r: number): number;
+  /**
+   * Debris bursts at the first `n` rocks of the last frame (each as a destroyed rock of its size
+   * would explode), drawn from the next frame on; how many were started.
+   */
+  explode(n: number): number;
   /** Bodies drawn per panel (ghosts and tiled copies included). */
   shown(): number[];
   /** Draw a frame now and read its pixels back: non-blank and glued-edge-coloured counts. */
@@ -149,7 +157,25 @@ export function installDebugHook(app: App): void {
           : [],
         nextRound: hud.results.visible ? (document.querySelector('#results .results-next')?.textContent ?? '') : '',
         watch: app.scene.watch,
+        popups: [...document.querySelectorAll<HTMLElement>('#popups-placed .popup')]
+          .filter((p) => !p.hidden)
+          .map((p) => {
+            const b = p.getBoundingClientRect();
+            return { text: p.textContent ?? '', x: b.x + b.width / 2, y: b.y + b.height / 2 };
+          }),
       };
+    },
+    explode: (n) => {
+      let k = 0;
+      const now = performance.now();
+      const scene = app.scene;
+      for (let i = 0; i < scene.entityCount && k < n; i++) {
+        const e = scene.entities[i];
+        if (e === undefined || e.kind !== 'rock') continue;
+        app.feedback.explode(e.pose, 'rock', e.size, -1, app.view.displayTick, now);
+        k++;
+      }
+      return k;
     },
     debrisPixels: (x, y, r) => {
       const dpr = app.canvas.width / Math.max(1, app.canvas.clientWidth);

@@ -17,7 +17,7 @@
  */
 
 import { ROCK_RADII, RESPAWN_TICKS, SHIP_RADIUS, TICKS_PER_SECOND } from '../content.generated';
-import { newIsometry, positionInto } from '../geom/isometry';
+import { type Isometry, newIsometry, positionInto } from '../geom/isometry';
 import { fromPoseInto } from '../geom/pose';
 import { surface as surfaceOf } from '../geom/surface';
 import { type FeedbackEvent, copyFeedbackEvent, newFeedbackEvent } from '../net/feedback';
@@ -191,6 +191,21 @@ export class Hud {
     return { x: c.x, y: c.y };
   }
 
+  /**
+   * An explosion at the sim pose `pose`: a debris burst of a rock of `size` or of `slot`'s ship,
+   * counted as the last explosion (`tick` its server tick). The debug hook's `explode` calls it
+   * for the fps bench's scene of live debris.
+   */
+  explode(pose: Isometry, kind: 'rock' | 'ship', size: number, slot: number, tick: number, nowMs: number): void {
+    const rock = kind === 'rock';
+    const s = Math.max(0, Math.min(2, size));
+    const radius = rock ? ROCK_RADII[s as 0 | 1 | 2] : SHIP_RADIUS;
+    this.particles.burst(pose, { kind, size: s, radius, rgb: rock ? ROCK_RGB : slotRgb(slot) }, nowMs);
+    const z = positionInto(pose, this.point);
+    this.explosions++;
+    this.lastExplosion = { tick, kind, size: rock ? s : 0, x: z.re, y: z.im };
+  }
+
   private tag(k: number): HTMLDivElement {
     let t = this.tags[k];
     if (t === undefined) {
@@ -206,13 +221,7 @@ export class Hud {
     switch (e.kind) {
       case 'explode': {
         if (!e.hasPose || (e.entityKind !== 'rock' && e.entityKind !== 'ship')) return;
-        const rock = e.entityKind === 'rock';
-        const size = Math.max(0, Math.min(2, e.size));
-        const radius = rock ? ROCK_RADII[size as 0 | 1 | 2] : SHIP_RADIUS;
-        this.particles.burst(e.pose, { kind: e.entityKind, size, radius, rgb: rock ? ROCK_RGB : slotRgb(e.slot) }, nowMs);
-        const z = positionInto(e.pose, this.point);
-        this.explosions++;
-        this.lastExplosion = { tick: e.tick, kind: e.entityKind, size: rock ? size : 0, x: z.re, y: z.im };
+        this.explode(e.pose, e.entityKind, e.size, e.slot, e.tick, nowMs);
         return;
       }
       case 'death': {
