@@ -84,7 +84,7 @@ e2e: client-build
 SOAK_FLAGS ?= --max-overruns 54 --warmup 30s
 soak:
 	$(CARGO) build --release -q -p kappa-server -p kappa-bot
-	$(TARGET_DIR)/release/kappa-soak --matches 3 --bots-per-match 4 --spectators 8 --duration 60s --surface all --pvp --round-seconds 15 --min-rounds 2 --out target/soak $(SOAK_FLAGS)
+	$(TARGET_DIR)/release/kappa-soak --matches 3 --bots-per-match 4 --spectators 8 --duration 60s --surface all --pvp --round-seconds 12 --min-rounds 2 --out target/soak $(SOAK_FLAGS)
 soak-10m:
 	$(CARGO) build --release -q -p kappa-server -p kappa-bot
 	$(TARGET_DIR)/release/kappa-soak --matches 25 --bots-per-match 8 --duration 10m --surface all --out target/soak-10m

@@ -56,9 +56,9 @@ pub struct Verification {
     pub desyncs: u64,
     /// Up to eight desyncs.
     pub examples: Vec<Desync>,
-    /// Round boundaries the re-run crossed (rounds started after the first).
+    /// Rounds that ended in the re-run (`RoundEnded` events).
     pub rounds_ended: u64,
-    /// Hashes compared after the first round boundary (a round's end, its results phase and the
+    /// Hashes compared after the first round ended (a round's end, its results phase and the
     /// next round's fresh wave and lives are part of the state hash).
     pub checked_after_round_1: u64,
 }
@@ -77,13 +77,15 @@ pub fn verify(replay: &Replay, seen: &SeenHashes) -> Verification {
             v.examples.push(d);
         }
     };
-    let result = replay.play_with(|world, _| {
+    let result = replay.play_with(|world, events| {
         let t = world.tick();
-        let round = u64::from(world.round().number);
-        v.rounds_ended = v.rounds_ended.max(round.saturating_sub(1));
+        v.rounds_ended += events
+            .iter()
+            .filter(|e| matches!(e, kappa_sim::Event::RoundEnded { .. }))
+            .count() as u64;
         if let Some(&published) = seen.by_tick.get(&t) {
             v.checked += 1;
-            if round > 1 {
+            if v.rounds_ended > 0 {
                 v.checked_after_round_1 += 1;
             }
             let replayed = world.state_hash();
@@ -206,7 +208,7 @@ mod tests {
             }
         }
         assert_eq!(world.round().number, 3, "two time limits ran out");
-        let after = hashes.iter().filter(|&&(t, _)| t > 7 * 60 + 60).count() as u64;
+        let after = hashes.iter().filter(|&&(t, _)| t > 2 * 60 + 60).count() as u64;
         let mut seen = SeenHashes::default();
         seen.add(&hashes);
         let v = verify(&rec.finish(), &seen);

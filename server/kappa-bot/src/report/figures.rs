@@ -179,13 +179,13 @@ pub struct ReplayFigures {
     pub verified: u64,
     /// Ticks re-run in all.
     pub ticks: u64,
-    /// Round boundaries the re-runs crossed, all matches.
+    /// Rounds that ended in the re-runs (`RoundEnded`), all matches.
     #[serde(default)]
     pub rounds_ended: u64,
-    /// The fewest round boundaries one match's re-run crossed (`None`: nothing re-run).
+    /// The fewest rounds that ended in one match's re-run (`None`: nothing re-run).
     #[serde(default)]
     pub rounds_ended_min: Option<u64>,
-    /// Hashes compared after a match's first round boundary.
+    /// Hashes compared after a match's first round ended.
     #[serde(default)]
     pub hashes_after_round_1: u64,
 }

@@ -94,7 +94,7 @@ impl Report {
         );
         let _ = writeln!(
             s,
-            "  rounds: {} boundaries re-run (fewest in a match {}), {} hashes checked after a match's first round; the bots saw RoundEnded {} times",
+            "  rounds: {} ended in the re-runs (fewest in a match {}), {} hashes checked after a match's first round ended; the bots saw RoundEnded {} times",
             self.replays.rounds_ended,
             self.replays
                 .rounds_ended_min
@@ -137,7 +137,7 @@ mod tests {
         r.bots.rounds_ended_seen = 32;
         let s = r.summary();
         assert!(
-            s.contains("rounds: 8 boundaries re-run (fewest in a match 2), 120 hashes checked after a match's first round; the bots saw RoundEnded 32 times"),
+            s.contains("rounds: 8 ended in the re-runs (fewest in a match 2), 120 hashes checked after a match's first round ended; the bots saw RoundEnded 32 times"),
             "{s}"
         );
     }

@@ -176,8 +176,7 @@ pub struct SoakArgs {
     /// Threshold: entity jumps.
     #[arg(long, default_value_t = 0)]
     pub max_jumps: u64,
-    /// Threshold: round boundaries every match's replay re-run must cross, at least (0: no
-    /// check).
+    /// Threshold: rounds that must end in every match's replay re-run, at least (0: no check).
     #[arg(long, default_value_t = 0)]
     pub min_rounds: u64,
 }

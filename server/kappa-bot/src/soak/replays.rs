@@ -1,6 +1,6 @@
 //! Desyncs: find every match's replay (the child's data directory, or `--replay-dir` after
 //! waiting up to `--replay-wait`), re-run them offline on up to two threads, and compare each
-//! with the `(tick, hash)` pairs its bots saw, counting the round boundaries each re-run crossed.
+//! with the `(tick, hash)` pairs its bots saw, counting the rounds that ended in each re-run.
 
 use std::path::PathBuf;
 

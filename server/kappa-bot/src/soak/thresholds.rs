@@ -61,7 +61,7 @@ pub(super) fn checks(
     ];
     if args.min_rounds > 0 {
         checks.push(Check::at_least(
-            "round boundaries re-run, fewest of a match (at least)",
+            "rounds ended in a match's re-run, fewest (at least)",
             verify_ok
                 .then_some(report.replays.rounds_ended_min)
                 .flatten()
