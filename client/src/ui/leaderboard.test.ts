@@ -8,7 +8,7 @@ describe('the lobby leaderboard line', () => {
       { name: 'bot 2', score: 300 },
       { name: 'ben', score: 20 },
     ];
-    expect(leadersText(leaders)).toBe('🏆 ann 1200 · bot 2 300 · ben 20');
+    expect(leadersText(leaders)).toBe('top: ann 1200 · bot 2 300 · ben 20');
     expect(leadersTitle(leaders)).toBe('round leaders: 1. ann, 1200 points; 2. bot 2, 300 points; 3. ben, 20 points');
   });
 
@@ -20,7 +20,7 @@ describe('the lobby leaderboard line', () => {
 
   it('shortens long names in the row but not in the title', () => {
     const long = 'abcdefghijklmnopqrstuvwx';
-    expect(leadersText([{ name: long, score: 1 }])).toBe('🏆 abcdefghijk… 1');
+    expect(leadersText([{ name: long, score: 1 }])).toBe('top: abcdefghijk… 1');
     expect(leadersTitle([{ name: long, score: 1 }])).toBe(`round leaders: 1. ${long}, 1 point`);
   });
 });

@@ -13,12 +13,12 @@ function short(name: string): string {
   return name.length > NAME_CHARS ? `${name.slice(0, NAME_CHARS - 1)}…` : name;
 }
 
-/** `🏆 ann 1200 · ben 300`, or '' while nobody scored this round (or an older server). */
+/** `top: ann 1200 · ben 300`, or '' while nobody scored this round (or an older server). */
 export function leadersText(leaders: readonly Leader[] | undefined): string {
   if (leaders === undefined || leaders.length === 0) {
     return '';
   }
-  return `🏆 ${leaders.map((l) => `${short(l.name)} ${l.score}`).join(' · ')}`;
+  return `top: ${leaders.map((l) => `${short(l.name)} ${l.score}`).join(' · ')}`;
 }
 
 /** `round leaders: 1. ann, 1200 points; 2. ben, 300 points`, or `no score yet this round`. */
