@@ -577,6 +577,11 @@ export class SceneBuilder {
     }
   }
 
+  /** The κ shown in panel `p` of the last frame (NaN if there is no such panel). */
+  panelKappa(p: number): number {
+    return p < this.panelProj.length / 3 ? (this.panelProj[3 * p] as number) : Number.NaN;
+  }
+
   /**
    * Where the sim pose `pose` is drawn in panel p of the last build (its first layer's image of
    * the body itself: no ghost or tiled copy), in framebuffer pixels from the panel's centre

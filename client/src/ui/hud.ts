@@ -160,23 +160,28 @@ export class Hud {
     const sim = surfaceOf(view.surface);
     this.popups.frame(scene, sim, rects, canvas, this.nowMs);
     const players = view.players();
+    const p = tagPanel(rects.length, (q) => scene.panelKappa(q), sim.kappa);
+    const r = rects[p] as PanelRect;
     let k = 0;
-    for (let p = 0; p < rects.length; p++) {
-      const r = rects[p] as PanelRect;
-      for (let i = 0; i < scene.entityCount; i++) {
-        const e = scene.entities[i];
-        if (e === undefined || e.kind !== 'ship' || !scene.screenOf(p, sim, e.pose, this.at)) continue;
-        const { x, y } = panelToCss(r, this.at, canvas.height, dpr, this.css);
-        const tag = this.tag(k++);
-        const name = players.find((q) => q.slot === e.slot)?.name ?? `player ${e.slot + 1}`;
-        if (tag.textContent !== name) tag.textContent = name;
+    for (let i = 0; i < scene.entityCount; i++) {
+      const e = scene.entities[i];
+      if (e === undefined || e.kind !== 'ship' || !scene.screenOf(p, sim, e.pose, this.at)) continue;
+      const { x, y } = panelToCss(r, this.at, canvas.height, dpr, this.css);
+      const tag = this.tag(k++);
+      const name = players.find((q) => q.slot === e.slot)?.name ?? `player ${e.slot + 1}`;
+      if (tag.textContent !== name) tag.textContent = name;
+      const slot = String(e.slot);
+      if (tag.dataset['slot'] !== slot) {
+        tag.dataset['slot'] = slot;
         tag.style.color = css(slotRgb(e.slot));
-        tag.style.transform = `translate(${(x + 10).toFixed(1)}px, ${(y + 8).toFixed(1)}px)`;
-        tag.dataset['slot'] = String(e.slot);
-        tag.hidden = false;
       }
+      tag.style.transform = `translate(${(x + 10).toFixed(1)}px, ${(y + 8).toFixed(1)}px)`;
+      if (tag.hidden) tag.hidden = false;
     }
-    for (let j = k; j < this.tags.length; j++) (this.tags[j] as HTMLDivElement).hidden = true;
+    for (let j = k; j < this.tags.length; j++) {
+      const t = this.tags[j] as HTMLDivElement;
+      if (!t.hidden) t.hidden = true;
+    }
   }
 
   /**
@@ -293,4 +298,17 @@ export class Hud {
       this.bannerEl.classList.add('hidden');
     }
   }
+}
+
+/**
+ * The one panel that carries the name tags: the panel showing the simulated curvature (in the
+ * split view the panel of the match's own geometry), else the first. One panel only: every tag is
+ * a composited layer, and on a software GPU (SwiftShader) each costs the compositor about
+ * 0.1–0.4 ms a frame, so three panels of tags cost the split view ~3 ms a frame (measured).
+ */
+export function tagPanel(panels: number, kappaOf: (p: number) => number, simKappa: number): number {
+  for (let p = 0; p < panels; p++) {
+    if (kappaOf(p) === simKappa) return p;
+  }
+  return 0;
 }
