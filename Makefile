@@ -10,7 +10,7 @@ TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: run replay deps test lint lint-ts wasm-check test-rust test-ts conformance codegen codegen-check vectors \
         vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check \
-        node-deps client-build help fuzz fuzz-smoke
+        node-deps client-build help fuzz fuzz-smoke wasm replay-vectors bench-replay
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -37,8 +37,30 @@ deps:
 node-deps:
 	@tools/ensure-deps.sh node
 
-client-build: node-deps
+client-build: node-deps wasm
 	$(NPM) run -s build -w client
+
+## The replay viewer's engine (server/kappa-replay-wasm) as WebAssembly, copied where Vite
+## serves it (client/public/, not committed). Profile `wasm`: release speed, LTO, no debug info.
+WASM_OUT := $(TARGET_DIR)/wasm32-unknown-unknown/wasm/kappa_replay_wasm.wasm
+wasm:
+	$(CARGO) build -q -p kappa-replay-wasm --lib --target wasm32-unknown-unknown --profile wasm
+	@mkdir -p client/public
+	cp $(WASM_OUT) client/public/kappa-replay.wasm
+	@echo "kappa-replay.wasm: $$(wc -c < client/public/kappa-replay.wasm) bytes, $$(gzip -9c client/public/kappa-replay.wasm | wc -c) gzipped"
+
+## Three bot matches (one per surface) recorded by the native kappa-sim and their hash every
+## second by the native re-run (kappa-replay-hashes): what the WASM engine's bit-exactness test
+## (client/src/replay/engine.node.test.ts) compares with.
+REPLAY_VECTORS := $(TARGET_DIR)/replay-vectors
+replay-vectors:
+	$(CARGO) build --release -q -p kappa-sim --bin kappa-sim
+	$(CARGO) build --release -q -p kappa-replay-wasm --bin kappa-replay-hashes
+	@mkdir -p $(REPLAY_VECTORS)
+	for s in torus elliptic genus2; do \
+	  $(TARGET_DIR)/release/kappa-sim run --surface $$s --seed 7 --ticks 3600 --bots 4 --record $(REPLAY_VECTORS)/$$s.kreplay > /dev/null || exit 1; \
+	done
+	$(TARGET_DIR)/release/kappa-replay-hashes $(REPLAY_VECTORS)/torus.kreplay $(REPLAY_VECTORS)/elliptic.kreplay $(REPLAY_VECTORS)/genus2.kreplay > $(REPLAY_VECTORS)/hashes.jsonl
 
 ## Every check, in the order that fails fastest.
 test: deps lint wasm-check codegen-check vectors-check test-rust test-ts conformance e2e fuzz-smoke compose-check soak
@@ -59,13 +81,14 @@ lint-ts: node-deps
 ## The simulation and the codec build for the browser (the replay viewer runs the sim there).
 wasm-check:
 	$(CARGO) build -q -p kappa-sim -p kappa-proto --target wasm32-unknown-unknown
+	$(CARGO) build -q -p kappa-replay-wasm --lib --target wasm32-unknown-unknown
 
 test-rust:
 	$(CARGO) test --workspace -q
 	$(CARGO) test -q -p kappa-server --features agones --test agones
 	bash tests/agones/validate.sh
 
-test-ts: node-deps
+test-ts: node-deps wasm replay-vectors
 	$(NPM) test -s -w client
 	$(NPM) test -s -w shared-proto/ts
 

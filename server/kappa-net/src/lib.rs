@@ -19,12 +19,15 @@
 //!   history, and encodes keyframes and deltas against any baseline in it.
 //! - [`assembler`] (receivers: bots, tests): [`Assembler`] applies snapshot parts to a baseline
 //!   table and checks the CRC ([`ApplyError`]).
+//! - [`messages`]: the match messages built from simulation values: [`messages::welcome`],
+//!   [`messages::wire_event`] (sim events → wire events), [`messages::events_messages`].
 //! - [`wire`]: the `Welcome`'s match data: [`wire_constants`] and [`shapes`].
 //!
 //! Binary: `kappa-net-vectors [--check] shared-proto/vectors/net.json` (feature `vectors`, on by
 //! default and off for the crates that depend on this one).
 
 pub mod assembler;
+pub mod messages;
 pub mod predict;
 pub mod publisher;
 pub mod quant;

@@ -42,6 +42,8 @@
 //! - `chart` (private): the chart circles of geodesic disks that the broad phase culls with.
 //! - [`replay`]: the binary replay format (`REPLAY.md`), [`replay::parse`] (never panics),
 //!   [`replay::Recorder`].
+//! - [`playback`]: [`Playback`], a replay re-run one step at a time (the viewer's and
+//!   [`Replay::play_with`]'s loop).
 //! - [`bot`]: deterministic built-in bots.
 //! - [`scenario`]: the standard benchmark match.
 //! - [`accuracy`]: the integrator accuracy table of §6.5.
@@ -62,6 +64,7 @@ pub mod entity;
 pub mod event;
 pub mod input;
 pub mod integrate;
+pub mod playback;
 mod reduce;
 pub mod replay;
 mod rng;
@@ -76,6 +79,7 @@ pub use entity::{EntityId, EntityKind, EntityView, PlayerView, RockSize};
 pub use event::{DestroyCause, Event, Killer};
 pub use input::{Buttons, Input, PlayerId};
 pub use integrate::Integrator;
+pub use playback::Playback;
 pub use replay::{Recorder, Replay, ReplayError};
 pub use round::{RoundEndReason, RoundPhase, RoundStats, RoundView};
 pub use world::{ConfigError, PlayerError, World};

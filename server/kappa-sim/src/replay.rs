@@ -498,47 +498,12 @@ impl Replay {
         &self,
         mut on_step: impl FnMut(&World, &[Event]),
     ) -> Result<World, ConfigError> {
-        let mut world = World::try_new(self.config, self.seed)?;
-        let mut held = [Buttons::NONE; MAX_PLAYERS as usize];
-        let mut inputs: Vec<Input> = Vec::with_capacity(MAX_PLAYERS as usize);
-        let mut next = 0;
-        let mut apply_until = |world: &mut World, next: &mut usize, tick: u64| {
-            while let Some(rec) = self.records.get(*next).filter(|r| r.tick <= tick) {
-                *next += 1;
-                // A hand-built replay may be inconsistent; the world refuses such changes
-                // deterministically, so they are skipped.
-                match rec.action {
-                    Action::Join(p) => {
-                        held[p.index()] = Buttons::NONE;
-                        let _ = world.join(p);
-                    }
-                    Action::Leave(p) => {
-                        held[p.index()] = Buttons::NONE;
-                        let _ = world.leave(p);
-                    }
-                    Action::Buttons(p, b) => held[p.index()] = b,
-                }
-            }
-            held
-        };
-        for tick in 0..self.ticks {
-            let now = apply_until(&mut world, &mut next, tick);
-            inputs.clear();
-            for (i, b) in now.iter().enumerate() {
-                if *b != Buttons::NONE {
-                    let player = PlayerId::new(i as u8).expect("index < MAX_PLAYERS");
-                    inputs.push(Input {
-                        tick,
-                        player,
-                        buttons: *b,
-                    });
-                }
-            }
-            world.step(&inputs);
-            on_step(&world, world.events());
+        let mut playback = crate::playback::Playback::start(self)?;
+        while playback.step(self).is_some() {
+            let world = playback.world();
+            on_step(world, world.events());
         }
-        apply_until(&mut world, &mut next, self.ticks);
-        Ok(world)
+        Ok(playback.into_world())
     }
 }
 

@@ -159,7 +159,6 @@ pub struct Game {
     results: Vec<kappa_proto::msg::Event>,
     /// Since when nobody is connected (`None`: someone is).
     empty_since: Option<Instant>,
-    wire_constants: Vec<f64>,
     /// The phase of the next spectator to join.
     next_phase: u64,
     /// The outboxes to release `k` ticks after a snapshot, `k` in `1..interval`: spectators
@@ -191,7 +190,6 @@ impl Game {
             pending_events: Vec::new(),
             results: Vec::new(),
             empty_since: Some(now),
-            wire_constants: kappa_net::wire_constants(),
             next_phase: 0,
             deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
         };

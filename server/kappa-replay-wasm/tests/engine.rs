@@ -1,0 +1,116 @@
+//! The engine against the replay tool's own re-run: the same hashes after stepping and after
+//! any seek, messages a spectator's decoder accepts, markers, and bad bytes refused.
+
+use kappa_geom::SurfaceKind;
+use kappa_proto::msg::ServerMsg;
+use kappa_replay_wasm::{CHECKPOINT_TICKS, Engine, MarkerKind};
+use kappa_sim::bot::Bot;
+use kappa_sim::config::TICKS_PER_SECOND;
+use kappa_sim::{MatchConfig, PlayerId, Recorder, World};
+
+/// A bot match of `ticks` ticks on `surface`, as bytes.
+fn record(surface: SurfaceKind, ticks: u64) -> Vec<u8> {
+    let mut world = World::new(MatchConfig::new(surface), 11);
+    let mut rec = Recorder::start(&world).expect("fresh");
+    let mut bots = Vec::new();
+    for i in 0..3 {
+        let id = PlayerId::new(i).expect("slot");
+        rec.join(&mut world, id).expect("free");
+        bots.push(Bot::new(id));
+    }
+    for _ in 0..ticks {
+        let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(&world)).collect();
+        rec.step(&mut world, &inputs);
+    }
+    rec.finish().to_bytes()
+}
+
+/// The hash after every second, by `Replay::play_with`.
+fn reference(bytes: &[u8]) -> Vec<(u64, u64)> {
+    let replay = kappa_sim::Replay::from_bytes(bytes).expect("valid");
+    let mut out = Vec::new();
+    replay
+        .play_with(|w, _| {
+            if w.tick().is_multiple_of(u64::from(TICKS_PER_SECOND)) {
+                out.push((w.tick(), w.state_hash()));
+            }
+        })
+        .expect("plays");
+    out
+}
+
+#[test]
+fn stepping_and_seeking_give_the_replay_tools_hashes_on_every_surface() {
+    for surface in SurfaceKind::ALL {
+        let bytes = record(surface, 1300);
+        let want = reference(&bytes);
+        let mut e = Engine::open(&bytes).expect("opens");
+        assert_eq!(e.ticks(), 1300);
+        assert_eq!(e.checkpoints(), 1300 / CHECKPOINT_TICKS as usize + 1);
+        for &(t, h) in &want {
+            e.step(t - e.tick());
+            assert_eq!((e.tick(), e.state_hash()), (t, h), "{surface} stepping");
+        }
+        // Seeks backwards and forwards, inside and on checkpoint boundaries.
+        for &(t, h) in want.iter().rev().chain(want.iter().step_by(3)) {
+            e.seek(t);
+            assert_eq!((e.tick(), e.state_hash()), (t, h), "{surface} seek");
+        }
+        e.seek(u64::MAX >> 40);
+        assert_eq!(e.tick(), 1300);
+        assert_eq!(e.step(10), 0, "nothing past the end");
+    }
+}
+
+#[test]
+fn the_messages_are_a_welcome_then_snapshots_and_events_a_spectator_decodes() {
+    let bytes = record(SurfaceKind::Torus, 600);
+    let mut e = Engine::open(&bytes).expect("opens");
+    let first = e.take_messages();
+    assert!(matches!(
+        ServerMsg::decode(&first[0]),
+        Ok(ServerMsg::Welcome(_))
+    ));
+    assert!(matches!(
+        ServerMsg::decode(&first[1]),
+        Ok(ServerMsg::Snapshot(_))
+    ));
+    let mut asm = kappa_net::Assembler::new(SurfaceKind::Torus, 2);
+    match ServerMsg::decode(&first[1]) {
+        Ok(ServerMsg::Snapshot(s)) => assert!(asm.push(&s).expect("a keyframe").is_some()),
+        other => panic!("not a snapshot: {other:?}"),
+    }
+    e.step(600);
+    let (mut snapshots, mut events) = (0, 0);
+    for m in e.take_messages() {
+        match ServerMsg::decode(&m).expect("decodes") {
+            ServerMsg::Snapshot(s) => {
+                snapshots += 1;
+                asm.push(&s).expect("applies to the previous table");
+            }
+            ServerMsg::Events { .. } => events += 1,
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+    assert_eq!(snapshots, 300, "one per interval of 2 ticks");
+    assert!(events > 0);
+    assert!(
+        e.markers().iter().any(|m| m.kind == MarkerKind::Wave),
+        "the first wave is on the timeline"
+    );
+}
+
+#[test]
+fn bad_bytes_are_refused_with_the_parsers_reason() {
+    let err = Engine::open(b"not a replay").expect_err("refused");
+    assert!(err.0.contains("not a kappa-sim replay"), "{}", err.0);
+    let mut bytes = record(SurfaceKind::Genus2, 60);
+    let n = bytes.len();
+    bytes[n - 1] ^= 1;
+    assert!(
+        Engine::open(&bytes)
+            .expect_err("corrupt")
+            .0
+            .contains("checksum")
+    );
+}
