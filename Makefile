@@ -150,7 +150,7 @@ fuzz-smoke:
 	tests/fuzz/run.sh
 
 ## Benchmarks (figures, never assertions).
-bench: bench-geom bench-sim bench-net bench-fanout bench-fps
+bench: bench-geom bench-sim bench-net bench-fanout bench-fps bench-replay
 
 bench-geom:
 	$(CARGO) bench -p kappa-geom --bench geom
@@ -163,3 +163,8 @@ bench-fanout:
 	$(CARGO) bench -p kappa-server --bench fanout
 bench-fps: client-build
 	$(NPM) run -s bench:fps -w client
+## The replay engine: re-simulation ticks/s natively, in Node and in Chromium (WASM), a 10-minute
+## match from the start, seeks, the .wasm's size (tests/e2e/bench-replay.mts).
+bench-replay: wasm
+	$(CARGO) build --release -q -p kappa-sim --bin kappa-sim
+	$(NPM) run -s bench:replay -w client

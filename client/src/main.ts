@@ -1,7 +1,7 @@
 /**
  * Kappa Arcade's entry point: parse the URL, put up the canvas, and show either the lobby (over
  * a local demo match), an offline demo match (`?demo=SURFACE`), or a live match
- * (`?match=ID&role=…&view=…`).
+ * (`?match=ID&role=…&view=…`), or a replay (`?replay=ID&t=…` or `?replay_url=…`; src/replay/).
  *
  * Demo extras for the bench and tests: `ships=`, `rocks=`, `bullets=` (counts), `seed=`.
  */
@@ -14,6 +14,7 @@ import { Lobby, savedName } from './ui/lobby';
 import { netAvailable, openConnection } from './ui/net';
 import { initialView } from './ui/settings';
 import { parseUrl } from './ui/url';
+import { fetchReplay, installReplayOpener, startViewer } from './replay/viewer';
 import './ui/style.css';
 
 function count(q: URLSearchParams, key: string, fallback: number, max: number): number {
@@ -50,11 +51,27 @@ async function start(): Promise<void> {
     app.setView(demo, null, initialView(url, app.store.value, url.demo), true, (bits) => demo.setButtons(bits));
     return;
   }
+  const replayId = url.replay ?? null;
+  const replayUrl = url.replayUrl ?? null;
+  if (replayId !== null || replayUrl !== null) {
+    app.setView(background, null, {}, true);
+    app.showStatus('Loading the replay…');
+    try {
+      const bytes = await fetchReplay(replayId, replayUrl);
+      const source = await startViewer(app, bytes, url.t ?? null);
+      app.setView(source.view, null, initialView(url, app.store.value, source.view.surface), true);
+      app.showStatus(null);
+    } catch (e) {
+      app.showStatus(`Could not open the replay: ${e instanceof Error ? e.message : String(e)}`);
+    }
+    return;
+  }
   if (url.match === null) {
     app.setView(background, null, { camera: 'domain', kappa: -1 }, false);
     new Lobby(root, (to) => {
       location.href = to;
     });
+    installReplayOpener(app, root);
     return;
   }
   // a live match

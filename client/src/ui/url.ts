@@ -1,7 +1,8 @@
 /**
  * Shareable URLs: `/?match=ID&role=player|spectator&view=torus|elliptic|genus2|split&kappa=…`
  * (plus `cam=domain|follow`, `proj=0…1`, `overlays=1`, `name=…`, and `demo=SURFACE` for the
- * offline demo match). Pure functions: parse and format, nothing else.
+ * offline demo match); a replay: `/?replay=ID&t=TICK` (or `replay_url=URL`, a file the page
+ * fetches), with the same view parameters. Pure functions: parse and format, nothing else.
  */
 
 import { SURFACE_KAPPA } from '../content.generated';
@@ -28,6 +29,12 @@ export interface UrlState {
   readonly name: string | null;
   /** Offline demo match on this surface. */
   readonly demo: SurfaceName | null;
+  /** A finished match's replay id (`GET /api/replays/{id}`). */
+  readonly replay?: string | null;
+  /** A replay file's URL (same origin or CORS-enabled). */
+  readonly replayUrl?: string | null;
+  /** The replay's tick to open at (`t=` ticks, or `t=12.5s` seconds). */
+  readonly t?: number | null;
 }
 
 function num(s: string | null, lo: number, hi: number): number | null {
@@ -45,6 +52,7 @@ export function parseUrl(search: string): UrlState {
   const cam = q.get('cam');
   const demo = q.get('demo');
   const match = q.get('match');
+  const replay = q.get('replay');
   return {
     match: match !== null && /^[A-Za-z0-9_-]{1,64}$/.test(match) ? match : null,
     role: q.get('role') === 'spectator' ? 'spectator' : 'player',
@@ -55,7 +63,19 @@ export function parseUrl(search: string): UrlState {
     overlays: q.get('overlays') === '1',
     name: q.get('name'),
     demo: demo !== null && isSurfaceName(demo) ? demo : null,
+    replay: replay !== null && /^[A-Za-z0-9_.-]{1,128}$/.test(replay) ? replay : null,
+    replayUrl: q.get('replay_url'),
+    t: replayTime(q.get('t')),
   };
+}
+
+/** `t=` as a tick: `600` ticks, or `10s` / `10.5s` seconds (60 ticks each); null if malformed. */
+export function replayTime(s: string | null): number | null {
+  if (s === null) return null;
+  const m = /^(\d+(?:\.\d+)?)(s?)$/.exec(s.trim());
+  if (m === null || m[1] === undefined) return null;
+  const v = Number(m[1]);
+  return Math.round(m[2] === 's' ? v * 60 : v);
 }
 
 /** The query string of a state (only what differs from the defaults). */
@@ -67,6 +87,15 @@ export function formatUrl(s: Partial<UrlState>): string {
   if (s.match !== undefined && s.match !== null) {
     q.set('match', s.match);
     q.set('role', s.role ?? 'player');
+  }
+  if (s.replay !== undefined && s.replay !== null) {
+    q.set('replay', s.replay);
+  }
+  if (s.replayUrl !== undefined && s.replayUrl !== null) {
+    q.set('replay_url', s.replayUrl);
+  }
+  if (s.t !== undefined && s.t !== null) {
+    q.set('t', String(Math.round(s.t)));
   }
   if (s.view !== undefined && s.view !== null) {
     q.set('view', s.view);

@@ -1,0 +1,138 @@
+/**
+ * The replay viewer, end to end: the native `kappa-sim` records a bot match and prints its final
+ * state hash (`kappa-sim replay FILE`); Debian's Chromium opens the file from the lobby, draws
+ * the match through the live pipeline, seeks to the end and shows the same final hash computed
+ * by the WebAssembly simulation, with the hash check's line; κ changes during playback; a `t=`
+ * link (`?replay_url=…&t=…&view=split`) opens at that tick in that view.
+ *
+ * Run with (repository root): make wasm && npm run build -w client && cargo build --release -p
+ * kappa-server -p kappa-sim && (cd client && node --import tsx --test ../tests/e2e/replay.spec.mts).
+ */
+
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import { mkdtempSync, readFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import path from 'node:path';
+import { test } from 'node:test';
+import type { Browser, Page } from 'playwright-core';
+import { ROOT, artifact, newPage, type Server, serverAndBrowser, waitForHook } from './config.mts';
+
+let server: Server;
+let browser: Browser;
+const errors: string[] = [];
+serverAndBrowser((s, b) => {
+  server = s;
+  browser = b;
+});
+
+const SIM = path.join(process.env['CARGO_TARGET_DIR'] ?? path.join(ROOT, 'target'), 'release/kappa-sim');
+const TICKS = 1800;
+
+/** A 30-second bot match on genus 2 and the final hash the native re-run prints. */
+function record(): { file: string; hash: string } {
+  const dir = mkdtempSync(path.join(tmpdir(), 'kappa-replay-e2e-'));
+  const file = path.join(dir, 'match.kreplay');
+  execFileSync(SIM, ['run', '--surface', 'genus2', '--seed', '5', '--ticks', String(TICKS), '--bots', '3', '--record', file]);
+  const out = execFileSync(SIM, ['replay', file], { encoding: 'utf8' });
+  const m = /hash ([0-9a-f]{16})/.exec(out);
+  assert.ok(m?.[1] !== undefined, `kappa-sim replay printed a hash: ${out}`);
+  return { file, hash: m[1] };
+}
+
+interface Shown {
+  tick: number;
+  hashTick: number;
+  hash: string;
+  verify: string;
+  verifyText: string;
+  ships: number;
+  kappa: number;
+  split: boolean;
+  displayTick: number;
+}
+
+async function shown(page: Page): Promise<Shown> {
+  return page.evaluate(() => {
+    const k = (window as unknown as { __kappa: { entities(): { kind: string }[]; view: { kappa: number; split: boolean } } }).__kappa;
+    const q = (id: string): HTMLElement => document.getElementById(id) as HTMLElement;
+    return {
+      tick: Number(q('replay-time').dataset['tick']),
+      hashTick: Number(q('replay-hash').dataset['tick']),
+      hash: q('replay-hash').dataset['hash'] ?? '',
+      verify: q('replay-verify').dataset['state'] ?? '',
+      verifyText: q('replay-verify').textContent ?? '',
+      ships: k.entities().filter((e) => e.kind === 'ship').length,
+      kappa: k.view.kappa,
+      split: k.view.split,
+      displayTick: Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']),
+    };
+  });
+}
+
+async function seek(page: Page, tick: number): Promise<void> {
+  await page.$eval(
+    '#replay-seek',
+    (e, t) => {
+      const input = e as HTMLInputElement;
+      input.value = String(t);
+      input.dispatchEvent(new Event('input'));
+    },
+    tick,
+  );
+}
+
+test('a replay opened from the lobby plays, seeks to the end with the native hash, and changes κ', async () => {
+  const { file, hash } = record();
+  const page = await newPage(browser, errors, 'viewer');
+  await page.goto(`${server.base}/`);
+  await page.waitForSelector('#replay-file');
+  await page.setInputFiles('#replay-file', file);
+  await page.waitForSelector('#replay-bar', { timeout: 20000 });
+  await waitForHook(page);
+  await page.waitForFunction(() => (window as unknown as { __kappa: { entities(): unknown[] } }).__kappa.entities().length > 0, undefined, { timeout: 10000 });
+  const start = await shown(page);
+  assert.equal(start.tick, 0);
+  assert.equal(start.ships, 3, 'three bots drawn at the start');
+  // v2 files carry no recorded hashes: the line says so rather than claiming a check
+  assert.ok(['verified', 'unchecked'].includes(start.verify), `hash check line: ${start.verifyText}`);
+
+  // play, then change κ while it plays
+  await page.click('#replay-play');
+  await page.waitForFunction(() => Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']) > 60, undefined, { timeout: 10000 });
+  await page.click('#view-torus');
+  const mid1 = await shown(page);
+  assert.equal(mid1.kappa, 0, 'the view shows κ = 0 while the replay plays');
+  await page.waitForFunction((t) => Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']) > t + 30, mid1.tick, { timeout: 10000 });
+  const mid2 = await shown(page);
+  assert.ok(mid2.ships >= 1, 'ships still drawn after the κ change');
+  await page.screenshot({ path: artifact('e2e-replay-torus-view.png') });
+
+  // seek to the end: the engine stands at the last tick with the native final hash
+  await page.click('#replay-play'); // pause
+  await seek(page, TICKS);
+  await page.waitForFunction((n) => Number((document.getElementById('replay-hash') as HTMLElement).dataset['tick']) === n, TICKS, { timeout: 10000 });
+  const end = await shown(page);
+  assert.equal(end.tick, TICKS);
+  assert.equal(end.hash, hash, 'the browser’s WASM re-run ends on kappa-sim replay’s hash');
+  assert.match(new URL(page.url()).search, new RegExp(`t=${TICKS}`), 'the URL carries t= after the seek');
+  await page.close();
+  assert.deepEqual(errors, []);
+});
+
+test('a t= link opens the replay at that tick in the linked view', async () => {
+  const { file } = record();
+  const bytes = readFileSync(file);
+  const page = await newPage(browser, errors, 'link');
+  await page.route('**/e2e-replay.kreplay', (r) => r.fulfill({ status: 200, contentType: 'application/octet-stream', body: bytes }));
+  await page.goto(`${server.base}/?replay_url=/e2e-replay.kreplay&t=15s&view=split`);
+  await page.waitForSelector('#replay-bar', { timeout: 20000 });
+  await waitForHook(page);
+  await page.waitForFunction(() => (window as unknown as { __kappa: { entities(): unknown[] } }).__kappa.entities().length > 0, undefined, { timeout: 10000 });
+  const s = await shown(page);
+  assert.equal(s.tick, 900, 't=15s is tick 900');
+  assert.equal(s.split, true, 'view=split is kept');
+  await page.screenshot({ path: artifact('e2e-replay-split-at-15s.png') });
+  await page.close();
+  assert.deepEqual(errors, []);
+});
