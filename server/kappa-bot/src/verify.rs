@@ -143,7 +143,7 @@ mod tests {
                 hashes.push((world.tick(), world.state_hash()));
             }
         }
-        (rec.finish(), hashes)
+        (rec.finish(&world), hashes)
     }
 
     #[test]

@@ -40,8 +40,10 @@
 //! - `collide` (private): the broad phase (per-side ghost candidates + chart grid) and the
 //!   naive all-pairs × all-images baseline; [`CollisionMode`] picks one.
 //! - `chart` (private): the chart circles of geodesic disks that the broad phase culls with.
-//! - [`replay`]: the binary replay format (`REPLAY.md`), [`replay::parse`] (never panics),
-//!   [`replay::Recorder`].
+//! - [`replay`]: the streamed binary replay format (`REPLAY.md`, v3: checksummed frames with
+//!   state hashes, parseable up to the last complete frame), [`replay::parse`] (never panics),
+//!   [`replay::Recorder`] (yields the bytes to append as the match runs), [`Replay::play`]
+//!   (checks every recorded hash).
 //! - [`bot`]: deterministic built-in bots.
 //! - [`scenario`]: the standard benchmark match.
 //! - [`accuracy`]: the integrator accuracy table of §6.5.

@@ -4,6 +4,8 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
+use kappa_sim::replay::HEADER_BYTES;
+
 fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_kappa-sim"))
 }
@@ -227,12 +229,19 @@ fn bad_files_fail_cleanly() {
         .expect("the binary runs");
     assert!(run.status.success());
     let bytes = std::fs::read(&good).expect("recorded");
-    let mut corrupt = bytes.clone();
-    let mid = corrupt.len() / 2;
-    corrupt[mid] ^= 0x55;
+    // The seed (the header's checksum fails) and the first frame (a checksum fails with
+    // frames after it): corrupt, not a torn last write.
+    let mut corrupt_header = bytes.clone();
+    corrupt_header[15] ^= 0x55;
+    let mut corrupt_frame = bytes.clone();
+    corrupt_frame[HEADER_BYTES + 6] ^= 0x55;
     let cases: Vec<(&str, Vec<u8>)> = vec![
-        ("truncated", bytes[..bytes.len() / 2].to_vec()),
-        ("corrupt", corrupt),
+        (
+            "truncated in the header",
+            bytes[..HEADER_BYTES - 1].to_vec(),
+        ),
+        ("corrupt header", corrupt_header),
+        ("corrupt frame", corrupt_frame),
         ("foreign", b"#!/bin/sh\necho hello\n".to_vec()),
         ("empty", Vec::new()),
     ];
@@ -254,4 +263,42 @@ fn bad_files_fail_cleanly() {
         .expect("runs");
     assert_clean_failure(&o, "missing file");
     let _ = std::fs::remove_file(&good);
+}
+
+/// A file cut in the middle (a crash's) re-runs up to its last complete frame, checks the
+/// hashes it has, and says "interrupted" on stderr.
+#[test]
+fn an_interrupted_file_replays_to_its_last_frame() {
+    let good = tmp("whole.ksr");
+    let run = bin()
+        .args([
+            "run",
+            "--surface",
+            "torus",
+            "--seed",
+            "3",
+            "--ticks",
+            "200",
+            "--bots",
+            "2",
+        ])
+        .arg("--record")
+        .arg(&good)
+        .output()
+        .expect("the binary runs");
+    assert!(run.status.success());
+    let bytes = std::fs::read(&good).expect("recorded");
+    let cut = tmp("cut.ksr");
+    std::fs::write(&cut, &bytes[..bytes.len() - 5]).expect("temp dir is writable");
+    let o = bin().arg("replay").arg(&cut).output().expect("runs");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    // 200 ticks: check frames at 60, 120 and 180; the torn end frame is left out.
+    assert!(
+        err.contains("interrupted replay, 180 ticks, 3 state hashes verified"),
+        "{err}"
+    );
+    assert!(last_line(&o).starts_with("hash "));
+    let _ = std::fs::remove_file(&good);
+    let _ = std::fs::remove_file(&cut);
 }

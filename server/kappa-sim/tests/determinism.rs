@@ -53,7 +53,8 @@ fn bot_match(kind: SurfaceKind, seed: u64, ticks: u64, pvp: bool) -> (Vec<u64>, 
             hashes.push(world.state_hash());
         }
     }
-    (hashes, world, rec.finish())
+    let replay = rec.finish(&world);
+    (hashes, world, replay)
 }
 
 #[test]
@@ -100,7 +101,7 @@ fn replay_records_leave_after_last_step() {
         rec.step(&mut world, &[]);
     }
     rec.leave(&mut world, pid(0)).expect("present");
-    let replay = Replay::from_bytes(&rec.finish().to_bytes()).expect("valid");
+    let replay = Replay::from_bytes(&rec.finish(&world).to_bytes()).expect("valid");
     let w = replay.play().expect("valid config");
     assert!(!w.has_player(pid(0)));
     assert_eq!(w.state_hash(), world.state_hash());

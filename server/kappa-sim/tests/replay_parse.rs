@@ -1,44 +1,26 @@
-//! The replay parser on hostile input: random bytes, every truncation, bit flips, foreign files
-//! and absurd sizes give typed errors and never a panic.
+//! The replay parser on hostile input: random bytes, every truncation (a prefix, never a torn
+//! frame), bit flips, foreign files and absurd sizes give typed errors or an interrupted
+//! prefix, never a panic.
 
 use kappa_geom::SurfaceKind;
 use kappa_sim::replay::{
-    Action, CHECKSUM_BYTES, FORMAT_VERSION, Field, HEADER_BYTES, MAGIC, Record, parse,
+    Action, CHECKSUM_BYTES, FORMAT_VERSION, FRAME_CHECK, FRAME_END, Field, HEADER_BYTES,
+    Inconsistency, MAGIC, Record, parse, parse_prefix,
 };
 use kappa_sim::{Buttons, MatchConfig, PlayerId, Replay, ReplayError};
 use proptest::prelude::*;
+use xxhash_rust::xxh3::xxh3_64;
 
 fn pid(n: u8) -> PlayerId {
     PlayerId::new(n).expect("test ids are < MAX_PLAYERS")
 }
 
+fn rec(tick: u64, action: Action) -> Record {
+    Record { tick, action }
+}
+
+/// A hand-built replay with made-up hashes (the parser does not re-run; `play` would refuse it).
 fn sample() -> Replay {
-    let mut records = vec![
-        Record {
-            tick: 0,
-            action: Action::Join(pid(0)),
-        },
-        Record {
-            tick: 0,
-            action: Action::Join(pid(7)),
-        },
-        Record {
-            tick: 3,
-            action: Action::Buttons(pid(0), Buttons::THRUST | Buttons::LEFT),
-        },
-        Record {
-            tick: 200,
-            action: Action::Buttons(pid(7), Buttons::FIRE),
-        },
-        Record {
-            tick: 1000,
-            action: Action::Leave(pid(0)),
-        },
-    ];
-    records.push(Record {
-        tick: 5000,
-        action: Action::Buttons(pid(7), Buttons::NONE),
-    });
     Replay {
         config: MatchConfig {
             pvp: true,
@@ -46,8 +28,36 @@ fn sample() -> Replay {
         },
         seed: 0x0123_4567_89ab_cdef,
         ticks: 6000,
-        records,
+        records: vec![
+            rec(0, Action::Join(pid(0))),
+            rec(0, Action::Join(pid(7))),
+            rec(3, Action::Buttons(pid(0), Buttons::THRUST | Buttons::LEFT)),
+            rec(200, Action::Buttons(pid(7), Buttons::FIRE)),
+            rec(1000, Action::Leave(pid(0))),
+            rec(5000, Action::Buttons(pid(7), Buttons::NONE)),
+            rec(6000, Action::Leave(pid(7))),
+        ],
+        hashes: vec![(60, 1), (1000, 2), (1060, 3), (5000, 4), (6000, 5)],
+        complete: true,
     }
+}
+
+/// One frame with a valid length and checksum around `body` (kind, tick, hash, records).
+fn frame(body: &[u8]) -> Vec<u8> {
+    let mut f = (body.len() as u32).to_le_bytes().to_vec();
+    f.extend_from_slice(body);
+    let sum = xxh3_64(&f);
+    f.extend_from_slice(&sum.to_le_bytes());
+    f
+}
+
+/// The sample's header followed by `frames`.
+fn with_frames(frames: &[Vec<u8>]) -> Vec<u8> {
+    let mut b = sample().to_bytes()[..HEADER_BYTES].to_vec();
+    for f in frames {
+        b.extend_from_slice(f);
+    }
+    b
 }
 
 #[test]
@@ -56,9 +66,26 @@ fn round_trip_and_layout() {
     let bytes = r.to_bytes();
     assert_eq!(&bytes[..8], &MAGIC);
     assert_eq!(u16::from_le_bytes([bytes[8], bytes[9]]), FORMAT_VERSION);
-    // Header, varints 6000 (2 bytes) and 6 (1), records 2+2+3+4+3+4, checksum.
-    assert_eq!(bytes.len(), HEADER_BYTES + 3 + 18 + CHECKSUM_BYTES);
-    assert_eq!(parse(&bytes), Ok(r));
+    // The first frame: length, kind, tick 60 (1 byte), hash, 3 records (2+2+3 bytes).
+    let first = u32::from_le_bytes(bytes[HEADER_BYTES..HEADER_BYTES + 4].try_into().unwrap());
+    assert_eq!(first, 1 + 1 + 8 + 1 + 7);
+    assert_eq!(bytes[HEADER_BYTES + 4], FRAME_CHECK);
+    assert_eq!(parse(&bytes), Ok(r.clone()));
+    // The frames: 5, each length + checksum + kind + hash + count + tick.
+    let records = 2 + 2 + 3 + 4 + 3 + 4 + 3;
+    let ticks = 1 + 2 + 2 + 2 + 2;
+    assert_eq!(
+        bytes.len(),
+        HEADER_BYTES + 5 * (4 + 8 + 1 + 8 + 1) + ticks + records
+    );
+    let mut open = r;
+    open.complete = false;
+    open.ticks = 5000;
+    open.hashes.pop();
+    open.records.retain(|r| r.tick < 5000);
+    let open_bytes = open.to_bytes();
+    assert_eq!(parse(&open_bytes), Ok(open));
+    assert!(bytes.starts_with(&open_bytes[..open_bytes.len() - 20]));
 }
 
 #[test]
@@ -67,9 +94,16 @@ fn typed_errors() {
     assert_eq!(parse(b""), Err(ReplayError::Truncated { offset: 0 }));
     assert_eq!(parse(b"PK\x03\x04zipfile"), Err(ReplayError::NotAReplay));
     assert_eq!(parse(b"{\"json\": true}"), Err(ReplayError::NotAReplay));
-    let mut newer = bytes.clone();
-    newer[8] = 3;
-    assert_eq!(parse(&newer), Err(ReplayError::UnsupportedVersion(3)));
+    for v in [2u16, 4] {
+        let mut other = bytes.clone();
+        other[8..10].copy_from_slice(&v.to_le_bytes());
+        assert_eq!(parse(&other), Err(ReplayError::UnsupportedVersion(v)));
+    }
+    let msg = ReplayError::UnsupportedVersion(2).to_string();
+    assert!(
+        msg.contains("version 2") && msg.contains("reads version 3"),
+        "{msg}"
+    );
     let mut bad_surface = bytes.clone();
     bad_surface[10] = 9;
     assert_eq!(
@@ -80,54 +114,115 @@ fn typed_errors() {
         })
     );
     let mut corrupt = bytes.clone();
-    corrupt[15] ^= 0x40; // inside the seed: structurally fine, checksum catches it
-    assert!(matches!(parse(&corrupt), Err(ReplayError::Checksum { .. })));
+    corrupt[15] ^= 0x40; // inside the seed: structurally fine, the header checksum catches it
+    assert!(matches!(
+        parse(&corrupt),
+        Err(ReplayError::Checksum { offset: 0, .. })
+    ));
+    let mut corrupt = bytes.clone();
+    corrupt[HEADER_BYTES + 7] ^= 0x01; // the first frame's hash, frames follow: corrupt
+    assert!(matches!(
+        parse(&corrupt),
+        Err(ReplayError::Checksum {
+            offset: HEADER_BYTES,
+            ..
+        })
+    ));
     let mut long = bytes.clone();
     long.push(0);
-    assert!(matches!(
+    assert_eq!(
         parse(&long),
-        Err(ReplayError::TrailingBytes { .. })
-    ));
-    // Absurd sizes: a huge tick count and a huge record count, in a tiny file.
-    let mut absurd = bytes[..HEADER_BYTES].to_vec();
-    absurd.extend_from_slice(&[0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0x01]);
-    assert!(matches!(
-        parse(&absurd),
-        Err(ReplayError::BadField {
-            field: Field::Ticks,
-            ..
+        Err(ReplayError::TrailingBytes {
+            offset: bytes.len()
         })
-    ));
-    let mut absurd = bytes[..HEADER_BYTES].to_vec();
-    absurd.extend_from_slice(&[0x01, 0xff, 0xff, 0xff, 0xff, 0x0f]);
-    absurd.extend_from_slice(&[0; 16]);
-    assert!(matches!(
-        parse(&absurd),
-        Err(ReplayError::BadField {
-            field: Field::RecordCount,
-            ..
-        })
-    ));
-    // A non-canonical varint (0 written in two bytes).
-    let mut absurd = bytes[..HEADER_BYTES].to_vec();
-    absurd.extend_from_slice(&[0x80, 0x00]);
-    assert!(matches!(
-        parse(&absurd),
-        Err(ReplayError::BadField {
-            field: Field::Varint,
-            ..
-        })
-    ));
-    // An 11-byte varint.
-    let mut absurd = bytes[..HEADER_BYTES].to_vec();
-    absurd.extend_from_slice(&[0x80; 11]);
-    assert!(matches!(
-        parse(&absurd),
-        Err(ReplayError::BadField {
-            field: Field::Varint,
-            ..
-        })
-    ));
+    );
+    // Checksummed frames with bad content.
+    let h = [0u8; 8];
+    let body = |kind: u8, tick: &[u8], rest: &[u8]| {
+        let mut b = vec![kind];
+        b.extend_from_slice(tick);
+        b.extend_from_slice(&h);
+        b.extend_from_slice(rest);
+        b
+    };
+    let cases: Vec<(Vec<u8>, ReplayError)> = vec![
+        (
+            frame(&body(9, &[1], &[0])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES + 4,
+                field: Field::FrameKind,
+            },
+        ),
+        (
+            // A tick past 24 h.
+            frame(&body(FRAME_CHECK, &[0xff, 0xff, 0xff, 0xff, 0x0f], &[0])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES + 5,
+                field: Field::Ticks,
+            },
+        ),
+        (
+            // A check frame at tick 0.
+            frame(&body(FRAME_CHECK, &[0], &[0])),
+            ReplayError::Inconsistent {
+                offset: HEADER_BYTES,
+                index: 0,
+                what: Inconsistency::FrameTick,
+            },
+        ),
+        (
+            // 2 ticks cannot hold 200 records.
+            frame(&body(FRAME_CHECK, &[1], &[0xc8, 0x01])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES + 14,
+                field: Field::RecordCount,
+            },
+        ),
+        (
+            // A count of one record, with no record.
+            frame(&body(FRAME_CHECK, &[1], &[1])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES,
+                field: Field::FrameLength,
+            },
+        ),
+        (
+            // A record at the check frame's own tick.
+            frame(&body(FRAME_CHECK, &[1], &[1, 1, 0])),
+            ReplayError::Inconsistent {
+                offset: HEADER_BYTES + 15,
+                index: 0,
+                what: Inconsistency::OutsideFrame,
+            },
+        ),
+        (
+            // Bytes after the records, inside the frame.
+            frame(&body(FRAME_END, &[1], &[0, 0])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES,
+                field: Field::FrameLength,
+            },
+        ),
+        (
+            // A non-canonical varint (0 in two bytes) as the tick.
+            frame(&body(FRAME_END, &[0x80, 0x00], &[0])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES + 5,
+                field: Field::Varint,
+            },
+        ),
+        (
+            // An 11-byte varint.
+            frame(&body(FRAME_END, &[0x80; 11], &[0])),
+            ReplayError::BadField {
+                offset: HEADER_BYTES + 5,
+                field: Field::Varint,
+            },
+        ),
+    ];
+    for (f, want) in cases {
+        assert_eq!(parse(&with_frames(&[f])), Err(want));
+    }
     // Every error has a message.
     assert!(!ReplayError::NotAReplay.to_string().is_empty());
 }
@@ -146,29 +241,46 @@ fn version_1_is_refused_clearly() {
     );
 }
 
+/// Any cut parses to the replay of the complete frames before it: a prefix of the records and
+/// hashes, interrupted, encoding back to exactly the bytes it covers.
 #[test]
-fn every_truncation_is_an_error() {
-    let bytes = sample().to_bytes();
+fn every_truncation_is_a_prefix() {
+    let full = sample();
+    let bytes = full.to_bytes();
     for n in 0..bytes.len() {
-        let e = parse(&bytes[..n]).expect_err("a strict prefix is not a replay");
-        assert!(
-            matches!(
-                e,
-                ReplayError::Truncated { .. } | ReplayError::Checksum { .. }
-            ),
-            "prefix {n}: {e:?}"
-        );
+        let got = parse_prefix(&bytes[..n]);
+        if n < HEADER_BYTES {
+            assert!(
+                matches!(got, Err(ReplayError::Truncated { .. })),
+                "prefix {n}: {got:?}"
+            );
+            continue;
+        }
+        let (r, covered) = got.unwrap_or_else(|e| panic!("prefix {n}: {e}"));
+        assert!(!r.complete, "prefix {n}");
+        assert!(covered <= n && covered >= HEADER_BYTES);
+        assert!(full.hashes.starts_with(&r.hashes), "prefix {n}");
+        assert!(full.records.starts_with(&r.records), "prefix {n}");
+        assert_eq!(r.ticks, r.hashes.last().map_or(0, |h| h.0));
+        assert_eq!(r.to_bytes(), &bytes[..covered], "prefix {n}");
     }
 }
 
+/// A flip is an error, or (in the last frame, which then looks torn) an interrupted prefix.
 #[test]
-fn every_single_bit_flip_is_an_error() {
-    let bytes = sample().to_bytes();
+fn every_single_bit_flip_is_caught() {
+    let full = sample();
+    let bytes = full.to_bytes();
     for i in 0..bytes.len() {
         for bit in 0..8 {
             let mut b = bytes.clone();
             b[i] ^= 1 << bit;
-            assert!(parse(&b).is_err(), "flip {i}.{bit} went unnoticed");
+            if let Ok(r) = parse(&b) {
+                assert!(
+                    !r.complete && full.hashes.starts_with(&r.hashes),
+                    "flip {i}.{bit} went unnoticed"
+                );
+            }
         }
     }
 }
@@ -176,31 +288,33 @@ fn every_single_bit_flip_is_an_error() {
 #[test]
 fn inconsistent_records_are_rejected() {
     let mut r = sample();
-    r.records.insert(
-        1,
-        Record {
-            tick: 0,
-            action: Action::Join(pid(0)),
-        },
-    );
+    r.records.insert(1, rec(0, Action::Join(pid(0))));
     assert!(matches!(
         parse(&r.to_bytes()),
-        Err(ReplayError::Inconsistent { .. })
+        Err(ReplayError::Inconsistent {
+            what: Inconsistency::JoinTwice,
+            ..
+        })
     ));
     let mut r = sample();
-    r.records.push(Record {
-        tick: 5500,
-        action: Action::Buttons(pid(0), Buttons::FIRE),
-    });
+    r.records
+        .insert(5, rec(1500, Action::Buttons(pid(0), Buttons::FIRE)));
     assert!(matches!(
         parse(&r.to_bytes()),
-        Err(ReplayError::Inconsistent { .. })
+        Err(ReplayError::Inconsistent {
+            what: Inconsistency::AbsentPlayer,
+            ..
+        })
     ));
+    // Hashes out of order.
     let mut r = sample();
-    r.ticks = 10;
+    r.hashes.swap(1, 2);
     assert!(matches!(
         parse(&r.to_bytes()),
-        Err(ReplayError::Inconsistent { .. })
+        Err(ReplayError::Inconsistent {
+            what: Inconsistency::FrameTick,
+            ..
+        })
     ));
 }
 
@@ -213,28 +327,35 @@ proptest! {
     }
 
     #[test]
-    fn random_bytes_after_a_valid_header_never_panic(
+    fn random_frames_after_a_valid_header_never_panic(
         tail in proptest::collection::vec(any::<u8>(), 0..256),
+        sealed in any::<bool>(),
     ) {
-        let mut data = sample().to_bytes()[..HEADER_BYTES].to_vec();
-        data.extend_from_slice(&tail);
-        prop_assert!(parse(&data).is_err() || data.len() >= HEADER_BYTES + 2 + CHECKSUM_BYTES);
+        // Raw, or sealed as one frame with a valid length and checksum (so the content is
+        // what is tested).
+        let data = if sealed { with_frames(&[frame(&tail)]) } else { with_frames(&[tail]) };
+        if let Ok((r, covered)) = parse_prefix(&data) {
+            prop_assert_eq!(r.to_bytes(), &data[..covered]);
+        }
     }
 
     #[test]
     fn accepted_bytes_encode_back_identically(
         edits in proptest::collection::vec((any::<usize>(), any::<u8>()), 0..4),
     ) {
-        let mut data = sample().to_bytes();
+        // Edit the first frame's content, re-seal it, keep the rest.
+        let bytes = sample().to_bytes();
+        let len = u32::from_le_bytes(bytes[HEADER_BYTES..HEADER_BYTES + 4].try_into().unwrap())
+            as usize;
+        let mut body = bytes[HEADER_BYTES + 4..HEADER_BYTES + 4 + len].to_vec();
         for (i, b) in edits {
-            let n = data.len() - CHECKSUM_BYTES;
-            data[i % n] = b;
+            let n = body.len();
+            body[i % n] = b;
         }
-        // Re-seal the checksum so that structural edits are what is tested.
-        let n = data.len() - CHECKSUM_BYTES;
-        let sum = xxhash_rust::xxh3::xxh3_64(&data[..n]);
-        data[n..].copy_from_slice(&sum.to_le_bytes());
-        if let Ok(r) = parse(&data) {
+        let mut data = with_frames(&[frame(&body)]);
+        data.extend_from_slice(&bytes[HEADER_BYTES + 4 + len + CHECKSUM_BYTES..]);
+        if let Ok((r, covered)) = parse_prefix(&data) {
+            prop_assert_eq!(covered, data.len());
             prop_assert_eq!(r.to_bytes(), data);
         }
     }
@@ -258,6 +379,8 @@ proptest! {
     fn valid_replays_round_trip(
         seed in any::<u64>(),
         ops in proptest::collection::vec((0u64..300, 0u8..16, 0u8..16), 0..64),
+        every in 1u64..400,
+        complete in any::<bool>(),
     ) {
         let mut present = [false; 16];
         let mut tick = 0;
@@ -274,13 +397,23 @@ proptest! {
             } else {
                 Action::Buttons(player, Buttons::from_bits_truncate(b))
             };
-            records.push(Record { tick, action });
+            records.push(rec(tick, action));
+        }
+        let ticks = tick + 1;
+        let mut hashes: Vec<(u64, u64)> = (1..=ticks / every).map(|k| (k * every, k ^ seed)).collect();
+        if complete {
+            hashes.push((ticks, seed));
+        } else {
+            let last = hashes.last().map_or(0, |h| h.0);
+            records.retain(|r| r.tick < last);
         }
         let r = Replay {
             config: MatchConfig::new(SurfaceKind::Torus),
             seed,
-            ticks: tick + 1,
+            ticks: if complete { ticks } else { hashes.last().map_or(0, |h| h.0) },
             records,
+            hashes,
+            complete,
         };
         prop_assert_eq!(parse(&r.to_bytes()), Ok(r));
     }

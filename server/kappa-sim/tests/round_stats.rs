@@ -175,7 +175,7 @@ fn replay_re_runs_across_round_boundaries() {
         }
         assert!(w.round().number >= 4, "{kind}: round {:?}", w.round());
         assert!(joined_in_results && left);
-        let replay = Replay::from_bytes(&rec.finish().to_bytes()).expect("valid");
+        let replay = Replay::from_bytes(&rec.finish(&w).to_bytes()).expect("valid");
         let (mut replayed_events, mut replayed_hashes) = (Vec::new(), Vec::new());
         let end = replay
             .play_with(|w, e| {

@@ -325,7 +325,7 @@ impl Game {
             "{}-{}-{}.kreplay",
             self.settings.id, self.settings.config.surface, self.settings.seed
         ));
-        let replay = self.recorder.finish().to_bytes();
+        let replay = self.recorder.finish(&self.world).to_bytes();
         Ending {
             path,
             replay,

@@ -1,13 +1,15 @@
 //! `kappa-sim`: run a bot match (optionally recording it) or re-run a replay; both print a
 //! summary (the field, the rounds ended so far, each player's round stats) and
-//! `hash <hex>` (the final [`World::state_hash`]) as their last line.
+//! `hash <hex>` (the final [`World::state_hash`]) as their last line. `replay` checks every
+//! state hash the file recorded and fails at the first tick that differs; it re-runs an
+//! interrupted file (a crash's) up to its last complete frame and says so on stderr.
 //!
 //! Run with (from the repository root)
 //! ```text
 //! cargo run --release -p kappa-sim -- run --surface genus2 --seed 7 --ticks 3600 --bots 4 --record /tmp/m.ksr
 //! cargo run --release -p kappa-sim -- replay /tmp/m.ksr
 //! ```
-//! Exit status: 0 on success, 1 for an unreadable or invalid replay or a failed write, 2 for
+//! Exit status: 0 on success, 1 for an unreadable, invalid or diverging replay or a failed write, 2 for
 //! bad arguments (from clap).
 
 use std::path::PathBuf;
@@ -66,7 +68,7 @@ enum Command {
         #[arg(long)]
         record: Option<PathBuf>,
     },
-    /// Re-run a replay file and print its final state hash.
+    /// Re-run a replay file, check its recorded state hashes, and print its final state hash.
     Replay {
         /// The replay file.
         file: PathBuf,
@@ -162,7 +164,7 @@ fn main() -> ExitCode {
                 rec.step(&mut world, &inputs);
             }
             if let Some(path) = record
-                && let Err(e) = std::fs::write(&path, rec.finish().to_bytes())
+                && let Err(e) = std::fs::write(&path, rec.finish(&world).to_bytes())
             {
                 eprintln!("kappa-sim: cannot write {}: {e}", path.display());
                 return ExitCode::FAILURE;
@@ -187,6 +189,18 @@ fn main() -> ExitCode {
             };
             match replay.play() {
                 Ok(world) => {
+                    // On stderr, so that stdout is the run's own summary, line for line.
+                    eprintln!(
+                        "kappa-sim: {}: {} replay, {} ticks, {} state hashes verified",
+                        file.display(),
+                        if replay.complete {
+                            "complete"
+                        } else {
+                            "interrupted"
+                        },
+                        replay.ticks,
+                        replay.hashes.len()
+                    );
                     summary(&world);
                     ExitCode::SUCCESS
                 }

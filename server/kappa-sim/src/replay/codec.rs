@@ -1,0 +1,459 @@
+//! The byte format of `REPLAY.md` (version 3): the header, the frames (check and end) and the
+//! records in them. [`FrameWriter`] encodes (for [`super::Recorder`]'s stream and
+//! [`super::Replay::to_bytes`] alike, so both give the same bytes); [`parse_prefix`] decodes,
+//! never panicking, stopping at a torn last frame.
+
+use kappa_geom::SurfaceKind;
+use xxhash_rust::xxh3::xxh3_64;
+
+use super::error::{Field, Inconsistency, ReplayError};
+use super::{
+    Action, CHECKSUM_BYTES, FORMAT_VERSION, FRAME_CHECK, FRAME_END, HEADER_BYTES, MAGIC,
+    MAX_FRAME_BYTES, MAX_REPLAY_TICKS, Record, Replay,
+};
+use crate::config::{MAX_LIVES, MAX_PLAYERS, MatchConfig};
+use crate::input::{Buttons, PlayerId};
+use crate::integrate::Integrator;
+
+const FLAG_PVP: u8 = 1;
+const FLAG_FRIENDLY_FIRE: u8 = 2;
+const FLAG_WAVES: u8 = 4;
+
+const OP_JOIN: u8 = 0;
+const OP_LEAVE: u8 = 1;
+const OP_BUTTONS: u8 = 2;
+
+/// The smallest record: one tick-delta byte and one op byte.
+const MIN_RECORD_BYTES: usize = 2;
+/// The length prefix of a frame.
+const LENGTH_BYTES: usize = 4;
+
+/// Little-endian and LEB128 helpers over a byte slice, with typed errors (the only place the
+/// format's byte order is read).
+struct Reader<'a> {
+    data: &'a [u8],
+    pos: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn bytes(&mut self, n: usize) -> Result<&'a [u8], ReplayError> {
+        let end = self
+            .pos
+            .checked_add(n)
+            .filter(|&e| e <= self.data.len())
+            .ok_or(ReplayError::Truncated { offset: self.pos })?;
+        let s = &self.data[self.pos..end];
+        self.pos = end;
+        Ok(s)
+    }
+
+    fn u8(&mut self) -> Result<u8, ReplayError> {
+        Ok(self.bytes(1)?[0])
+    }
+
+    fn u16(&mut self) -> Result<u16, ReplayError> {
+        let b = self.bytes(2)?;
+        Ok(u16::from_le_bytes([b[0], b[1]]))
+    }
+
+    fn u32(&mut self) -> Result<u32, ReplayError> {
+        let b = self.bytes(4)?;
+        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    }
+
+    fn u64(&mut self) -> Result<u64, ReplayError> {
+        let b = self.bytes(8)?;
+        let mut a = [0u8; 8];
+        a.copy_from_slice(b);
+        Ok(u64::from_le_bytes(a))
+    }
+
+    /// LEB128, at most 10 bytes, no bits past 64, shortest form only.
+    fn varint(&mut self) -> Result<u64, ReplayError> {
+        let start = self.pos;
+        let bad = ReplayError::BadField {
+            offset: start,
+            field: Field::Varint,
+        };
+        let mut v = 0u64;
+        for i in 0..10 {
+            let b = self
+                .u8()
+                .map_err(|_| ReplayError::Truncated { offset: start })?;
+            if i == 9 && b > 1 {
+                return Err(bad);
+            }
+            v |= u64::from(b & 0x7f) << (7 * i);
+            if b & 0x80 == 0 {
+                // Canonical only (no trailing zero groups), so each replay has one encoding.
+                return if i > 0 && b == 0 { Err(bad) } else { Ok(v) };
+            }
+        }
+        Err(bad)
+    }
+
+    fn remaining(&self) -> usize {
+        self.data.len() - self.pos
+    }
+}
+
+fn put_varint(out: &mut Vec<u8>, mut v: u64) {
+    loop {
+        let b = (v & 0x7f) as u8;
+        v >>= 7;
+        if v == 0 {
+            out.push(b);
+            return;
+        }
+        out.push(b | 0x80);
+    }
+}
+
+/// The header: the fixed fields and their checksum.
+pub(super) fn put_header(out: &mut Vec<u8>, config: &MatchConfig, seed: u64) {
+    let start = out.len();
+    out.extend_from_slice(&MAGIC);
+    out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    out.push(config.surface.code());
+    let flag = |on, bit| if on { bit } else { 0 };
+    out.push(
+        flag(config.pvp, FLAG_PVP)
+            | flag(config.friendly_fire, FLAG_FRIENDLY_FIRE)
+            | flag(config.waves, FLAG_WAVES),
+    );
+    out.push(config.lives);
+    out.push(config.free_motion.code());
+    out.extend_from_slice(&seed.to_le_bytes());
+    out.extend_from_slice(&config.round_ticks.to_le_bytes());
+    out.extend_from_slice(&config.score_limit.to_le_bytes());
+    let sum = xxh3_64(&out[start..]);
+    out.extend_from_slice(&sum.to_le_bytes());
+}
+
+/// Encodes frames; remembers the last record's tick, since record ticks are deltas across the
+/// whole file.
+#[derive(Clone, Debug, Default)]
+pub(super) struct FrameWriter {
+    last_record_tick: u64,
+}
+
+impl FrameWriter {
+    /// Append one frame of `kind` (check or end) at `tick` with `hash` and `records`.
+    pub(super) fn frame(
+        &mut self,
+        out: &mut Vec<u8>,
+        kind: u8,
+        tick: u64,
+        hash: u64,
+        records: &[Record],
+    ) {
+        let start = out.len();
+        out.extend_from_slice(&[0; LENGTH_BYTES]);
+        out.push(kind);
+        put_varint(out, tick);
+        out.extend_from_slice(&hash.to_le_bytes());
+        put_varint(out, records.len() as u64);
+        for rec in records {
+            put_varint(out, rec.tick.saturating_sub(self.last_record_tick));
+            self.last_record_tick = rec.tick;
+            match rec.action {
+                Action::Join(p) => out.push(OP_JOIN << 6 | p.get()),
+                Action::Leave(p) => out.push(OP_LEAVE << 6 | p.get()),
+                Action::Buttons(p, b) => {
+                    out.push(OP_BUTTONS << 6 | p.get());
+                    out.push(b.bits());
+                }
+            }
+        }
+        // A frame is a few kB at most (one second of at most 16 players); a hand-built replay
+        // with a longer one is refused by the reader as a bad frame length.
+        let len = u32::try_from(out.len() - start - LENGTH_BYTES).unwrap_or(u32::MAX);
+        out[start..start + LENGTH_BYTES].copy_from_slice(&len.to_le_bytes());
+        let sum = xxh3_64(&out[start..]);
+        out.extend_from_slice(&sum.to_le_bytes());
+    }
+}
+
+/// The whole file of `replay` (see [`Replay::to_bytes`]).
+pub(super) fn encode(replay: &Replay) -> Vec<u8> {
+    let mut out = Vec::with_capacity(HEADER_BYTES + 3 * replay.records.len() + 64);
+    put_header(&mut out, &replay.config, replay.seed);
+    let (checks, end) = match (replay.complete, replay.hashes.split_last()) {
+        (true, Some((last, rest))) => (rest, Some(last.1)),
+        (true, None) => (&[][..], Some(0)),
+        (false, _) => (&replay.hashes[..], None),
+    };
+    let mut w = FrameWriter::default();
+    let mut next = 0;
+    for &(tick, hash) in checks {
+        let n = replay.records[next..].partition_point(|r| r.tick < tick);
+        w.frame(
+            &mut out,
+            FRAME_CHECK,
+            tick,
+            hash,
+            &replay.records[next..next + n],
+        );
+        next += n;
+    }
+    if let Some(hash) = end {
+        w.frame(
+            &mut out,
+            FRAME_END,
+            replay.ticks,
+            hash,
+            &replay.records[next..],
+        );
+    }
+    out
+}
+
+/// What [`parse_frames`] carries from frame to frame.
+struct Frames {
+    records: Vec<Record>,
+    hashes: Vec<(u64, u64)>,
+    present: [bool; MAX_PLAYERS as usize],
+    /// The last record's tick (record ticks are deltas from it).
+    record_tick: u64,
+    /// The last frame's tick.
+    frame_tick: u64,
+    complete: bool,
+}
+
+/// Parse a replay file up to its last complete frame: the replay and how many bytes of the
+/// input it covers (all of them but a torn last frame). Never panics; allocates at most in
+/// proportion to the input.
+///
+/// # Errors
+/// As [`super::parse`].
+pub fn parse_prefix(data: &[u8]) -> Result<(Replay, usize), ReplayError> {
+    let n = data.len().min(MAGIC.len());
+    if data[..n] != MAGIC[..n] {
+        return Err(ReplayError::NotAReplay);
+    }
+    let mut r = Reader { data, pos: 0 };
+    r.bytes(MAGIC.len())?;
+    let version = r.u16()?;
+    if version != FORMAT_VERSION {
+        return Err(ReplayError::UnsupportedVersion(version));
+    }
+    let (config, seed) = header_fields(&mut r)?;
+    let stored = r.u64()?;
+    let computed = xxh3_64(&data[..HEADER_BYTES - CHECKSUM_BYTES]);
+    if stored != computed {
+        return Err(ReplayError::Checksum {
+            offset: 0,
+            stored,
+            computed,
+        });
+    }
+    let mut st = Frames {
+        records: Vec::new(),
+        hashes: Vec::new(),
+        present: [false; MAX_PLAYERS as usize],
+        record_tick: 0,
+        frame_tick: 0,
+        complete: false,
+    };
+    while r.remaining() > 0 && !st.complete {
+        let start = r.pos;
+        // A frame that the file ends inside of, or whose checksum fails where the file ends,
+        // is a torn last write: the replay stops before it.
+        let Ok(len) = r.u32() else {
+            r.pos = start;
+            break;
+        };
+        let Some(end) = usize::try_from(len)
+            .ok()
+            .and_then(|l| l.checked_add(LENGTH_BYTES + CHECKSUM_BYTES))
+            .and_then(|l| start.checked_add(l))
+            .filter(|&e| e <= data.len())
+        else {
+            r.pos = start;
+            break;
+        };
+        let body_end = end - CHECKSUM_BYTES;
+        let mut sum = [0u8; CHECKSUM_BYTES];
+        sum.copy_from_slice(&data[body_end..end]);
+        let stored = u64::from_le_bytes(sum);
+        let computed = xxh3_64(&data[start..body_end]);
+        if stored != computed {
+            if end == data.len() {
+                r.pos = start;
+                break;
+            }
+            return Err(ReplayError::Checksum {
+                offset: start,
+                stored,
+                computed,
+            });
+        }
+        if len > MAX_FRAME_BYTES {
+            return Err(ReplayError::BadField {
+                offset: start,
+                field: Field::FrameLength,
+            });
+        }
+        let mut body = Reader {
+            data: &data[..body_end],
+            pos: r.pos,
+        };
+        parse_frame(&mut body, start, &mut st).map_err(|e| match e {
+            // Checksummed but shorter than its content: a bad length, not a torn file.
+            ReplayError::Truncated { .. } => ReplayError::BadField {
+                offset: start,
+                field: Field::FrameLength,
+            },
+            e => e,
+        })?;
+        if body.remaining() != 0 {
+            return Err(ReplayError::BadField {
+                offset: start,
+                field: Field::FrameLength,
+            });
+        }
+        r.pos = end;
+    }
+    if st.complete && r.remaining() > 0 {
+        return Err(ReplayError::TrailingBytes { offset: r.pos });
+    }
+    let covered = r.pos;
+    Ok((
+        Replay {
+            config,
+            seed,
+            ticks: st.frame_tick,
+            records: st.records,
+            hashes: st.hashes,
+            complete: st.complete,
+        },
+        covered,
+    ))
+}
+
+/// The header after the version, up to its checksum.
+fn header_fields(r: &mut Reader<'_>) -> Result<(MatchConfig, u64), ReplayError> {
+    let bad = |offset, field| ReplayError::BadField { offset, field };
+    let at = r.pos;
+    let surface = SurfaceKind::from_code(r.u8()?).ok_or(bad(at, Field::Surface))?;
+    let at = r.pos;
+    let flags = r.u8()?;
+    if flags & !(FLAG_PVP | FLAG_FRIENDLY_FIRE | FLAG_WAVES) != 0 {
+        return Err(bad(at, Field::Flags));
+    }
+    let at = r.pos;
+    let lives = r.u8()?;
+    if !(1..=MAX_LIVES).contains(&lives) {
+        return Err(bad(at, Field::Lives));
+    }
+    let at = r.pos;
+    let free_motion = Integrator::from_code(r.u8()?).ok_or(bad(at, Field::Integrator))?;
+    let seed = r.u64()?;
+    let round_ticks = r.u32()?;
+    let score_limit = r.u32()?;
+    let config = MatchConfig {
+        surface,
+        pvp: flags & FLAG_PVP != 0,
+        friendly_fire: flags & FLAG_FRIENDLY_FIRE != 0,
+        lives,
+        waves: flags & FLAG_WAVES != 0,
+        free_motion,
+        round_ticks,
+        score_limit,
+    };
+    Ok((config, seed))
+}
+
+/// One checksummed frame's content (`r` ends where its checksum starts).
+fn parse_frame(r: &mut Reader<'_>, start: usize, st: &mut Frames) -> Result<(), ReplayError> {
+    let bad = |offset, field| ReplayError::BadField { offset, field };
+    let at = r.pos;
+    let kind = r.u8()?;
+    if kind != FRAME_CHECK && kind != FRAME_END {
+        return Err(bad(at, Field::FrameKind));
+    }
+    let at = r.pos;
+    let tick = r.varint()?;
+    if tick > MAX_REPLAY_TICKS {
+        return Err(bad(at, Field::Ticks));
+    }
+    let first = st.records.len();
+    let in_order = if kind == FRAME_CHECK {
+        tick > st.frame_tick
+    } else {
+        tick >= st.frame_tick
+    };
+    if !in_order {
+        return Err(ReplayError::Inconsistent {
+            offset: start,
+            index: first,
+            what: Inconsistency::FrameTick,
+        });
+    }
+    let hash = r.u64()?;
+    let at = r.pos;
+    let count = r.varint()?;
+    // At most a join, a leave and a buttons change per player and tick of the span.
+    let most = (tick - st.frame_tick + 1) * 3 * u64::from(MAX_PLAYERS);
+    if count > most {
+        return Err(bad(at, Field::RecordCount));
+    }
+    // Never allocate more than the bytes left can hold.
+    let count = usize::try_from(count)
+        .ok()
+        .filter(|&c| c <= r.remaining() / MIN_RECORD_BYTES)
+        .ok_or(ReplayError::Truncated { offset: at })?;
+    st.records.reserve(count);
+    // Records of a check frame apply before the steps of its span, so they precede its tick;
+    // an end frame also holds those after the last step (its tick).
+    let last = if kind == FRAME_CHECK { tick - 1 } else { tick };
+    for index in first..first + count {
+        let rec_start = r.pos;
+        let inconsistent = |what| ReplayError::Inconsistent {
+            offset: rec_start,
+            index,
+            what,
+        };
+        let delta = r.varint()?;
+        let t = st
+            .record_tick
+            .checked_add(delta)
+            .filter(|t| (st.frame_tick..=last).contains(t))
+            .ok_or(inconsistent(Inconsistency::OutsideFrame))?;
+        st.record_tick = t;
+        let at = r.pos;
+        let op = r.u8()?;
+        let player = PlayerId::new(op & 0x3f).ok_or(bad(at, Field::Player))?;
+        let here = &mut st.present[player.index()];
+        let action = match op >> 6 {
+            OP_JOIN => {
+                if *here {
+                    return Err(inconsistent(Inconsistency::JoinTwice));
+                }
+                *here = true;
+                Action::Join(player)
+            }
+            OP_LEAVE => {
+                if !*here {
+                    return Err(inconsistent(Inconsistency::AbsentPlayer));
+                }
+                *here = false;
+                Action::Leave(player)
+            }
+            OP_BUTTONS => {
+                let at = r.pos;
+                let b = Buttons::from_bits(r.u8()?).ok_or(bad(at, Field::Buttons))?;
+                if !*here {
+                    return Err(inconsistent(Inconsistency::AbsentPlayer));
+                }
+                Action::Buttons(player, b)
+            }
+            _ => return Err(bad(at, Field::Op)),
+        };
+        st.records.push(Record { tick: t, action });
+    }
+    st.hashes.push((tick, hash));
+    st.frame_tick = tick;
+    st.complete = kind == FRAME_END;
+    Ok(())
+}
