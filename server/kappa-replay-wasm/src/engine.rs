@@ -74,8 +74,11 @@ pub struct Engine {
     checkpoints: Vec<Playback>,
     markers: Vec<Marker>,
     verification: Verification,
-    /// `(tick, hash after that many steps)` as the server recorded them, tick order.
+    /// `(tick, hash after that many steps)` as the server recorded them, tick order, without
+    /// a complete replay's final hash (checked after the records past the last step).
     recorded: Vec<(u64, u64)>,
+    /// A complete replay's final hash.
+    final_hash: Option<u64>,
     publisher: Publisher,
     interval: u64,
     /// The snapshot tick last encoded since the open or seek (`None`: the next is a keyframe).
@@ -99,7 +102,10 @@ impl Engine {
     pub fn open(bytes: &[u8]) -> Result<Self, OpenError> {
         let replay = parse(bytes).map_err(|e| OpenError(e.to_string()))?;
         let start = Playback::start(&replay).map_err(|e| OpenError(e.to_string()))?;
-        let recorded = recorded_hashes(&replay);
+        let (recorded, final_hash) = match (replay.complete, replay.hashes.split_last()) {
+            (true, Some((last, rest))) => (rest.to_vec(), Some(last.1)),
+            _ => (replay.hashes.clone(), None),
+        };
         let interval = u64::from(TICKS_PER_SECOND / u32::from(DEFAULT_SNAPSHOT_RATE));
         let mut engine = Self {
             publisher: Publisher::new(replay.config.surface, interval),
@@ -108,6 +114,7 @@ impl Engine {
             markers: Vec::new(),
             verification: Verification::default(),
             recorded,
+            final_hash,
             interval,
             baseline: None,
             pending: Vec::new(),
@@ -142,6 +149,12 @@ impl Engine {
             let at = tick + 1;
             self.markers
                 .extend(events.iter().filter_map(|e| marker(at, e)));
+        }
+        if let Some(h) = self.final_hash {
+            self.verification.checks += 1;
+            if h != p.world().state_hash() && self.verification.first_mismatch.is_none() {
+                self.verification.first_mismatch = Some(p.world().tick());
+            }
         }
     }
 
@@ -288,11 +301,6 @@ impl Engine {
     pub fn checkpoints(&self) -> usize {
         self.checkpoints.len()
     }
-}
-
-/// The hashes the replay recorded (format v3; none in v2 files).
-fn recorded_hashes(_replay: &Replay) -> Vec<(u64, u64)> {
-    Vec::new()
 }
 
 fn marker(tick: u64, e: &Event) -> Option<Marker> {

@@ -22,7 +22,7 @@ fn record(surface: SurfaceKind, ticks: u64) -> Vec<u8> {
         let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(&world)).collect();
         rec.step(&mut world, &inputs);
     }
-    rec.finish().to_bytes()
+    rec.finish(&world).to_bytes()
 }
 
 /// The hash after every second, by `Replay::play_with`.
@@ -101,16 +101,38 @@ fn the_messages_are_a_welcome_then_snapshots_and_events_a_spectator_decodes() {
 }
 
 #[test]
+fn the_recorded_hashes_are_checked_and_a_changed_input_is_found_at_its_tick() {
+    let bytes = record(SurfaceKind::Elliptic, 1000);
+    let e = Engine::open(&bytes).expect("opens");
+    let v = e.verification();
+    // one a second and the end frame
+    assert_eq!((v.checks, v.first_mismatch), (1000 / 60 + 1, None));
+    // the same file with one buttons change moved: the hashes after it differ
+    let mut replay = kappa_sim::Replay::from_bytes(&bytes).expect("valid");
+    let at = replay
+        .records
+        .iter()
+        .position(|r| r.tick > 300 && matches!(r.action, kappa_sim::replay::Action::Buttons(..)))
+        .expect("a buttons change after 5 s");
+    let tick = replay.records[at].tick;
+    replay.records.remove(at);
+    let e = Engine::open(&replay.to_bytes()).expect("opens");
+    let first = e.verification().first_mismatch.expect("found");
+    assert!(
+        first > tick && first <= tick + 60,
+        "{first} within a second after {tick}"
+    );
+}
+
+#[test]
 fn bad_bytes_are_refused_with_the_parsers_reason() {
-    let err = Engine::open(b"not a replay").expect_err("refused");
+    let err = Engine::open(b"not a replay").err().expect("refused");
     assert!(err.0.contains("not a kappa-sim replay"), "{}", err.0);
     let mut bytes = record(SurfaceKind::Genus2, 60);
-    let n = bytes.len();
-    bytes[n - 1] ^= 1;
-    assert!(
-        Engine::open(&bytes)
-            .expect_err("corrupt")
-            .0
-            .contains("checksum")
-    );
+    // the surface code (after the magic and the version)
+    bytes[10] = 9;
+    let err = Engine::open(&bytes)
+        .err()
+        .expect("a bad surface code is refused");
+    assert!(err.0.contains("surface"), "{}", err.0);
 }
