@@ -94,8 +94,9 @@ test('a replay opened from the lobby plays, seeks to the end with the native has
   const start = await shown(page);
   assert.equal(start.tick, 0);
   assert.equal(start.ships, 3, 'three bots drawn at the start');
-  // v2 files carry no recorded hashes: the line says so rather than claiming a check
-  assert.ok(['verified', 'unchecked'].includes(start.verify), `hash check line: ${start.verifyText}`);
+  // the file's recorded hashes (one a second and the end frame), checked by the WASM scan
+  assert.equal(start.verify, 'verified', start.verifyText);
+  assert.equal(start.verifyText, `verified: identical to the server (${TICKS / 60 + 1} checks)`);
 
   // play, then change κ while it plays
   await page.click('#replay-play');

@@ -52,6 +52,9 @@ describe('the WASM replay engine', () => {
       const r = m.open(need(resolve(ROOT, v.file), 'replay-vectors'));
       expect(r.ticks).toBe(v.ticks);
       expect(r.info.surface).toBe(v.surface);
+      // the file's own recorded hashes (one a second and the end), checked by the WASM scan
+      expect(r.info.checks).toBe(v.ticks / 60 + 1);
+      expect(r.info.firstMismatch).toBeNull();
       let mismatches = 0;
       for (const [tick, hash] of v.hashes) {
         r.run(tick - r.tick);

@@ -29,6 +29,8 @@ const HASHED_PREFIX: &str = "/assets/";
 
 /// The Content-Security-Policy for a request addressed to `host` (its `Host` header): the
 /// WebSocket origin is the page's own host (`'self'` does not cover `ws:` in every browser).
+/// `'wasm-unsafe-eval'` lets the page compile WebAssembly (the replay viewer's engine, served
+/// from `'self'`) and nothing else: JavaScript `eval` stays refused.
 #[must_use]
 pub fn content_security_policy(host: Option<&str>) -> String {
     let ws = host
@@ -40,7 +42,7 @@ pub fn content_security_policy(host: Option<&str>) -> String {
         .map(|h| format!(" ws://{h} wss://{h}"))
         .unwrap_or_default();
     format!(
-        "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data:; \
+        "default-src 'self'; script-src 'self' 'wasm-unsafe-eval'; style-src 'self'; img-src 'self' data:; \
          connect-src 'self'{ws}; object-src 'none'; base-uri 'none'; form-action 'self'; \
          frame-ancestors 'none'"
     )
@@ -122,7 +124,8 @@ mod tests {
             "{p}"
         );
         assert!(
-            p.contains("script-src 'self';") && !p.contains("unsafe"),
+            p.contains("script-src 'self' 'wasm-unsafe-eval';")
+                && !p.replace("'wasm-unsafe-eval'", "").contains("unsafe"),
             "{p}"
         );
         let bad = content_security_policy(Some("x; script-src *"));
