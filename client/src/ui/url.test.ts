@@ -1,6 +1,6 @@
 import { describe, expect, it } from 'vitest';
 import { buttonsFromGamepad, buttonsFromKeys } from './input';
-import { formatUrl, geometryLabel, parseJoinInput, parseUrl, shownKappa } from './url';
+import { formatUrl, geometryLabel, parseJoinInput, parseUrl, replayTime, shownKappa } from './url';
 
 describe('shareable URLs', () => {
   it('parses a match link with a view', () => {
@@ -18,6 +18,17 @@ describe('shareable URLs', () => {
     expect(url).toBe('/?match=m1&role=spectator&view=genus2&cam=domain&name=eve');
     expect(parseUrl(url.slice(1))).toMatchObject({ match: 'm1', role: 'spectator', view: 'genus2', name: 'eve' });
     expect(formatUrl({})).toBe('/');
+  });
+
+  it('a replay link carries its id or file URL and the moment, in ticks or seconds', () => {
+    expect(parseUrl('?replay=m1-genus2-7&t=900&view=split')).toMatchObject({ replay: 'm1-genus2-7', t: 900, view: 'split' });
+    expect(parseUrl('?replay_url=/x.kreplay&t=12.5s')).toMatchObject({ replay: null, replayUrl: '/x.kreplay', t: 750 });
+    expect(parseUrl('?replay=../etc&t=-3')).toMatchObject({ replay: null, t: null });
+    expect(replayTime('10s')).toBe(600);
+    expect(replayTime('abc')).toBeNull();
+    const url = formatUrl({ replay: 'r1', t: 120.4, view: 'torus' });
+    expect(url).toBe('/?replay=r1&t=120&view=torus');
+    expect(parseUrl(url.slice(1))).toMatchObject({ replay: 'r1', t: 120, view: 'torus' });
   });
 
   it('the shown κ: explicit κ, else the named view, else the sim surface', () => {
