@@ -53,19 +53,22 @@ interface Shown {
 }
 
 async function shown(page: Page): Promise<Shown> {
+  // no named inner functions: tsx would wrap them in a helper the page lacks
   return page.evaluate(() => {
     const k = (window as unknown as { __kappa: { entities(): { kind: string }[]; view: { kappa: number; split: boolean } } }).__kappa;
-    const q = (id: string): HTMLElement => document.getElementById(id) as HTMLElement;
+    const time = document.getElementById('replay-time') as HTMLElement;
+    const hash = document.getElementById('replay-hash') as HTMLElement;
+    const verify = document.getElementById('replay-verify') as HTMLElement;
     return {
-      tick: Number(q('replay-time').dataset['tick']),
-      hashTick: Number(q('replay-hash').dataset['tick']),
-      hash: q('replay-hash').dataset['hash'] ?? '',
-      verify: q('replay-verify').dataset['state'] ?? '',
-      verifyText: q('replay-verify').textContent ?? '',
+      tick: Number(time.dataset['tick']),
+      hashTick: Number(hash.dataset['tick']),
+      hash: hash.dataset['hash'] ?? '',
+      verify: verify.dataset['state'] ?? '',
+      verifyText: verify.textContent ?? '',
       ships: k.entities().filter((e) => e.kind === 'ship').length,
       kappa: k.view.kappa,
       split: k.view.split,
-      displayTick: Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']),
+      displayTick: Number(time.dataset['tick']),
     };
   });
 }
@@ -91,9 +94,13 @@ test('a replay opened from the lobby plays, seeks to the end with the native has
   await page.waitForSelector('#replay-bar', { timeout: 20000 });
   await waitForHook(page);
   await page.waitForFunction(() => (window as unknown as { __kappa: { entities(): unknown[] } }).__kappa.entities().length > 0, undefined, { timeout: 10000 });
+  await page.waitForSelector('#replay-time[data-tick]');
+  await page.waitForFunction(() => (window as unknown as { __kappa: { inMatch: boolean } }).__kappa.inMatch, undefined, { timeout: 10000 });
+  // two frames drawn from the replay's view (the lobby's demo had four ships)
+  await page.evaluate(() => new Promise<void>((r) => requestAnimationFrame(() => requestAnimationFrame(() => r()))));
   const start = await shown(page);
   assert.equal(start.tick, 0);
-  assert.equal(start.ships, 3, 'three bots drawn at the start');
+  assert.equal(start.ships, 0, 'tick 0 is before the bots’ ships spawn (their joins apply at the first step)');
   // the file's recorded hashes (one a second and the end frame), checked by the WASM scan
   assert.equal(start.verify, 'verified', start.verifyText);
   assert.equal(start.verifyText, `verified: identical to the server (${TICKS / 60 + 1} checks)`);
@@ -104,6 +111,7 @@ test('a replay opened from the lobby plays, seeks to the end with the native has
   await page.click('#view-torus');
   const mid1 = await shown(page);
   assert.equal(mid1.kappa, 0, 'the view shows κ = 0 while the replay plays');
+  assert.ok(mid1.ships >= 1 && mid1.ships <= 3, `the bots’ ships are drawn (${mid1.ships})`);
   await page.waitForFunction((t) => Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']) > t + 30, mid1.tick, { timeout: 10000 });
   const mid2 = await shown(page);
   assert.ok(mid2.ships >= 1, 'ships still drawn after the κ change');

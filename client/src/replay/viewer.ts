@@ -144,6 +144,7 @@ class Bar {
       requestAnimationFrame(frame);
     };
     requestAnimationFrame(frame);
+    this.show();
     this.updateUrl();
   }
 
