@@ -75,17 +75,17 @@ describe('the WASM replay engine', () => {
     expect(checks).toBeGreaterThanOrEqual(3 * 60);
   });
 
-  it('queues a Welcome and a keyframe, then events and snapshots a spectator decodes', async () => {
+  it('queues a Welcome, a roster and a keyframe, then events, rosters and snapshots a spectator decodes', async () => {
     const m = await engine();
     const v = vectors()[0];
     if (v === undefined) throw new Error('no vectors');
     const r = m.open(need(resolve(ROOT, v.file), 'replay-vectors'));
     const first = r.messages().map((b) => decodeServerMsg(b).type);
-    expect(first.slice(0, 2)).toEqual(['Welcome', 'Snapshot']);
+    expect(first).toEqual(['Welcome', 'Roster', 'Snapshot']);
     r.step(120);
     const types = r.messages().map((b) => decodeServerMsg(b).type);
     expect(types.filter((t) => t === 'Snapshot').length).toBe(60);
-    expect(new Set(types)).toEqual(new Set(['Snapshot', 'Events']));
+    expect(new Set(types)).toEqual(new Set(['Snapshot', 'Events', 'Roster']));
     expect(r.info.markers.some((mk) => mk.kind === 'wave')).toBe(true);
     expect(r.info.checkpointTicks).toBe(300);
     r.close();

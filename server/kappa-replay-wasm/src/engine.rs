@@ -2,14 +2,16 @@
 //! [`Playback`] checkpoint every [`CHECKPOINT_TICKS`], the timeline's [`Marker`]s and the check
 //! of every hash the replay recorded. Afterwards it steps and seeks (from the checkpoint at or
 //! before the target: at most one interval re-simulated) and queues what a spectator of the
-//! live match would have received: a `Welcome` and a keyframe after an open or a seek, then per
-//! snapshot interval the `Events` of its ticks and a `Snapshot` delta, encoded by
+//! live match would have received: a `Welcome`, a `Roster` and a keyframe after an open or a
+//! seek, then per snapshot interval the `Events` of its ticks (and a `Roster` when players
+//! joined or left) and a `Snapshot` delta, encoded by
 //! `kappa_net::messages` and `kappa_net::Publisher` as the server encodes them.
 
 use kappa_net::Publisher;
 use kappa_net::messages::{WelcomeFor, events_messages, welcome, wire_event};
 use kappa_proto::consts::DEFAULT_SNAPSHOT_RATE;
-use kappa_proto::msg::{self, Role};
+use kappa_proto::list::List;
+use kappa_proto::msg::{self, Role, RosterEntry, ServerMsg};
 use kappa_sim::config::{MAX_PLAYERS, TICKS_PER_SECOND};
 use kappa_sim::replay::parse;
 use kappa_sim::{Buttons, Event, Playback, Replay};
@@ -87,6 +89,8 @@ pub struct Engine {
     pending: Vec<msg::Event>,
     /// Encoded messages not yet taken, in order.
     queue: Vec<Vec<u8>>,
+    /// The players changed since the last `Roster` (sent with the next snapshot).
+    roster_dirty: bool,
 }
 
 /// Why a replay cannot be opened.
@@ -119,6 +123,7 @@ impl Engine {
             baseline: None,
             pending: Vec::new(),
             queue: Vec::new(),
+            roster_dirty: false,
             replay,
         };
         engine.scan(start);
@@ -178,6 +183,7 @@ impl Engine {
         if let Ok(m) = welcome(&self.replay.config, &w) {
             self.queue.push(m);
         }
+        self.roster_dirty = true;
         self.snapshot();
     }
 
@@ -188,6 +194,9 @@ impl Engine {
             self.queue.extend(parts);
         }
         self.pending.clear();
+        if std::mem::take(&mut self.roster_dirty) {
+            self.queue.extend(self.roster());
+        }
         let held: [Buttons; MAX_PLAYERS as usize] = *self.playback.held();
         self.publisher.publish(tick, self.playback.world(), &held);
         // The state hash rides on one snapshot a second, as on the server.
@@ -200,6 +209,31 @@ impl Engine {
         self.baseline = Some(tick);
     }
 
+    /// The `Roster` of the players in the world now ("player N": replays hold no names), every
+    /// one connected, no spectators.
+    fn roster(&self) -> Option<Vec<u8>> {
+        let names: Vec<(u8, String)> = self
+            .playback
+            .world()
+            .players()
+            .map(|p| (p.id.get(), format!("player {}", p.id.get() + 1)))
+            .collect();
+        let entries: Vec<RosterEntry<'_>> = names
+            .iter()
+            .map(|(slot, name)| RosterEntry {
+                slot: *slot,
+                connected: true,
+                name,
+            })
+            .collect();
+        ServerMsg::Roster {
+            spectators: 0,
+            players: List::from_slice(&entries),
+        }
+        .encode_vec()
+        .ok()
+    }
+
     /// Step up to `n` ticks (fewer at the end of the replay), queueing the messages of every
     /// snapshot tick passed. Returns the ticks stepped.
     pub fn step(&mut self, n: u64) -> u64 {
@@ -208,8 +242,12 @@ impl Engine {
             let Some(events) = self.playback.step(&self.replay) else {
                 break;
             };
+            let joins = events
+                .iter()
+                .any(|e| matches!(e, Event::PlayerJoined { .. } | Event::PlayerLeft { .. }));
             let wire: Vec<msg::Event> = events.iter().filter_map(wire_event).collect();
             self.pending.extend(wire);
+            self.roster_dirty |= joins;
             done += 1;
             if self.playback.world().tick().is_multiple_of(self.interval) {
                 self.snapshot();

@@ -73,15 +73,15 @@ fn the_messages_are_a_welcome_then_snapshots_and_events_a_spectator_decodes() {
     ));
     assert!(matches!(
         ServerMsg::decode(&first[1]),
-        Ok(ServerMsg::Snapshot(_))
+        Ok(ServerMsg::Roster { .. })
     ));
     let mut asm = kappa_net::Assembler::new(SurfaceKind::Torus, 2);
-    match ServerMsg::decode(&first[1]) {
+    match ServerMsg::decode(&first[2]) {
         Ok(ServerMsg::Snapshot(s)) => assert!(asm.push(&s).expect("a keyframe").is_some()),
         other => panic!("not a snapshot: {other:?}"),
     }
     e.step(600);
-    let (mut snapshots, mut events) = (0, 0);
+    let (mut snapshots, mut events, mut rosters) = (0, 0, Vec::new());
     for m in e.take_messages() {
         match ServerMsg::decode(&m).expect("decodes") {
             ServerMsg::Snapshot(s) => {
@@ -89,11 +89,13 @@ fn the_messages_are_a_welcome_then_snapshots_and_events_a_spectator_decodes() {
                 asm.push(&s).expect("applies to the previous table");
             }
             ServerMsg::Events { .. } => events += 1,
+            ServerMsg::Roster { players, .. } => rosters.push(players.iter().count()),
             other => panic!("unexpected {other:?}"),
         }
     }
     assert_eq!(snapshots, 300, "one per interval of 2 ticks");
     assert!(events > 0);
+    assert_eq!(rosters, [3], "one roster when the three bots joined");
     assert!(
         e.markers().iter().any(|m| m.kind == MarkerKind::Wave),
         "the first wave is on the timeline"
@@ -124,15 +126,21 @@ fn the_recorded_hashes_are_checked_and_a_changed_input_is_found_at_its_tick() {
     );
 }
 
+/// The error of bytes the engine must refuse (an `Engine` is too large to print).
+fn refused(bytes: &[u8]) -> kappa_replay_wasm::engine::OpenError {
+    match Engine::open(bytes) {
+        Ok(_) => panic!("accepted {} bytes it should refuse", bytes.len()),
+        Err(e) => e,
+    }
+}
+
 #[test]
 fn bad_bytes_are_refused_with_the_parsers_reason() {
-    let err = Engine::open(b"not a replay").err().expect("refused");
+    let err = refused(b"not a replay");
     assert!(err.0.contains("not a kappa-sim replay"), "{}", err.0);
     let mut bytes = record(SurfaceKind::Genus2, 60);
     // the surface code (after the magic and the version)
     bytes[10] = 9;
-    let err = Engine::open(&bytes)
-        .err()
-        .expect("a bad surface code is refused");
+    let err = refused(&bytes);
     assert!(err.0.contains("surface"), "{}", err.0);
 }
