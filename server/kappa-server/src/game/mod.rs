@@ -164,7 +164,6 @@ pub struct Game {
     results: Vec<kappa_proto::msg::Event>,
     /// Since when nobody is connected (`None`: someone is).
     empty_since: Option<Instant>,
-    wire_constants: Vec<f64>,
     /// The phase of the next spectator to join.
     next_phase: u64,
     /// The outboxes to release `k` ticks after a snapshot, `k` in `1..interval`: spectators
@@ -200,7 +199,6 @@ impl Game {
             pending_events: Vec::new(),
             results: Vec::new(),
             empty_since: Some(now),
-            wire_constants: kappa_net::wire_constants(),
             next_phase: 0,
             deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
             board: leaders::Board::default(),
@@ -351,7 +349,7 @@ impl Game {
             "{}-{}-{}.kreplay",
             self.settings.id, self.settings.config.surface, self.settings.seed
         ));
-        let replay = self.recorder.finish().to_bytes();
+        let replay = self.recorder.finish(&self.world).to_bytes();
         Ending {
             path,
             replay,
