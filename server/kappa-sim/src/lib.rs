@@ -45,13 +45,15 @@
 //! - [`bot`]: deterministic built-in bots.
 //! - [`scenario`]: the standard benchmark match.
 //! - [`accuracy`]: the integrator accuracy table of §6.5.
-//! - `rng` (private): the seeded ChaCha8 stream.
+//! - [`rng`]: the match's randomness: one short ChaCha8 stream per draw, keyed by a PRF of
+//!   the seed ([`rng::derive_key`]); [`KeySource`] (seeded, or revealed keys for a spectator's
+//!   re-simulation) and [`NeedsKey`].
 //!
 //! ## Determinism
 //! The same config, seed and inputs give bit-identical states on every run and platform:
 //! transcendentals come from the pure-Rust `libm` (through `kappa-geom`), every formula has a
-//! fixed operation order (Rust never contracts to FMA), the PRNG is ChaCha8 with floats made
-//! here, entities live in id-ordered vectors, and no hash map is iterated.
+//! fixed operation order (Rust never contracts to FMA), every draw's stream is ChaCha8 keyed per draw with
+//! floats made here, entities live in id-ordered vectors, and no hash map is iterated.
 
 pub mod accuracy;
 pub mod bot;
@@ -64,7 +66,7 @@ pub mod input;
 pub mod integrate;
 mod reduce;
 pub mod replay;
-mod rng;
+pub mod rng;
 pub mod round;
 pub mod scenario;
 mod tables;
@@ -77,5 +79,6 @@ pub use event::{DestroyCause, Event, Killer};
 pub use input::{Buttons, Input, PlayerId};
 pub use integrate::Integrator;
 pub use replay::{Recorder, Replay, ReplayError};
+pub use rng::{KeyId, KeyKind, KeySource, NeedsKey, RevealedKey, RevealedKeys};
 pub use round::{RoundEndReason, RoundPhase, RoundStats, RoundView};
 pub use world::{ConfigError, PlayerError, World};

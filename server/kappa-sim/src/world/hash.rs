@@ -8,7 +8,8 @@ use crate::round::RoundStats;
 
 impl World {
     /// A 64-bit hash of the exact bits of the whole state (every float by `to_bits`, every
-    /// entity in id order, the PRNG's stream position). Caches derived from the state (step
+    /// entity in id order, the draw counters). The seed is not hashed: it is a key, not state,
+    /// and a revealed-key world (which never learns it) must reproduce the hashes. Caches derived from the state (step
     /// elements), events and scratch buffers are not state and are not hashed.
     ///
     /// Why XXH3 (`xxhash-rust`): its output is fixed by a published, frozen specification
@@ -26,9 +27,10 @@ impl World {
         h.u8(cfg.free_motion.code());
         h.u32(cfg.round_ticks);
         h.u32(cfg.score_limit);
-        h.u64(self.seed);
         h.u64(self.tick);
-        h.0.update(&self.rng.word_pos().to_le_bytes());
+        for n in self.draws {
+            h.u64(n);
+        }
         h.u32(self.next_id);
         h.u32(self.wave);
         h.u16(self.wave_timer);

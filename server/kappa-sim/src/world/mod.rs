@@ -32,7 +32,7 @@ use crate::event::Event;
 use crate::input::{Buttons, Input, PlayerId};
 use crate::integrate::TurnStep;
 use crate::reduce::inner_chart_radius_sq;
-use crate::rng::Rng;
+use crate::rng::{DrawKey, KeyError, KeyId, KeyKind, KeySource, NeedsKey, RevealedKey, Rng};
 use crate::round::{RoundPhase, RoundStats, RoundView};
 
 mod hash;
@@ -126,17 +126,26 @@ struct StepScratch {
 
 /// A match: the complete deterministic state and its step.
 ///
-/// State = config, seed, tick, PRNG position, next entity id, wave counters, the round (number,
+/// State = config, tick, the draw counters (one per [`KeyKind`]), next entity id, wave counters, the round (number,
 /// phase, timer), player slots (with their round stats), and the ships, rocks and bullets, each kept in id order (ids only grow, removals keep order). No
 /// hash-map order, clock or I/O anywhere: the same config, seed and inputs give the same
-/// [`World::state_hash`] on every run.
+/// [`World::state_hash`] on every run. Randomness comes from one key per draw
+/// ([`crate::rng`]): a world built from the seed derives them, a world built by
+/// [`World::try_new_revealed`] is given them (and reproduces the seeded world's hashes).
 #[derive(Clone, Debug)]
 pub struct World {
     config: MatchConfig,
     surface: &'static Surface,
-    seed: u64,
+    keys: KeySource,
     tick: u64,
+    /// Draws made so far, per [`KeyKind`] (index `kind.index()`): the next draw's `n`.
+    draws: [u64; KeyKind::ALL.len()],
+    /// The current draw's stream (scratch, reset by every draw).
     rng: Rng,
+    /// The keys drawn since the last delivered step (cleared with the events).
+    drawn: Vec<RevealedKey>,
+    /// Set when a revealed-key world lacked a key: the world is frozen from then on.
+    fault: Option<NeedsKey>,
     next_id: u32,
     wave: u32,
     wave_timer: u16,
@@ -160,6 +169,20 @@ impl World {
     /// # Errors
     /// [`ConfigError`] if an option is out of range.
     pub fn try_new(config: MatchConfig, seed: u64) -> Result<Self, ConfigError> {
+        Self::with_keys(config, KeySource::Seeded(seed))
+    }
+
+    /// A new match that is given its draw keys instead of the seed (a spectator's local
+    /// re-simulation): feed it the server's revealed keys with [`World::reveal`] before the
+    /// ticks that draw them. A draw whose key is missing freezes the world ([`World::fault`]).
+    ///
+    /// # Errors
+    /// [`ConfigError`] if an option is out of range.
+    pub fn try_new_revealed(config: MatchConfig) -> Result<Self, ConfigError> {
+        Self::with_keys(config, KeySource::Revealed(crate::rng::RevealedKeys::new()))
+    }
+
+    fn with_keys(config: MatchConfig, keys: KeySource) -> Result<Self, ConfigError> {
         if !config.is_valid() {
             return Err(ConfigError::Lives(config.lives));
         }
@@ -172,9 +195,12 @@ impl World {
         Ok(Self {
             config,
             surface,
-            seed,
+            keys,
             tick: 0,
-            rng: Rng::new(seed),
+            draws: [0; KeyKind::ALL.len()],
+            rng: Rng::from_key([0; 32]),
+            drawn: Vec::new(),
+            fault: None,
             next_id: 1,
             wave: 0,
             wave_timer: 0,
@@ -225,10 +251,52 @@ impl World {
         self.surface
     }
 
-    /// The seed.
+    /// The seed; 0 for a revealed-key world, which is never given it (see
+    /// [`World::key_source`]).
     #[must_use]
     pub const fn seed(&self) -> u64 {
-        self.seed
+        match self.keys {
+            KeySource::Seeded(seed) => seed,
+            KeySource::Revealed(_) => 0,
+        }
+    }
+
+    /// Where the draws take their keys from.
+    #[must_use]
+    pub const fn key_source(&self) -> &KeySource {
+        &self.keys
+    }
+
+    /// The keys drawn by the last step (as [`World::events`]: or, before the next step, by the
+    /// joins since), each with its tick: what the server reveals to spectators.
+    #[must_use]
+    pub fn drawn_keys(&self) -> &[RevealedKey] {
+        &self.drawn
+    }
+
+    /// How many draws of a kind the match has made (the next draw's `n`).
+    #[must_use]
+    pub const fn draws(&self, kind: KeyKind) -> u64 {
+        self.draws[kind.index()]
+    }
+
+    /// Give a revealed-key world a key.
+    ///
+    /// # Errors
+    /// [`KeyError::Seeded`] for a seeded world, [`KeyError::Conflict`] if another key is
+    /// known for that draw.
+    pub fn reveal(&mut self, id: KeyId, key: DrawKey) -> Result<(), KeyError> {
+        match &mut self.keys {
+            KeySource::Seeded(_) => Err(KeyError::Seeded),
+            KeySource::Revealed(keys) => keys.insert(id, key),
+        }
+    }
+
+    /// The draw a revealed-key world lacked: from then on the world is frozen (its steps do
+    /// nothing) and its state is not the match's.
+    #[must_use]
+    pub const fn fault(&self) -> Option<NeedsKey> {
+        self.fault
     }
 
     /// The tick the next [`World::step`] simulates (0 for a new match).
@@ -275,7 +343,56 @@ impl World {
     fn begin_mutation(&mut self) {
         if self.events_delivered {
             self.events.clear();
+            self.drawn.clear();
             self.events_delivered = false;
+        }
+    }
+
+    /// Start a draw of `kind`: the next key of that kind becomes the stream [`Self::rng`]. A
+    /// revealed-key world without that key records the fault (and finishes the step on an
+    /// all-zero stream that nothing may trust; the world is frozen after it).
+    fn begin_draw(&mut self, kind: KeyKind) {
+        let id = KeyId {
+            kind,
+            n: self.draws[kind.index()],
+        };
+        self.draws[kind.index()] += 1;
+        let key = if self.fault.is_some() {
+            None
+        } else {
+            self.keys.key(id)
+        };
+        match key {
+            Some(key) => {
+                self.drawn.push(RevealedKey {
+                    tick: self.tick,
+                    id,
+                    key,
+                });
+                self.rng = Rng::from_key(key);
+            }
+            None => {
+                self.fault.get_or_insert(NeedsKey {
+                    id,
+                    tick: self.tick,
+                });
+                self.rng = Rng::from_key([0; 32]);
+            }
+        }
+    }
+
+    /// [`World::step`], or the missing key if this world cannot step (now or before).
+    ///
+    /// # Errors
+    /// [`NeedsKey`]: a revealed-key world lacked a draw's key (the world is frozen).
+    pub fn try_step(&mut self, inputs: &[Input]) -> Result<&[Event], NeedsKey> {
+        if let Some(f) = self.fault {
+            return Err(f);
+        }
+        self.step(inputs);
+        match self.fault {
+            Some(f) => Err(f),
+            None => Ok(&self.events),
         }
     }
 
@@ -283,8 +400,15 @@ impl World {
     /// [`World::tick`]; others, and inputs of absent players, are ignored; a later input of the
     /// same player wins; in a results phase all are ignored). Returns the events since the
     /// previous step: joins and leaves, then this step's in order of occurrence.
+    ///
+    /// A frozen world ([`World::fault`]) does not step: it returns no events.
     pub fn step(&mut self, inputs: &[Input]) -> &[Event] {
         self.begin_mutation();
+        if self.fault.is_some() {
+            self.events.clear();
+            self.drawn.clear();
+            return &self.events;
+        }
         for p in self.players.iter_mut().flatten() {
             p.buttons = Buttons::NONE;
         }

@@ -11,6 +11,7 @@ use crate::config::{INVULNERABLE_TICKS, SAFE_RESPAWN_CLEARANCE, SHIP_RADIUS, SPA
 use crate::entity::{EntityId, EntityKind, PlayerView, Ship};
 use crate::event::{DestroyCause, Event};
 use crate::input::{Buttons, PlayerId};
+use crate::rng::KeyKind;
 use crate::round::{RoundPhase, RoundStats};
 
 impl World {
@@ -115,6 +116,7 @@ impl World {
 
     pub(super) fn spawn_ship(&mut self, player: PlayerId) -> EntityId {
         let k = self.kappa();
+        self.begin_draw(KeyKind::Spawn);
         let z = self
             .find_place(
                 |w, z| {

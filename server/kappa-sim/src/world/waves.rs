@@ -13,6 +13,7 @@ use crate::config::{
 };
 use crate::entity::RockSize;
 use crate::event::Event;
+use crate::rng::KeyKind;
 
 impl World {
     pub(super) fn waves(&mut self) {
@@ -26,6 +27,7 @@ impl World {
         let n = (WAVE_BASE_ROCKS + WAVE_EXTRA_ROCKS * self.wave).min(WAVE_MAX_ROCKS);
         let radius = RockSize::Large.radius();
         let mut places = Vec::with_capacity(n as usize);
+        self.begin_draw(KeyKind::Wave);
         for _ in 0..n {
             let place = self.find_place(
                 |w, z| {
