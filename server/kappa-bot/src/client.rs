@@ -569,6 +569,8 @@ impl Bot {
                 self.stats.rosters += 1;
                 None
             }
+            // A spectator's input log (SPEC §4.6): bots re-simulate nothing.
+            ServerMsg::MatchLog(_) => None,
             ServerMsg::Pong { nonce, .. } => {
                 self.stats.pongs += 1;
                 if let Some((n, at)) = self.ping_sent

@@ -101,6 +101,8 @@ protocol_consts! { list_types, "Message types (byte 0 of every message, SPEC §3
     pub const MSG_KICK: u8 = 0x86;
     /// Server → client: the players and the spectator count.
     pub const MSG_ROSTER: u8 = 0x87;
+    /// Server → spectators: a stretch of the match's input log, keys and hashes (SPEC §4.6).
+    pub const MSG_MATCH_LOG: u8 = 0x88;
 }
 
 protocol_consts! { list_codes, "Error and kick codes (SPEC §5)";
@@ -215,6 +217,20 @@ protocol_consts! { list_fields, "Field values (SPEC §3–4)";
     pub const BUTTON_FIRE: u8 = 0x08;
     /// `buttons`: the bits in use (bits 4–7 must be 0).
     pub const BUTTONS_MASK: u8 = 0x0F;
+    /// `MatchLog.flags` bit 0: the match config follows.
+    pub const LOG_FLAG_CONFIG: u8 = 0x01;
+    /// `MatchLog.flags`: the bits in use (bits 1–7 must be 0).
+    pub const LOG_FLAGS_MASK: u8 = 0x01;
+    /// `MatchLog` config `flags`: bit 0 PvP, bit 1 friendly fire, bit 2 waves (bits 3–7 zero).
+    pub const LOG_CONFIG_FLAGS_MASK: u8 = 0x07;
+    /// `MatchLog` record op kind (bits 6–7): join.
+    pub const LOG_OP_JOIN: u8 = 0;
+    /// `MatchLog` record op kind: leave.
+    pub const LOG_OP_LEAVE: u8 = 1;
+    /// `MatchLog` record op kind: buttons (a buttons byte follows).
+    pub const LOG_OP_BUTTONS: u8 = 2;
+    /// `MatchLog` key: the bytes of one draw key.
+    pub const LOG_KEY_BYTES: usize = 32;
     /// Snapshot `baseline` of a keyframe.
     pub const KEYFRAME_BASELINE: u32 = 0xFFFF_FFFF;
     /// Snapshot `flags` bit 0: a state hash follows.

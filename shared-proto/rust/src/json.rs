@@ -60,6 +60,19 @@ const fn role_str(r: Role) -> &'static str {
 /// The JSON names of the surface codes, in code order.
 const SURFACE_NAMES: [&str; 3] = ["torus", "elliptic", "genus2"];
 
+pub(crate) fn surface_name(c: SurfaceCode) -> &'static str {
+    surface_str(c)
+}
+
+/// The code of a surface's JSON name.
+pub(crate) fn surface_code_of(name: &str) -> Result<SurfaceCode, JsonError> {
+    SURFACE_NAMES
+        .iter()
+        .position(|n| *n == name)
+        .and_then(|i| SurfaceCode::new(u8::try_from(i).ok()?))
+        .ok_or_else(|| format!("bad surface {name}"))
+}
+
 fn surface_str(c: SurfaceCode) -> &'static str {
     SURFACE_NAMES
         .get(usize::from(c.get()))
@@ -241,6 +254,7 @@ pub fn server_msg_to_json(m: &ServerMsg<'_>) -> Value {
             "type": "Roster", "spectators": spectators,
             "players": players.iter().map(|p| json!({"slot": p.slot, "connected": p.connected, "name": p.name})).collect::<Vec<_>>(),
         }),
+        ServerMsg::MatchLog(m) => crate::json_log::match_log_to_json(m),
     }
 }
 
@@ -552,12 +566,7 @@ pub fn with_server_msg_from_json<R>(
                 })
                 .collect::<Result<_, JsonError>>()?;
             let shapes: Vec<Shape<'_>> = vertices.iter().map(|v| List::from_slice(v)).collect();
-            let name = o.str("surface")?;
-            let surface = SURFACE_NAMES
-                .iter()
-                .position(|n| *n == name)
-                .and_then(|i| SurfaceCode::new(u8::try_from(i).ok()?))
-                .ok_or_else(|| format!("bad surface {name}"))?;
+            let surface = surface_code_of(o.str("surface")?)?;
             let m = ServerMsg::Welcome(Welcome {
                 version: o.int("version")?,
                 role: role_of(&o)?,
@@ -642,6 +651,7 @@ pub fn with_server_msg_from_json<R>(
                 players: List::from_slice(&players),
             }))
         }
+        "MatchLog" => crate::json_log::with_match_log_from_json(v, |m| f(&ServerMsg::MatchLog(*m))),
         t => Err(format!("unknown server type {t}")),
     }
 }

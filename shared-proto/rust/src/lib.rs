@@ -12,6 +12,8 @@
 //! - [`msg`]: [`ClientMsg`] and [`ServerMsg`] (§3–4), decode by borrowing, encode into the
 //!   caller's buffer; the parts of messages in [`fields`] (token, role, names, slots),
 //!   [`welcome`] ([`Welcome`], [`SurfaceCode`], outlines) and [`events`] ([`Event`]).
+//! - [`matchlog`]: [`MatchLog`], the spectators' input log with revealed draw keys and hashes
+//!   (§4.6).
 //! - [`snapshot`]: [`Snapshot`] at the integer level: header and the five sections of records.
 //! - [`motion`]: the records' motion: one quantized pose [`QPose`] (and [`PoseResidual`]) for
 //!   every record, with [`ShipMotion`]/[`BodyMotion`] absolute or residual (§4.3, §6.1–6.3).
@@ -45,7 +47,10 @@ pub mod events;
 pub mod fields;
 #[cfg(feature = "json")]
 pub mod json;
+#[cfg(feature = "json")]
+mod json_log;
 pub mod list;
+pub mod matchlog;
 pub mod motion;
 pub mod msg;
 pub mod parts;
@@ -60,6 +65,7 @@ pub use bits::{BitReader, BitWriter};
 pub use crc::{crc32, table_crc};
 pub use error::{DecodeError, EncodeError};
 pub use list::{List, ListItem, ListIter};
+pub use matchlog::{LogConfig, LogHash, LogKey, LogOp, LogRecord, MatchLog};
 pub use motion::{BodyMotion, PoseResidual, QPose, ShipMotion};
 pub use msg::{
     ClientMsg, EntityKind, Event, Role, RosterEntry, RoundEnd, RoundStats, ServerMsg, Shape,

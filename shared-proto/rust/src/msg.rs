@@ -15,7 +15,7 @@ use crate::bits::{BitReader, BitWriter};
 use crate::consts::{
     MAX_CLIENT_MESSAGE_BYTES, MAX_INPUTS_PER_MESSAGE, MAX_PLAYERS_PER_MATCH,
     MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, MSG_ACK, MSG_ERROR, MSG_EVENTS, MSG_INPUT,
-    MSG_JOIN, MSG_KICK, MSG_PING, MSG_PONG, MSG_ROSTER, MSG_SNAPSHOT, MSG_WELCOME,
+    MSG_JOIN, MSG_KICK, MSG_MATCH_LOG, MSG_PING, MSG_PONG, MSG_ROSTER, MSG_SNAPSHOT, MSG_WELCOME,
     PROTOCOL_VERSION,
 };
 use crate::error::{DecodeError, EncodeError};
@@ -24,6 +24,8 @@ use crate::events::{MIN_EVENT_BYTES, read_event, write_event};
 pub use crate::fields::{Role, Token, check_name, is_forbidden_name_char};
 use crate::fields::{check_slot, read_name, read_token, write_name};
 use crate::list::{List, ListItem, read_list};
+pub use crate::matchlog::{LogConfig, LogHash, LogKey, LogOp, LogRecord, MatchLog};
+use crate::matchlog::{read_match_log, write_match_log};
 use crate::snapshot::{Snapshot, read_snapshot, write_snapshot};
 pub use crate::welcome::{Shape, SurfaceCode, Welcome};
 use crate::welcome::{read_welcome, write_welcome};
@@ -117,6 +119,8 @@ pub enum ServerMsg<'a> {
         /// The players, ≤ 16, slots ascending.
         players: List<'a, RosterEntry<'a>>,
     },
+    /// 0x88: spectators only.
+    MatchLog(MatchLog<'a>),
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -358,6 +362,7 @@ impl<'a> ServerMsg<'a> {
                     players: read_list(&mut r, count, read_roster_entry)?,
                 }
             }
+            MSG_MATCH_LOG => Self::MatchLog(read_match_log(&mut r)?),
             _ => return Err(DecodeError::UnknownType),
         };
         r.finish_bytes()?;
@@ -397,6 +402,7 @@ impl<'a> ServerMsg<'a> {
             Self::Error { .. } => MSG_ERROR,
             Self::Kick { .. } => MSG_KICK,
             Self::Roster { .. } => MSG_ROSTER,
+            Self::MatchLog(_) => MSG_MATCH_LOG,
         }
     }
 
@@ -405,6 +411,7 @@ impl<'a> ServerMsg<'a> {
         match self {
             Self::Welcome(m) => write_welcome(w, m),
             Self::Snapshot(s) => write_snapshot(w, s),
+            Self::MatchLog(m) => write_match_log(w, m),
             Self::Events { tick, events } => {
                 let count = u16::try_from(events.len()).map_err(|_| DecodeError::BadCount)?;
                 w.write_u32(*tick)?;

@@ -84,7 +84,7 @@ fn every_message_type_and_error_is_covered() {
         .collect();
     types.sort();
     types.dedup();
-    assert_eq!(types.len(), 11, "{types:?}");
+    assert_eq!(types.len(), 12, "{types:?}");
     for e in DecodeError::ALL {
         assert!(
             cases

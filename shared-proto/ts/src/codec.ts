@@ -4,7 +4,7 @@
 // (EncodeError INVALID naming it).
 //
 // This file holds the two entry points per direction and the small messages; the others are
-// fields.ts (names, slots, tokens), welcome.ts, events.ts and snapshot.ts.
+// fields.ts (names, slots, tokens), welcome.ts, events.ts, snapshot.ts and matchlog.ts.
 
 import { BitReader } from './bits';
 import * as C from './consts.generated';
@@ -22,6 +22,7 @@ import {
 import { MIN_EVENT_BYTES, readEvent, writeEvent } from './events';
 import type { ClientMsg, GameEvent, RosterEntry, ServerMsg } from './messages';
 import { ROLES } from './messages';
+import { readMatchLog, writeMatchLog } from './matchlog';
 import { readSnapshot, writeSnapshot } from './snapshot';
 import { readWelcome, writeWelcome } from './welcome';
 
@@ -171,6 +172,9 @@ export function decodeServerMsg(bytes: Uint8Array): ServerMsg {
       m = { type: 'Roster', spectators, players };
       break;
     }
+    case C.MSG_MATCH_LOG:
+      m = readMatchLog(r);
+      break;
     default:
       throw new DecodeError('UNKNOWN_TYPE');
   }
@@ -226,6 +230,10 @@ export function encodeServerMsg(m: ServerMsg, out: Uint8Array): number {
         }
         return;
       }
+      case 'MatchLog':
+        w.writeU8(C.MSG_MATCH_LOG);
+        writeMatchLog(w, m);
+        return;
     }
   });
 }

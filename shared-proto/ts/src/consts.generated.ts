@@ -29,6 +29,8 @@ export const MSG_ERROR = 0x85;
 export const MSG_KICK = 0x86;
 /** Server → client: the players and the spectator count. */
 export const MSG_ROSTER = 0x87;
+/** Server → spectators: a stretch of the match's input log, keys and hashes (SPEC §4.6). */
+export const MSG_MATCH_LOG = 0x88;
 
 // ## Error and kick codes (SPEC §5)
 
@@ -132,6 +134,20 @@ export const BUTTON_THRUST = 4;
 export const BUTTON_FIRE = 8;
 /** `buttons`: the bits in use (bits 4–7 must be 0). */
 export const BUTTONS_MASK = 15;
+/** `MatchLog.flags` bit 0: the match config follows. */
+export const LOG_FLAG_CONFIG = 1;
+/** `MatchLog.flags`: the bits in use (bits 1–7 must be 0). */
+export const LOG_FLAGS_MASK = 1;
+/** `MatchLog` config `flags`: bit 0 PvP, bit 1 friendly fire, bit 2 waves (bits 3–7 zero). */
+export const LOG_CONFIG_FLAGS_MASK = 7;
+/** `MatchLog` record op kind (bits 6–7): join. */
+export const LOG_OP_JOIN = 0;
+/** `MatchLog` record op kind: leave. */
+export const LOG_OP_LEAVE = 1;
+/** `MatchLog` record op kind: buttons (a buttons byte follows). */
+export const LOG_OP_BUTTONS = 2;
+/** `MatchLog` key: the bytes of one draw key. */
+export const LOG_KEY_BYTES = 32;
 /** Snapshot `baseline` of a keyframe. */
 export const KEYFRAME_BASELINE = 0xFFFFFFFF;
 /** Snapshot `flags` bit 0: a state hash follows. */

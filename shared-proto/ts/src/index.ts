@@ -6,7 +6,8 @@
 // - messages.ts: the named byte fields (names by generated code: ROLES, SURFACES, …) and the
 //   ClientMsg / ServerMsg discriminated unions (SPEC §3–4).
 // - codec.ts: decode (throws DecodeError only) and encode into a caller's Uint8Array, per direction;
-//   its parts: fields.ts (names, slots, tokens), welcome.ts, events.ts, snapshot.ts (SPEC §4.3).
+//   its parts: fields.ts (names, slots, tokens), welcome.ts, events.ts, snapshot.ts (SPEC §4.3),
+//   matchlog.ts (the spectators' MatchLog, SPEC §4.6).
 // - quant.ts: quantization of poses and velocities (SPEC §6).
 // - crc.ts: the table CRC (SPEC §6.4).
 // - json.ts: the JSON form used by the golden vectors (SPEC §9).
@@ -16,6 +17,7 @@ export * from './bits';
 export * from './errors';
 export * from './messages';
 export * from './codec';
+export * from './matchlog';
 export { isForbiddenNameCodePoint, nameDefect } from './fields';
 export { isKeyframe, writeCanonicalTable } from './snapshot';
 export * from './quant';

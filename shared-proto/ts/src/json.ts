@@ -1,5 +1,5 @@
 // The JSON form of messages (SPEC §9) used by the golden vectors. Messages already use the JSON
-// field names; only `token` (bytes ↔ 32 hex digits) and `hash` (bigint ↔ 16 hex digits) change.
+// field names; only `token` and a MatchLog's `key`s (bytes ↔ hex) and `hash`es (bigint ↔ 16 hex digits) change.
 
 import type { ClientMsg, ServerMsg } from './messages';
 
@@ -38,6 +38,16 @@ function revive(v: unknown): Record<string, unknown> {
   if (!isObject(v) || typeof v['type'] !== 'string') throw new Error('not a message object');
   const out: Record<string, unknown> = { ...v };
   if (typeof out['token'] === 'string') out['token'] = fromHex(out['token']);
+  if (out['type'] === 'MatchLog') {
+    const keys = out['keys'];
+    const hashes = out['hashes'];
+    if (Array.isArray(keys)) {
+      out['keys'] = keys.map((k: unknown) => (isObject(k) && typeof k['key'] === 'string' ? { ...k, key: fromHex(k['key']) } : k));
+    }
+    if (Array.isArray(hashes)) {
+      out['hashes'] = hashes.map((h: unknown) => (isObject(h) && typeof h['hash'] === 'string' ? { ...h, hash: BigInt(`0x${h['hash']}`) } : h));
+    }
+  }
   if (out['type'] === 'Snapshot') {
     const h = out['hash'];
     out['hash'] = typeof h === 'string' ? BigInt(`0x${h}`) : null;
@@ -46,7 +56,7 @@ function revive(v: unknown): Record<string, unknown> {
 }
 
 const CLIENT_TYPES = ['Join', 'Input', 'Ack', 'Ping'];
-const SERVER_TYPES = ['Welcome', 'Snapshot', 'Events', 'Pong', 'Error', 'Kick', 'Roster'];
+const SERVER_TYPES = ['Welcome', 'Snapshot', 'Events', 'Pong', 'Error', 'Kick', 'Roster', 'MatchLog'];
 
 /**
  * The client message of a JSON form. Only the shape of the envelope is checked here: the

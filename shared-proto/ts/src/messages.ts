@@ -24,6 +24,7 @@ import {
   SURFACE_GENUS2,
   SURFACE_TORUS,
 } from './consts.generated';
+import type { MatchLog } from './matchlog';
 
 /**
  * The names of `codes` indexed by their code: `byCode({ a: 1, b: 0 })` is `['b', 'a']`. The codes
@@ -280,4 +281,4 @@ export interface Roster {
   readonly players: readonly RosterEntry[];
 }
 
-export type ServerMsg = Welcome | Snapshot | Events | Pong | ErrorMsg | Kick | Roster;
+export type ServerMsg = Welcome | Snapshot | Events | Pong | ErrorMsg | Kick | Roster | MatchLog;

@@ -36,7 +36,7 @@ describe('golden vectors', () => {
   it('has every message type and every error', () => {
     expect(cases.length).toBeGreaterThan(100);
     const types = new Set(cases.flatMap((c) => (c.message === undefined ? [] : [String((c.message as { type: string }).type)])));
-    expect(types.size).toBe(11);
+    expect(types.size).toBe(12);
     for (const kind of DECODE_ERROR_KINDS) {
       expect(cases.some((c) => c.error === kind), kind).toBe(true);
     }

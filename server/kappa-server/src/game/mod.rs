@@ -12,8 +12,13 @@
 //! - `fanout.rs`: every client's snapshot of an interval: baselines, spectator batches and
 //!   their write phases (SPEC §4.2).
 //! - `wire.rs`: the messages the match builds (Welcome, Roster, Events).
+//! - `livelog.rs`: the spectators' input log with the draw keys and hashes (MatchLog, SPEC
+//!   §4.6), so that a browser can re-simulate the live match.
 
 mod fanout;
+mod livelog;
+#[cfg(test)]
+mod livelog_tests;
 mod players;
 #[cfg(test)]
 mod tests;
@@ -165,6 +170,8 @@ pub struct Game {
     /// The outboxes to release `k` ticks after a snapshot, `k` in `1..interval`: spectators
     /// whose batch ended on it and whose write the phase puts off (index `k`; 0 unused).
     deferred: Vec<Vec<Arc<Outbox>>>,
+    /// The spectators' input log.
+    live_log: livelog::LiveLog,
 }
 
 impl Game {
@@ -173,6 +180,7 @@ impl Game {
     #[must_use]
     pub fn new(settings: MatchSettings, metrics: Metrics, now: Instant) -> Self {
         let world = World::new(settings.config, settings.seed);
+        let settings_config = settings.config;
         // A fresh world has no players, entities or ticks yet.
         let recorder = Recorder::start(&world).expect("a fresh world can be recorded");
         let interval =
@@ -194,6 +202,7 @@ impl Game {
             wire_constants: kappa_net::wire_constants(),
             next_phase: 0,
             deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
+            live_log: livelog::LiveLog::new(&settings_config),
         };
         game.add_bots();
         game
@@ -246,7 +255,10 @@ impl Game {
                 buttons: s.held,
             });
         }
-        let events = self.recorder.step(&mut self.world, &inputs);
+        self.recorder.step(&mut self.world, &inputs);
+        let events = self.world.events();
+        self.live_log
+            .note_step(tick, events, &inputs, self.world.drawn_keys());
         for e in events.iter().filter_map(wire::wire_event) {
             wire::note_results(&mut self.results, &e);
             self.pending_events.push(e);
@@ -277,8 +289,12 @@ impl Game {
                 .then(|| self.world.state_hash());
             if let Some(h) = hash {
                 hashed = Some((now_tick, h));
+                self.live_log.note_hash(now_tick, h);
             }
             self.send_snapshots(hash, &before);
+        }
+        if now_tick.is_multiple_of(livelog::LOG_INTERVAL_TICKS) && self.spectators > 0 {
+            self.send_match_log();
         }
         hashed
     }

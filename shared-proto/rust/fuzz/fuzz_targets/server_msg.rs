@@ -33,6 +33,11 @@ fuzz_target!(|data: &[u8]| {
         }
         ServerMsg::Events { events, .. } => assert_eq!(events.iter().count(), events.len()),
         ServerMsg::Roster { players, .. } => assert_eq!(players.iter().count(), players.len()),
+        ServerMsg::MatchLog(l) => {
+            assert_eq!(l.records.iter().count(), l.records.len());
+            assert_eq!(l.keys.iter().count(), l.keys.len());
+            assert_eq!(l.hashes.iter().count(), l.hashes.len());
+        }
         ServerMsg::Pong { .. } | ServerMsg::Error { .. } | ServerMsg::Kick { .. } => {}
     }
 });

@@ -681,5 +681,6 @@ pub(crate) fn build() -> Cases {
     for (name, dir, recipe, err) in MALFORMED {
         c.bad(name, *dir, recipe.bytes(&samples), *err);
     }
+    crate::log_cases::add(&mut c);
     c
 }

@@ -29,6 +29,7 @@ use serde_json::{Value, json};
 
 mod cases;
 mod events;
+mod log_cases;
 mod recipe;
 
 const COMMAND: &str =
@@ -192,10 +193,19 @@ fn main() -> ExitCode {
                 Dir::Client => &["client_msg", "roundtrip"],
                 Dir::Server => &["server_msg", "roundtrip"],
             };
-            for t in targets {
+            // The match_log target takes the body after the type byte.
+            let log = (c.dir == Dir::Server
+                && c.bytes.first() == Some(&kappa_proto::consts::MSG_MATCH_LOG))
+            .then_some("match_log");
+            for t in targets.iter().copied().chain(log) {
+                let body = if t == "match_log" {
+                    &c.bytes[1..]
+                } else {
+                    &c.bytes[..]
+                };
                 let d = std::path::Path::new(dir).join(t);
                 let written = std::fs::create_dir_all(&d)
-                    .and_then(|()| std::fs::write(d.join(&c.name), &c.bytes));
+                    .and_then(|()| std::fs::write(d.join(&c.name), body));
                 if let Err(e) = written {
                     eprintln!("kappa-proto-vectors: {}: {e}", d.display());
                     return ExitCode::FAILURE;
