@@ -35,7 +35,7 @@ import {
   errorCode,
   toHex,
 } from 'kappa-proto';
-import type { ClientMsg, Events, Role, Roster, ServerMsg, Snapshot, Welcome } from 'kappa-proto';
+import type { ClientMsg, Events, MatchLog, Role, Roster, ServerMsg, Snapshot, Welcome } from 'kappa-proto';
 import { TICKS_PER_SECOND } from '../content.generated';
 import { surface as surfaceOf } from '../geom/surface';
 import { RttEstimator, ServerClock } from './clock';
@@ -66,6 +66,8 @@ export interface SessionListener {
   table?(t: Table, nowMs: number): void;
   roster?(r: Roster): void;
   events?(e: Events, nowMs: number): void;
+  /** A spectator's input log chunk (SPEC §4.6), for replay/live-log.ts. */
+  matchLog?(m: MatchLog): void;
   status?(s: SessionStatus): void;
 }
 
@@ -457,6 +459,9 @@ export class Session {
         return;
       case 'Events':
         for (const l of this.listeners) l.events?.(m, now);
+        return;
+      case 'MatchLog':
+        for (const l of this.listeners) l.matchLog?.(m);
         return;
       case 'Pong':
         this.onPong(m.nonce, m.tick, now);

@@ -17,7 +17,6 @@ export * from './bits';
 export * from './errors';
 export * from './messages';
 export * from './codec';
-export * from './matchlog';
 export { isForbiddenNameCodePoint, nameDefect } from './fields';
 export { isKeyframe, writeCanonicalTable } from './snapshot';
 export * from './quant';

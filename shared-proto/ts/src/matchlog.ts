@@ -1,60 +1,13 @@
 // The spectators' input log, MatchLog (SPEC §4.6; mirror of shared-proto/rust/src/matchlog.rs):
-// the types (MatchLog, LogConfig, LogRecord, LogKey, LogHash) and the body's codec, used by
-// codec.ts after the type byte. Each section's ticks are non-decreasing (BAD_ORDER), then checked
-// against the chunk's range (BAD_VALUE): records and keys from ≤ tick < to, hashes from < tick ≤ to.
+// the body's codec, used by codec.ts after the type byte (the types are in messages.ts). Each
+// section's ticks are non-decreasing (BAD_ORDER), then checked against the chunk's range
+// (BAD_VALUE): records and keys from ≤ tick < to, hashes from < tick ≤ to.
 
 import type { BitReader, BitWriter } from './bits';
 import * as C from './consts.generated';
 import { DecodeError, invalid } from './errors';
-import type { SurfaceName } from './messages';
-import { SURFACES, SURFACE_CODES } from './messages';
-
-/** The match options a re-simulation needs (kappa_sim::MatchConfig as integers). */
-export interface LogConfig {
-  readonly surface: SurfaceName;
-  /** Bit 0 PvP, bit 1 friendly fire, bit 2 waves. */
-  readonly flags: number;
-  readonly lives: number;
-  /** The free-body integrator code (REPLAY.md: 0 exact, 1 VI1, 2 VImid, 3 RK4). */
-  readonly integrator: number;
-  readonly roundTicks: number;
-  readonly scoreLimit: number;
-}
-
-/** One input record, applied before the step of its tick, in message order. */
-export type LogRecord =
-  | { readonly tick: number; readonly slot: number; readonly op: 'join' | 'leave' }
-  | { readonly tick: number; readonly slot: number; readonly op: 'buttons'; readonly buttons: number };
-
-/** The draw kinds by wire code (1 wave, 2 spawn). */
-export const LOG_KEY_KINDS = ['wave', 'spawn'] as const;
-export type LogKeyKind = (typeof LOG_KEY_KINDS)[number];
-
-/** One draw key, published at the tick of its draw. */
-export interface LogKey {
-  readonly tick: number;
-  readonly kind: LogKeyKind;
-  readonly n: number;
-  /** LOG_KEY_BYTES bytes. */
-  readonly key: Uint8Array;
-}
-
-/** The authoritative state hash after `tick` steps. */
-export interface LogHash {
-  readonly tick: number;
-  readonly hash: bigint;
-}
-
-/** MatchLog (0x88): the log of ticks from..to. */
-export interface MatchLog {
-  readonly type: 'MatchLog';
-  readonly from: number;
-  readonly to: number;
-  readonly config: LogConfig | null;
-  readonly records: readonly LogRecord[];
-  readonly keys: readonly LogKey[];
-  readonly hashes: readonly LogHash[];
-}
+import type { LogConfig, LogHash, LogKey, LogRecord, MatchLog } from './messages';
+import { LOG_KEY_KINDS, SURFACES, SURFACE_CODES } from './messages';
 
 const MIN_RECORD_BYTES = 5;
 const KEY_ITEM_BYTES = 9 + C.LOG_KEY_BYTES;

@@ -24,7 +24,6 @@ import {
   SURFACE_GENUS2,
   SURFACE_TORUS,
 } from './consts.generated';
-import type { MatchLog } from './matchlog';
 
 /**
  * The names of `codes` indexed by their code: `byCode({ a: 1, b: 0 })` is `['b', 'a']`. The codes
@@ -279,6 +278,55 @@ export interface Roster {
   readonly type: 'Roster';
   readonly spectators: number;
   readonly players: readonly RosterEntry[];
+}
+
+// ---- The spectators' input log (SPEC §4.6)
+
+/** The match options a re-simulation needs (kappa_sim::MatchConfig as integers). */
+export interface LogConfig {
+  readonly surface: SurfaceName;
+  /** Bit 0 PvP, bit 1 friendly fire, bit 2 waves. */
+  readonly flags: number;
+  readonly lives: number;
+  /** The free-body integrator code (REPLAY.md: 0 exact, 1 VI1, 2 VImid, 3 RK4). */
+  readonly integrator: number;
+  readonly roundTicks: number;
+  readonly scoreLimit: number;
+}
+
+/** One input record, applied before the step of its tick, in message order. */
+export type LogRecord =
+  | { readonly tick: number; readonly slot: number; readonly op: 'join' | 'leave' }
+  | { readonly tick: number; readonly slot: number; readonly op: 'buttons'; readonly buttons: number };
+
+/** The draw kinds by wire code (1 wave, 2 spawn). */
+export const LOG_KEY_KINDS = ['wave', 'spawn'] as const;
+export type LogKeyKind = (typeof LOG_KEY_KINDS)[number];
+
+/** One draw key, published at the tick of its draw. */
+export interface LogKey {
+  readonly tick: number;
+  readonly kind: LogKeyKind;
+  readonly n: number;
+  /** LOG_KEY_BYTES bytes. */
+  readonly key: Uint8Array;
+}
+
+/** The authoritative state hash after `tick` steps. */
+export interface LogHash {
+  readonly tick: number;
+  readonly hash: bigint;
+}
+
+/** MatchLog (0x88): the log of ticks from..to. */
+export interface MatchLog {
+  readonly type: 'MatchLog';
+  readonly from: number;
+  readonly to: number;
+  readonly config: LogConfig | null;
+  readonly records: readonly LogRecord[];
+  readonly keys: readonly LogKey[];
+  readonly hashes: readonly LogHash[];
 }
 
 export type ServerMsg = Welcome | Snapshot | Events | Pong | ErrorMsg | Kick | Roster | MatchLog;
