@@ -197,3 +197,48 @@ fn spectators_get_a_log_that_resimulates_to_the_servers_hashes_and_players_none(
     // No key is published before its tick is in the log.
     assert!(er.keys.iter().all(|k| k.tick < er.to));
 }
+
+/// The log's cost per spectator in an 8-bot match on each surface (one minute): printed, and
+/// bounded so that a change that bloats it fails.
+#[test]
+fn the_log_of_an_eight_bot_match_costs_a_spectator_little() {
+    for kind in SurfaceKind::ALL {
+        let t0 = Instant::now();
+        let settings = MatchSettings {
+            id: "cost".into(),
+            config: MatchConfig::new(kind),
+            max_players: 8,
+            snapshot_rate: 30,
+            empty_timeout: Duration::from_secs(60),
+            data_dir: "replays".into(),
+            seed: 5,
+            bots: 8,
+        };
+        let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());
+        let mut g = Game::new(settings, metrics, t0);
+        let s = link(Role::Spectator);
+        g.join(1, Role::Spectator, "sam", None, s.clone())
+            .expect("room");
+        let (mut bytes, mut messages, mut r) = (0usize, 0usize, Received::default());
+        for _ in 0..3600 {
+            g.step(t0);
+            let mut p = Pending::default();
+            if s.outbox.take(&mut p).now_or_never().is_some() {
+                for m in &p.control {
+                    if let ServerMsg::MatchLog(l) = ServerMsg::decode(m).expect("decodes") {
+                        assert!(l.from == r.to);
+                        r.to = l.to;
+                        bytes += m.len();
+                        messages += 1;
+                    }
+                }
+            }
+        }
+        let per_second = bytes as f64 / 60.0;
+        println!(
+            "{kind}: MatchLog {per_second:.0} B/s per spectator ({messages} messages, {bytes} B in 60 s)"
+        );
+        assert!(per_second < 2000.0, "{kind}: {per_second} B/s");
+        assert!(r.to >= 3570);
+    }
+}
