@@ -13,9 +13,14 @@
 //!   their write phases (SPEC §4.2).
 //! - `wire.rs`: the messages the match builds (Welcome, Roster, Events).
 //! - `leaders.rs`: the lobby's leaderboard of the match (top round scores and names).
+//! - `livelog.rs`: the spectators' input log with the draw keys and hashes (MatchLog, SPEC
+//!   §4.6), so that a browser can re-simulate the live match.
 
 mod fanout;
 mod leaders;
+mod livelog;
+#[cfg(test)]
+mod livelog_tests;
 mod players;
 #[cfg(test)]
 mod tests;
@@ -173,6 +178,8 @@ pub struct Game {
     board: leaders::Board,
     /// Its lines as last built.
     leaders: Arc<[Leader]>,
+    /// The spectators' input log.
+    live_log: livelog::LiveLog,
 }
 
 impl Game {
@@ -181,6 +188,7 @@ impl Game {
     #[must_use]
     pub fn new(settings: MatchSettings, metrics: Metrics, now: Instant) -> Self {
         let world = World::new(settings.config, settings.seed);
+        let settings_config = settings.config;
         // A fresh world has no players, entities or ticks yet.
         let recorder = Recorder::start(&world).expect("a fresh world can be recorded");
         let interval =
@@ -203,6 +211,7 @@ impl Game {
             deferred: vec![Vec::new(); usize::try_from(interval).unwrap_or(1)],
             board: leaders::Board::default(),
             leaders: Arc::from([]),
+            live_log: livelog::LiveLog::new(&settings_config),
         };
         game.add_bots();
         game
@@ -255,7 +264,10 @@ impl Game {
                 buttons: s.held,
             });
         }
-        let events = self.recorder.step(&mut self.world, &inputs);
+        self.recorder.step(&mut self.world, &inputs);
+        let events = self.world.events();
+        self.live_log
+            .note_step(tick, events, &inputs, self.world.drawn_keys());
         for e in events.iter().filter_map(wire::wire_event) {
             wire::note_results(&mut self.results, &e);
             self.pending_events.push(e);
@@ -287,8 +299,12 @@ impl Game {
                 .then(|| self.world.state_hash());
             if let Some(h) = hash {
                 hashed = Some((now_tick, h));
+                self.live_log.note_hash(now_tick, h);
             }
             self.send_snapshots(hash, &before);
+        }
+        if now_tick.is_multiple_of(livelog::LOG_INTERVAL_TICKS) && self.spectators > 0 {
+            self.send_match_log();
         }
         hashed
     }
