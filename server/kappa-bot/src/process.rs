@@ -314,6 +314,20 @@ impl ServerProcess {
         }
     }
 
+    /// Kill it with SIGKILL (a crash: nothing is flushed or closed) and reap it.
+    ///
+    /// # Errors
+    /// When the signal cannot be sent or the process not reaped.
+    pub async fn kill(&mut self) -> anyhow::Result<ExitStatus> {
+        if let Some(s) = self.exit {
+            return Ok(s);
+        }
+        self.child.kill().await.context("SIGKILL kappa-server")?;
+        let s = self.child.wait().await.context("reap kappa-server")?;
+        self.exit = Some(s);
+        Ok(s)
+    }
+
     /// Whether it has exited (without waiting).
     pub fn has_exited(&mut self) -> bool {
         if self.exit.is_none()

@@ -41,8 +41,11 @@ pub struct ServerConfig {
     pub bind: SocketAddr,
     /// The built client to serve at `/` (e.g. `client/dist`); `None` serves only the API.
     pub static_dir: Option<PathBuf>,
-    /// Where finished matches write their replay files.
+    /// Where matches append their replay files as they run (`<id>.kreplay`).
     pub data_dir: PathBuf,
+    /// How many replay files and bytes the data directory keeps (`--replay-keep`,
+    /// `--replay-max-bytes`).
+    pub replay_retention: crate::replays::Retention,
     /// Snapshots per second sent to each client (a divisor of the 60 Hz tick: 60, 30, 20, 15, …).
     pub snapshot_rate: u16,
     /// How long a match with nobody connected lives on.
@@ -59,6 +62,7 @@ impl Default for ServerConfig {
             bind: SocketAddr::from(([127, 0, 0, 1], 8080)),
             static_dir: None,
             data_dir: PathBuf::from("data/replays"),
+            replay_retention: crate::replays::Retention::default(),
             snapshot_rate: kappa_proto::consts::DEFAULT_SNAPSHOT_RATE,
             empty_match_timeout: DEFAULT_EMPTY_MATCH_TIMEOUT,
             max_connections: kappa_proto::consts::MAX_CONNECTIONS,

@@ -13,7 +13,9 @@
 //! - [`game`]: one match's rules, sans IO (joins, rejoin grace, inputs, the tick, snapshots
 //!   per baseline and spectator phases, the empty-match timeout); time is an argument.
 //! - [`match_task`]: the tokio loop around a game (60 Hz schedule, commands, lobby counts,
-//!   the replay file at the end).
+//!   the replay's bytes to its writer as they are made).
+//! - [`replays`]: replays on disk: the append-as-you-go writer, the index (scanned on start:
+//!   interrupted files listed as such), retention, `GET /api/replays[/{id}]`.
 //! - [`mailbox`]: what a match and a session share per client (the outbox, the closer).
 //! - [`random`]: random bytes from the OS (ids, join codes, tokens, seeds).
 //! - [`session`]: one WebSocket session (Join handshake, reader with limits, writer).
@@ -37,6 +39,7 @@ pub mod options;
 pub mod quickplay;
 pub mod random;
 pub mod registry;
+pub mod replays;
 pub mod session;
 
 use std::future::Future;
@@ -110,6 +113,8 @@ pub struct Shared {
     /// Held while a quick play chooses or hosts its match: concurrent quick plays see each
     /// other's choice (see [`quickplay`]).
     pub quickplay: Mutex<()>,
+    /// The replays of the data directory (listed, and being written).
+    pub replays: Arc<replays::ReplayIndex>,
 }
 
 /// How many finished matches [`Shared::finished`] remembers.
@@ -145,6 +150,10 @@ impl Shared {
         let mut prometheus = prometheus_client::registry::Registry::default();
         let metrics = Metrics::register(&mut prometheus);
         let clients = Clients::new(config.edge.clone(), metrics.clone());
+        let replays = Arc::new(replays::ReplayIndex::open(
+            &config.data_dir,
+            config.replay_retention,
+        ));
         Arc::new(Self {
             registry: Registry::default(),
             metrics,
@@ -157,6 +166,7 @@ impl Shared {
             match_runtime,
             finished: Mutex::new(Vec::new()),
             quickplay: Mutex::new(()),
+            replays,
         })
     }
 
@@ -184,6 +194,8 @@ pub fn app(state: AppState) -> Router {
         .route("/api/matches", get(list_matches).post(create_match))
         .route("/api/matches/{id}", get(get_match))
         .route("/api/quickplay", post(quickplay::quickplay))
+        .route("/api/replays", get(replays::api::list))
+        .route("/api/replays/{id}", get(replays::api::download))
         .route("/ws/{id}", get(websocket))
         .route("/healthz", get(|| async { "ok" }))
         .route("/readyz", get(readyz))
@@ -384,7 +396,14 @@ pub fn spawn_hosted_match(
     let id = entry.id.clone();
     state.metrics.matches.inc();
     let task = async move {
-        let result = match_task::run(settings, rx, occupancy, st.metrics.clone()).await;
+        let result = match_task::run(
+            settings,
+            rx,
+            occupancy,
+            st.metrics.clone(),
+            st.replays.clone(),
+        )
+        .await;
         st.registry.remove(&id);
         if let Some((replay, tick, hash)) = result {
             // Never poisoned: the lock only guards a push and a drain.

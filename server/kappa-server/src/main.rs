@@ -33,9 +33,16 @@ struct Args {
     /// Directory of the built client served at `/` (e.g. client/dist); default: none, API only.
     #[arg(long = "static")]
     static_dir: Option<PathBuf>,
-    /// Directory finished matches write their replays to.
+    /// Directory matches append their replays to as they run (`<id>.kreplay`, plus a
+    /// `<id>.meta.json` when the match ends); scanned on start.
     #[arg(long, default_value = "data/replays")]
     data_dir: PathBuf,
+    /// Most replay files kept in the data directory (the oldest finished ones go first).
+    #[arg(long, default_value_t = kappa_server::replays::DEFAULT_REPLAY_KEEP)]
+    replay_keep: usize,
+    /// Most bytes of replay files kept in the data directory (the oldest go first).
+    #[arg(long, default_value_t = kappa_server::replays::DEFAULT_REPLAY_MAX_BYTES)]
+    replay_max_bytes: u64,
     /// Snapshots per second to each client (a divisor of 60).
     #[arg(long, default_value_t = kappa_proto::consts::DEFAULT_SNAPSHOT_RATE)]
     snapshot_rate: u16,
@@ -197,6 +204,10 @@ async fn main() -> anyhow::Result<()> {
         bind: args.bind,
         static_dir: args.static_dir,
         data_dir: args.data_dir,
+        replay_retention: kappa_server::replays::Retention {
+            keep: args.replay_keep,
+            max_bytes: args.replay_max_bytes,
+        },
         snapshot_rate: args.snapshot_rate,
         empty_match_timeout: Duration::from_secs(args.empty_match_timeout),
         max_connections: args.max_connections,

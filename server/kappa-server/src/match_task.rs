@@ -1,7 +1,9 @@
 //! The match task: the tokio loop around a [`Game`]. It owns the clock and the I/O the game
 //! has none of: it receives [`Command`]s, answers joins, steps the game on an exact 60 Hz
 //! schedule (counting and logging late ticks, timing each tick), publishes the lobby counts
-//! after every change, and at the end writes the replay file.
+//! after every change, and hands the replay's bytes to its writer as they are made (a frame a
+//! second, appended and synced off this task: [`ReplaySink`]); at the end it closes the file
+//! and lists it.
 
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
@@ -16,20 +18,26 @@ use tracing::{info, warn};
 use crate::command::{Command, JoinRequest};
 use crate::game::{Ending, Game, MatchSettings, Occupancy};
 use crate::metrics::Metrics;
+use crate::replays::{PlayerResult, ReplayIndex, ReplayMeta, ReplaySink, Status, rfc3339};
 
 /// At most one overrun warning per match per this long.
 const OVERRUN_LOG_EVERY: Duration = Duration::from_secs(10);
 
-/// Runs the match until it ends (empty timeout or shutdown), then writes the replay.
-/// Returns the replay's path, the final tick and the state hash there (what `kappa-sim replay`
-/// of that file prints); `None` when the file could not be written.
+/// Runs the match until it ends (empty timeout or shutdown), appending its replay to
+/// `<data_dir>/<id>.kreplay` as it runs (registered in `replays` as being written), then
+/// closes and lists the file. Returns the replay's path, the final tick and the state hash
+/// there (what `kappa-sim replay` of that file prints); `None` when the file could not be
+/// completed (it is then listed as whatever it holds: interrupted).
 pub async fn run(
     settings: MatchSettings,
     mut rx: mpsc::Receiver<Command>,
     occupancy: Arc<Mutex<Occupancy>>,
     metrics: Metrics,
+    replays: Arc<ReplayIndex>,
 ) -> Option<(PathBuf, u64, u64)> {
     let mut game = Game::new(settings, metrics.clone(), Instant::now().into_std());
+    let mut sink = ReplaySink::open(&replays, &game.settings().id, metrics.clone());
+    sink.append(game.take_replay_bytes());
     let s = game.settings();
     info!(match_id = %s.id, surface = %s.config.surface, bots = s.bots, "match started");
     let start = Instant::now();
@@ -63,6 +71,7 @@ pub async fn run(
                 if let Some(h) = game.step(Instant::now().into_std()) {
                     last_hash = h;
                 }
+                sink.append(game.take_replay_bytes());
                 publish(&occupancy, &game);
                 let cpu = cpu0.zip(crate::metrics::thread_cpu_seconds()).map(|(a, b)| (b - a).max(0.0));
                 metrics.observe_tick(t0.elapsed().as_secs_f64(), cpu);
@@ -73,9 +82,65 @@ pub async fn run(
         }
     };
     let id = game.settings().id.clone();
-    let data_dir = game.settings().data_dir.clone();
+    let s = game.settings();
+    let (surface, pvp) = (s.config.surface, s.config.pvp);
     let ending = game.finish(end_code);
-    store(&id, &data_dir, ending, last_hash, &metrics).await
+    let Ending {
+        path,
+        replay,
+        tick,
+        hash,
+        players,
+        rounds,
+    } = ending;
+    let written = sink.finish(replay).await;
+    let meta = written.as_ref().ok().map(|&size| {
+        let ended_at = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_secs());
+        ReplayMeta {
+            id: id.clone(),
+            surface: surface.to_string(),
+            pvp,
+            status: Status::Complete,
+            players: players
+                .into_iter()
+                .map(|(name, score)| PlayerResult {
+                    name,
+                    score: Some(score),
+                })
+                .collect(),
+            ticks: tick,
+            duration_s: tick as f64 / f64::from(TICKS_PER_SECOND),
+            rounds: Some(rounds),
+            hash: format!("{hash:016x}"),
+            size,
+            ended_at,
+            date: rfc3339(ended_at),
+        }
+    });
+    let listed = meta.is_some();
+    let index = replays.clone();
+    let list_id = id.clone();
+    // The sidecar and retention touch the disk: on the blocking pool.
+    if let Err(e) = tokio::task::spawn_blocking(move || index.end(&list_id, meta)).await {
+        warn!(match_id = %id, error = %e, "replay not listed");
+    }
+    match written {
+        Ok(size) if listed => {
+            metrics.replays_written.inc();
+            info!(match_id = %id, path = %path.display(), ticks = tick, bytes = size,
+                  hash = format!("{hash:016x}"), last_snapshot_hash = format!("{:016x}", last_hash.1),
+                  last_snapshot_hash_tick = last_hash.0, "match ended, replay written");
+            Some((path, tick, hash))
+        }
+        Ok(_) => None,
+        Err(e) => {
+            warn!(match_id = %id, path = %path.display(), error = %e,
+                  "match ended, replay not completed (listed as interrupted if it has frames)");
+            None
+        }
+    }
 }
 
 /// Hand one command to the game; answer a join; publish the counts after a join or leave.
@@ -114,39 +179,6 @@ fn publish(occupancy: &Mutex<Occupancy>, game: &Game) {
     let now = game.occupancy();
     // Never poisoned: writers only store three integers.
     *occupancy.lock().unwrap_or_else(|e| e.into_inner()) = now;
-}
-
-/// Write the replay of a finished match to `data_dir`; log the end.
-async fn store(
-    id: &str,
-    data_dir: &std::path::Path,
-    ending: Ending,
-    last_hash: (u64, u64),
-    metrics: &Metrics,
-) -> Option<(PathBuf, u64, u64)> {
-    let Ending {
-        path,
-        replay,
-        tick,
-        hash,
-    } = ending;
-    let write = async {
-        tokio::fs::create_dir_all(data_dir).await?;
-        tokio::fs::write(&path, &replay).await
-    };
-    match write.await {
-        Ok(()) => {
-            metrics.replays_written.inc();
-            info!(match_id = %id, path = %path.display(), ticks = tick,
-                  hash = format!("{hash:016x}"), last_snapshot_hash = format!("{:016x}", last_hash.1),
-                  last_snapshot_hash_tick = last_hash.0, "match ended, replay written");
-            Some((path, tick, hash))
-        }
-        Err(e) => {
-            warn!(match_id = %id, path = %path.display(), error = %e, "replay not written");
-            None
-        }
-    }
 }
 
 /// The offset of tick `n` from the match start: exact integer nanoseconds, so that the schedule
@@ -192,6 +224,10 @@ mod tests {
             seed: 11,
             bots: 0,
         }
+    }
+
+    fn index(dir: &std::path::Path) -> Arc<ReplayIndex> {
+        Arc::new(ReplayIndex::open(dir, crate::replays::Retention::default()))
     }
 
     fn metrics() -> Metrics {
@@ -251,11 +287,13 @@ mod tests {
         let (_tx, rx) = mpsc::channel(16);
         let occupancy = Arc::new(Mutex::new(Occupancy::default()));
         let m = metrics();
+        let ix = index(&dir);
         let ended = run(
             settings(&dir, Duration::from_secs(1)),
             rx,
             occupancy.clone(),
             m.clone(),
+            ix.clone(),
         )
         .await;
         let (path, tick, hash) = ended.expect("a replay");
@@ -264,8 +302,12 @@ mod tests {
         assert_eq!(occupancy.lock().expect("not poisoned").tick, 60);
         assert_eq!(m.replays_written.get(), 1);
         assert_eq!(m.tick_overruns.get(), 0, "paused time is never late");
-        assert_eq!(path, dir.join("loop-torus-11.kreplay"));
+        assert_eq!(path, dir.join("loop.kreplay"));
         replays_to(&path, tick, hash);
+        let listed = ix.page(0, 10).0;
+        assert_eq!(listed.len(), 1);
+        assert_eq!((listed[0].ticks, listed[0].status), (60, Status::Complete));
+        assert_eq!(listed[0].hash, format!("{hash:016x}"));
         let _ = std::fs::remove_dir_all(&dir);
     }
 
@@ -279,6 +321,7 @@ mod tests {
             rx,
             occupancy.clone(),
             metrics(),
+            index(&dir),
         ));
         let grace = Duration::from_secs(u64::from(REJOIN_GRACE_SECONDS));
         let (_, a) = join(&tx, 1, None).await;

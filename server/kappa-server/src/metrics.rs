@@ -72,6 +72,8 @@ pub struct Metrics {
     pub inputs_late: Counter,
     /// Replays written to the data directory.
     pub replays_written: Counter,
+    /// Replay files given up because the disk did not keep up (they stay interrupted).
+    pub replays_abandoned: Counter,
     /// WebSocket upgrades refused with 503 at the connection limit.
     pub connections_refused: Counter,
     /// Requests and connections refused at the edge, by limit.
@@ -95,6 +97,7 @@ impl Metrics {
             protocol_errors: Family::default(),
             inputs_late: Counter::default(),
             replays_written: Counter::default(),
+            replays_abandoned: Counter::default(),
             connections_refused: Counter::default(),
             http_refused: Family::default(),
         };
@@ -158,6 +161,11 @@ impl Metrics {
             "kappa_replays_written",
             "Replay files written",
             m.replays_written.clone(),
+        );
+        registry.register(
+            "kappa_replays_abandoned",
+            "Replay files given up because the disk did not keep up (left interrupted)",
+            m.replays_abandoned.clone(),
         );
         registry.register(
             "kappa_connections_refused",

@@ -58,12 +58,19 @@ pub(super) async fn verify_all(
             list_replays(dir).into_iter().find(|p| {
                 p.file_name()
                     .and_then(|n| n.to_str())
-                    .is_some_and(|n| n.starts_with(&format!("{id}-")))
+                    .is_some_and(|n| n == format!("{id}.kreplay"))
             })
+        };
+        // A server appends to a match's file while it runs: wait for its end frame.
+        let complete = |id: &str| {
+            find(id)
+                .and_then(|p| std::fs::read(p).ok())
+                .and_then(|b| Replay::from_bytes(&b).ok())
+                .is_some_and(|r| r.complete)
         };
         if child.is_none() {
             let deadline = Instant::now() + args.replay_wait;
-            while Instant::now() < deadline && matches.iter().any(|m| find(&m.id).is_none()) {
+            while Instant::now() < deadline && matches.iter().any(|m| !complete(&m.id)) {
                 tokio::time::sleep(Duration::from_millis(500)).await;
             }
         }

@@ -6,7 +6,8 @@
 //! 60 Hz is the match task (`match_task`, above this module).
 //!
 //! - this file: [`MatchSettings`], the [`Game`] state, its tick ([`Game::step`]), the
-//!   empty-match timeout ([`Game::expired`]), the lobby counts and the end ([`Game::finish`]).
+//!   empty-match timeout ([`Game::expired`]), the lobby counts, the replay's bytes as they
+//!   are made ([`Game::take_replay_bytes`]) and the end ([`Game::finish`]).
 //! - `players.rs`: joins (players, spectators, rejoin by token), inputs (late, early), leaves,
 //!   the rejoin grace, house bots.
 //! - `fanout.rs`: every client's snapshot of an interval: baselines, spectator batches and
@@ -125,17 +126,22 @@ pub struct Occupancy {
     pub tick: u64,
 }
 
-/// What a finished match leaves: the replay to store and the state it ended in.
+/// What a finished match leaves: the last bytes of its replay and the state it ended in.
 #[derive(Debug)]
 pub struct Ending {
-    /// Where the replay belongs (`<data_dir>/<id>-<surface>-<seed>.kreplay`).
+    /// Where the replay belongs (`<data_dir>/<id>.kreplay`).
     pub path: PathBuf,
-    /// The replay file's bytes.
+    /// The replay's bytes not yet taken with [`Game::take_replay_bytes`]: its last frames and
+    /// its end frame (the whole file if none were taken).
     pub replay: Vec<u8>,
     /// The last tick.
     pub tick: u64,
     /// `World::state_hash()` at that tick (what `kappa-sim replay` of the file prints).
     pub hash: u64,
+    /// The players at the end, by slot: name and score.
+    pub players: Vec<(String, u32)>,
+    /// The round in progress at the end (rounds started).
+    pub rounds: u32,
 }
 
 /// One match's state (see the module map).
@@ -283,6 +289,12 @@ impl Game {
         hashed
     }
 
+    /// The replay's bytes made since the last call (the header, then a frame a second): the
+    /// caller appends them to the file.
+    pub fn take_replay_bytes(&mut self) -> Vec<u8> {
+        self.recorder.take_bytes()
+    }
+
     /// Whether the match is over at `now`: nobody has been connected for the settings'
     /// `empty_timeout` (house bots do not count).
     #[must_use]
@@ -321,16 +333,27 @@ impl Game {
         }
         let tick = self.world.tick();
         let hash = self.world.state_hash();
-        let path = self.settings.data_dir.join(format!(
-            "{}-{}-{}.kreplay",
-            self.settings.id, self.settings.config.surface, self.settings.seed
-        ));
-        let replay = self.recorder.finish(&self.world).to_bytes();
+        let path = crate::replays::replay_path(&self.settings.data_dir, &self.settings.id);
+        let players = self
+            .world
+            .players()
+            .map(|p| {
+                let name = self.slots[p.id.index()]
+                    .as_ref()
+                    .map_or_else(|| format!("player {}", p.id.get() + 1), |s| s.name.clone());
+                (name, p.score)
+            })
+            .collect();
+        let rounds = self.world.round().number;
+        let mut recorder = self.recorder;
+        recorder.end(&self.world);
         Ending {
             path,
-            replay,
+            replay: recorder.take_bytes(),
             tick,
             hash,
+            players,
+            rounds,
         }
     }
 }

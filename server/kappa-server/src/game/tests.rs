@@ -409,7 +409,7 @@ fn the_end_kicks_everyone_and_returns_a_replay_of_the_match() {
         assert_eq!((end.tick, end.hash), (90, hash));
         assert_eq!(
             end.path,
-            std::path::Path::new("replays").join("test-torus-7.kreplay")
+            std::path::Path::new("replays").join("test.kreplay")
         );
         let world = Replay::from_bytes(&end.replay)
             .expect("the replay decodes")
