@@ -1,6 +1,6 @@
 /**
- * The server's HTTP API (server/kappa-server/src/lib.rs, options.rs, quickplay.rs): host, list,
- * look up matches, quick play.
+ * The server's HTTP API (server/kappa-server/src/lib.rs, options.rs, quickplay.rs, replays/api.rs):
+ * host, list, look up matches, quick play, recent replays.
  */
 
 import type { SurfaceName } from '../geom/surface';
@@ -100,6 +100,49 @@ export async function quickPlay(surface: SurfaceName | null): Promise<QuickPlaye
   });
   const match = await json<Created>(r);
   return { match, hosted: r.status === 201 };
+}
+
+/** One player of a replay's entry; an interrupted file has no names or scores. */
+export interface ReplayPlayer {
+  readonly name: string;
+  readonly score: number | null;
+}
+
+/** One replay as `GET /api/replays` lists it. */
+export interface ReplayEntry {
+  readonly id: string;
+  readonly surface: SurfaceName;
+  readonly pvp: boolean;
+  /** `interrupted`: the server stopped (crashed) before the match ended; playable up to there. */
+  readonly status: 'complete' | 'interrupted';
+  readonly players: readonly ReplayPlayer[];
+  readonly ticks: number;
+  readonly duration_s: number;
+  readonly rounds: number | null;
+  /** The final (or last recorded) state hash, 16 hex digits. */
+  readonly hash: string;
+  readonly size: number;
+  readonly ended_at: number;
+  /** RFC 3339 UTC. */
+  readonly date: string;
+}
+
+export interface ReplayPage {
+  readonly replays: readonly ReplayEntry[];
+  readonly page: number;
+  readonly limit: number;
+  readonly total: number;
+}
+
+/** The newest replays, `limit` per page (1..100). */
+export async function listReplays(limit: number, page = 0, signal?: AbortSignal): Promise<ReplayPage> {
+  const q = new URLSearchParams({ limit: String(limit), page: String(page) });
+  return json<ReplayPage>(await fetch(`/api/replays?${q.toString()}`, signal !== undefined ? { signal } : {}));
+}
+
+/** Where a replay's file downloads from. */
+export function replayFileUrl(id: string): string {
+  return `/api/replays/${encodeURIComponent(id)}`;
 }
 
 /** The WebSocket URL of a match on this page's server. */

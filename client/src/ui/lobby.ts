@@ -2,7 +2,8 @@
  * The lobby: name entry, "Play now" (quick play), the live list of matches (polled), host a
  * match (public or private, PvP round limits), join by link or code. Joining navigates to the
  * match's shareable URL, which opens the match screen; hosting a private match first shows its
- * code and link to share. The form → request logic is pure, in host-form.ts.
+ * code and link to share. The form → request logic is pure, in host-form.ts. The recent replays
+ * next to the live matches are their own section, replay-list.ts.
  */
 
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
@@ -10,6 +11,7 @@ import { type Created, type MatchSummary, getMatch, hostMatch, listMatches, quic
 import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest, privateShareText, quickPlaySurface, roundLimitsText, shareLink } from './host-form';
 import { formatUrl, parseJoinInput, type Role } from './url';
 import { el as h } from './dom';
+import { ReplayList } from './replay-list';
 
 const NAME_KEY = 'kappa.name';
 const POLL_MS = 2000;
@@ -40,6 +42,7 @@ export class Lobby {
   private readonly share: HTMLElement;
   private timer: number | undefined;
   private shareTimer: number | undefined;
+  private readonly replays = new ReplayList();
 
   constructor(parent: HTMLElement, private readonly go: (url: string) => void) {
     this.nameInput = h('input', { id: 'name', maxlength: '24', placeholder: 'your name', autocomplete: 'nickname' });
@@ -117,6 +120,7 @@ export class Lobby {
       ),
       h('fieldset', {}, h('legend', {}, 'Join'), h('div', { class: 'row' }, joinInput, join, watch)),
       h('fieldset', {}, h('legend', {}, 'Live matches'), this.list),
+      h('fieldset', { id: 'recent-replays' }, h('legend', {}, 'Recent replays'), this.replays.root),
       this.message,
       demo,
     );
@@ -239,6 +243,7 @@ export class Lobby {
   dispose(): void {
     window.clearTimeout(this.timer);
     window.clearInterval(this.shareTimer);
+    this.replays.dispose();
     this.root.remove();
   }
 }
