@@ -3,7 +3,8 @@
  * with its round's leaders, leaderboard.ts), host a
  * match (public or private, PvP round limits), join by link or code. Joining navigates to the
  * match's shareable URL, which opens the match screen; hosting a private match first shows its
- * code and link to share. The form → request logic is pure, in host-form.ts.
+ * code and link to share. The form → request logic is pure, in host-form.ts. The recent replays
+ * next to the live matches are their own section, replay-list.ts.
  */
 
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
@@ -12,6 +13,7 @@ import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest,
 import { leadersText, leadersTitle } from './leaderboard';
 import { formatUrl, parseJoinInput, type Role } from './url';
 import { el as h } from './dom';
+import { ReplayList } from './replay-list';
 
 const NAME_KEY = 'kappa.name';
 const POLL_MS = 2000;
@@ -42,6 +44,7 @@ export class Lobby {
   private readonly share: HTMLElement;
   private timer: number | undefined;
   private shareTimer: number | undefined;
+  private readonly replays = new ReplayList();
 
   constructor(parent: HTMLElement, private readonly go: (url: string) => void) {
     this.nameInput = h('input', { id: 'name', maxlength: '24', placeholder: 'your name', autocomplete: 'nickname' });
@@ -119,6 +122,7 @@ export class Lobby {
       ),
       h('fieldset', {}, h('legend', {}, 'Join'), h('div', { class: 'row' }, joinInput, join, watch)),
       h('fieldset', {}, h('legend', {}, 'Live matches'), this.list),
+      h('fieldset', { id: 'recent-replays' }, h('legend', {}, 'Recent replays'), this.replays.root),
       this.message,
       demo,
     );
@@ -242,6 +246,7 @@ export class Lobby {
   dispose(): void {
     window.clearTimeout(this.timer);
     window.clearInterval(this.shareTimer);
+    this.replays.dispose();
     this.root.remove();
   }
 }
