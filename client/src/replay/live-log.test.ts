@@ -1,3 +1,4 @@
+import { readFileSync } from 'node:fs';
 import { describe, expect, it } from 'vitest';
 import { decodeServerMsg, serverMsgBytes } from 'kappa-proto';
 import type { LogConfig, MatchLog } from 'kappa-proto';
@@ -13,7 +14,42 @@ function chunk(from: number, to: number, config: LogConfig | null, extra: Partia
   return d;
 }
 
+/** The log of shared-proto/vectors/livelog.bin, as two chunks (kappa-sim's livelog_tests.rs parses the file). */
+function vectorLog(): LiveLog {
+  const log = new LiveLog();
+  const config: LogConfig = { surface: 'genus2', flags: 5, lives: 3, integrator: 0, roundTicks: 7200, scoreLimit: 50 };
+  log.add(
+    chunk(0, 60, config, {
+      records: [
+        { tick: 0, slot: 0, op: 'join' },
+        { tick: 5, slot: 0, op: 'buttons', buttons: 0b1011 },
+      ],
+      keys: [{ tick: 0, kind: 'spawn', n: 0, key: new Uint8Array(32).map((_, i) => i) }],
+      hashes: [
+        { tick: 30, hash: 0x0123456789abcdefn },
+        { tick: 60, hash: 0xfedcba9876543210n },
+      ],
+    }),
+  );
+  log.add(
+    chunk(60, 130, null, {
+      records: [
+        { tick: 70, slot: 3, op: 'join' },
+        { tick: 129, slot: 0, op: 'leave' },
+      ],
+      keys: [{ tick: 70, kind: 'wave', n: 1, key: new Uint8Array(32).fill(0xab) }],
+      hashes: [{ tick: 120, hash: 1n }],
+    }),
+  );
+  return log;
+}
+
 describe('LiveLog', () => {
+  it('writes the shared vector that the Rust parser reads', () => {
+    const file = readFileSync(new URL('../../../shared-proto/vectors/livelog.bin', import.meta.url));
+    expect([...vectorLog().toBytes()]).toEqual([...file]);
+  });
+
   it('joins chunks up and refuses gaps and a first chunk without the config', () => {
     const log = new LiveLog();
     expect(log.add(chunk(0, 30, null))).toEqual({ kind: 'gap', expected: 0, from: 0 });

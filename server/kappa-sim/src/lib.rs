@@ -45,7 +45,10 @@
 //!   [`replay::Recorder`] (yields the bytes to append as the match runs), [`Replay::play`]
 //!   (checks every recorded hash).
 //! - [`playback`]: [`Playback`], a replay re-run one step at a time (the viewer's and
-//!   [`Replay::play_with`]'s loop).
+//!   [`Replay::play_with`]'s loop), seeded or from revealed keys.
+//! - [`livelog`]: a spectator's live log as the client's "KLIVELOG" bytes
+//!   ([`livelog::parse`], never panics) and its re-simulation from the revealed keys alone,
+//!   checking the logged hashes ([`livelog::LiveLog::play`]).
 //! - [`bot`]: deterministic built-in bots.
 //! - [`scenario`]: the standard benchmark match.
 //! - [`accuracy`]: the integrator accuracy table of §6.5.
@@ -68,6 +71,7 @@ pub mod entity;
 pub mod event;
 pub mod input;
 pub mod integrate;
+pub mod livelog;
 pub mod playback;
 mod reduce;
 pub mod replay;

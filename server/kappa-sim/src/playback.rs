@@ -1,12 +1,17 @@
 //! Re-running a [`Replay`] one tick at a time: a [`Playback`] is the world, the buttons each
 //! player holds and the next record to apply, so a viewer can step, stop, keep a copy (a
 //! checkpoint: `Playback` is `Clone`) and go on. [`Replay::play_with`] is a loop over it, so
-//! the replay tool and the viewer run the same code.
+//! the replay tool and the viewer run the same code. A spectator's live log
+//! ([`crate::livelog`]) re-runs through it too: a revealed-key world
+//! ([`Playback::start_revealed`]) stepped by [`Playback::step_keyed`], which reveals each key
+//! before the tick that draws it.
 
 use crate::config::MAX_PLAYERS;
+use crate::config::MatchConfig;
 use crate::event::Event;
 use crate::input::{Buttons, Input, PlayerId};
 use crate::replay::{Action, Replay};
+use crate::rng::RevealedKey;
 use crate::world::{ConfigError, World};
 
 /// A replay's re-run, stopped between two steps (see the module map).
@@ -16,6 +21,8 @@ pub struct Playback {
     held: [Buttons; MAX_PLAYERS as usize],
     /// Index of the next record of the replay to apply.
     next: usize,
+    /// Index of the next revealed key to give the world ([`Playback::step_keyed`]).
+    next_key: usize,
 }
 
 impl Playback {
@@ -28,6 +35,21 @@ impl Playback {
             world: World::try_new(replay.config, replay.seed)?,
             held: [Buttons::NONE; MAX_PLAYERS as usize],
             next: 0,
+            next_key: 0,
+        })
+    }
+
+    /// At tick 0 of a match played with `config`, in a world that holds no seed and draws only
+    /// the keys [`Playback::step_keyed`] reveals (a spectator's re-simulation).
+    ///
+    /// # Errors
+    /// If the config cannot make a world.
+    pub fn start_revealed(config: MatchConfig) -> Result<Self, ConfigError> {
+        Ok(Self {
+            world: World::try_new_revealed(config)?,
+            held: [Buttons::NONE; MAX_PLAYERS as usize],
+            next: 0,
+            next_key: 0,
         })
     }
 
@@ -74,9 +96,26 @@ impl Playback {
     /// the step's events (joins and leaves first, as [`World::step`] returns them). At the
     /// end of the replay it only applies the records after the last step and returns `None`.
     pub fn step(&mut self, replay: &Replay) -> Option<&[Event]> {
+        self.step_keyed(replay, &[])
+    }
+
+    /// [`Playback::step`] in a revealed-key world: first every key of `keys` (tick order)
+    /// drawn at or before the current tick is revealed, then the records apply and the world
+    /// steps. Returns `None` as well once the world lacked a key ([`World::fault`]): it is
+    /// frozen and its state is no longer the match's. (A seeded world ignores `keys`.)
+    pub fn step_keyed(&mut self, replay: &Replay, keys: &[RevealedKey]) -> Option<&[Event]> {
+        if self.world.fault().is_some() {
+            return None;
+        }
         let tick = self.world.tick();
+        while let Some(k) = keys.get(self.next_key).filter(|k| k.tick <= tick) {
+            self.next_key += 1;
+            // A conflicting or unwanted key is refused deterministically; the hash check of
+            // the re-run reports what it changed.
+            let _ = self.world.reveal(k.id, k.key);
+        }
         self.apply_until(replay, tick);
-        if tick >= replay.ticks {
+        if tick >= replay.ticks || self.world.fault().is_some() {
             return None;
         }
         let mut inputs: Vec<Input> = Vec::with_capacity(MAX_PLAYERS as usize);
