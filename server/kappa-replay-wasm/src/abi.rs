@@ -11,7 +11,7 @@
 
 use std::cell::RefCell;
 
-use crate::engine::Engine;
+use crate::engine::{Engine, OpenError};
 use crate::info::info_json;
 
 #[derive(Default)]
@@ -60,9 +60,43 @@ pub extern "C" fn kr_out_ptr() -> usize {
 /// [`kr_error`]).
 #[unsafe(no_mangle)]
 pub extern "C" fn kr_open(len: u32) -> i32 {
+    open_with(len, Engine::open)
+}
+
+/// Open a spectator's live log ("KLIVELOG" bytes) in the first `len` bytes of the input
+/// buffer: a handle of the same API, or −1 (the reason: [`kr_error`]).
+#[unsafe(no_mangle)]
+pub extern "C" fn kr_open_live(len: u32) -> i32 {
+    open_with(len, Engine::open_live)
+}
+
+/// Give live engine `h` its log again with more ticks (the whole "KLIVELOG" bytes so far, in
+/// the first `len` bytes of the input buffer): returns the ticks now covered, or −1 (the
+/// reason: [`kr_error`]; the engine is unchanged).
+#[unsafe(no_mangle)]
+pub extern "C" fn kr_extend(h: i32, len: u32) -> i32 {
+    let input = with(|s| {
+        let n = (len as usize).min(s.input.len());
+        s.input.truncate(n);
+        std::mem::take(&mut s.input)
+    });
+    match engine(h, |e| e.extend(&input)) {
+        Some(Ok(to)) => i32::try_from(to).unwrap_or(i32::MAX),
+        Some(Err(e)) => with(|s| {
+            s.error = e.0;
+            -1
+        }),
+        None => with(|s| {
+            s.error = "no such engine".into();
+            -1
+        }),
+    }
+}
+
+fn open_with(len: u32, open: impl FnOnce(&[u8]) -> Result<Engine, OpenError>) -> i32 {
     with(|s| {
         let n = (len as usize).min(s.input.len());
-        match Engine::open(&s.input[..n]) {
+        match open(&s.input[..n]) {
             Ok(e) => {
                 s.input = Vec::new();
                 let slot = s.engines.iter().position(Option::is_none);

@@ -6,6 +6,13 @@
 //! seek, then per snapshot interval the `Events` of its ticks (and a `Roster` when players
 //! joined or left) and a `Snapshot` delta, encoded by
 //! `kappa_net::messages` and `kappa_net::Publisher` as the server encodes them.
+//!
+//! A spectator's live log ("KLIVELOG", [`kappa_sim::livelog`]) opens the same way
+//! ([`Engine::open_live`]): a seedless world that reveals each logged key before the tick that
+//! drew it, the logged hashes checked. [`Engine::extend`] takes the log again with more ticks
+//! (it must extend the one held) and scans on from where the last scan stopped, so the
+//! checkpoints, markers and checks grow with the match and the playback can run on into the
+//! new ticks.
 
 use kappa_net::Publisher;
 use kappa_net::messages::{WelcomeFor, events_messages, welcome, wire_event};
@@ -13,8 +20,9 @@ use kappa_proto::consts::DEFAULT_SNAPSHOT_RATE;
 use kappa_proto::list::List;
 use kappa_proto::msg::{self, Role, RosterEntry, ServerMsg};
 use kappa_sim::config::{MAX_PLAYERS, TICKS_PER_SECOND};
+use kappa_sim::livelog::{self, LiveLog};
 use kappa_sim::replay::parse;
-use kappa_sim::{Buttons, Event, Playback, Replay};
+use kappa_sim::{Buttons, Event, Playback, Replay, RevealedKey};
 
 /// A checkpoint every 5 s of match time: a seek re-simulates at most this many ticks.
 pub const CHECKPOINT_TICKS: u64 = 5 * TICKS_PER_SECOND as u64;
@@ -71,6 +79,13 @@ pub struct Verification {
 #[derive(Debug)]
 pub struct Engine {
     replay: Replay,
+    /// A live log's keys (tick order), revealed by the playbacks; empty for a replay.
+    keys: Vec<RevealedKey>,
+    /// The live log as opened or last extended (`None`: a replay file).
+    live: Option<LiveLog>,
+    /// Where the scan stopped (the end of the log so far) and its next recorded hash: a live
+    /// log's scan goes on from here when it is extended.
+    scanned: Option<(Playback, usize)>,
     playback: Playback,
     /// `checkpoints[k]`: the playback at tick `k × CHECKPOINT_TICKS`.
     checkpoints: Vec<Playback>,
@@ -106,6 +121,67 @@ impl Engine {
     pub fn open(bytes: &[u8]) -> Result<Self, OpenError> {
         let replay = parse(bytes).map_err(|e| OpenError(e.to_string()))?;
         let start = Playback::start(&replay).map_err(|e| OpenError(e.to_string()))?;
+        Ok(Self::begin(replay, Vec::new(), None, start))
+    }
+
+    /// [`Engine::open`] for a spectator's live log (the client's "KLIVELOG" bytes): re-run
+    /// from its revealed keys alone, its logged hashes checked.
+    ///
+    /// # Errors
+    /// An unreadable log, with the parser's reason, or a config that makes no world.
+    pub fn open_live(bytes: &[u8]) -> Result<Self, OpenError> {
+        let log = livelog::parse(bytes).map_err(|e| OpenError(e.to_string()))?;
+        let start = Playback::start_revealed(log.config).map_err(|e| OpenError(e.to_string()))?;
+        Ok(Self::begin(
+            log.replay(),
+            log.keys.clone(),
+            Some(log),
+            start,
+        ))
+    }
+
+    /// Take a live log again with more ticks (the client's whole "KLIVELOG" bytes so far):
+    /// the scan goes on from the old end; the playback stays where it is. Returns the ticks
+    /// now covered.
+    ///
+    /// # Errors
+    /// Not a live engine, unreadable bytes, or a log that does not extend the one held.
+    pub fn extend(&mut self, bytes: &[u8]) -> Result<u64, OpenError> {
+        let Some(old) = &self.live else {
+            return Err(OpenError(
+                "not a live log: a replay file cannot grow".into(),
+            ));
+        };
+        let log = livelog::parse(bytes).map_err(|e| OpenError(e.to_string()))?;
+        if !log.extends(old) {
+            return Err(OpenError(
+                "this live log does not extend the one open (another match?)".into(),
+            ));
+        }
+        self.replay.ticks = log.to;
+        self.replay.records.clone_from(&log.records);
+        self.replay.hashes.clone_from(&log.hashes);
+        self.recorded.clone_from(&log.hashes);
+        self.keys.clone_from(&log.keys);
+        self.live = Some(log);
+        if let Some((p, next)) = self.scanned.take() {
+            self.scan(p, next);
+        }
+        Ok(self.replay.ticks)
+    }
+
+    /// Whether this engine re-runs a live log.
+    #[must_use]
+    pub fn is_live(&self) -> bool {
+        self.live.is_some()
+    }
+
+    fn begin(
+        replay: Replay,
+        keys: Vec<RevealedKey>,
+        live: Option<LiveLog>,
+        start: Playback,
+    ) -> Self {
         let (recorded, final_hash) = match (replay.complete, replay.hashes.split_last()) {
             (true, Some((last, rest))) => (rest.to_vec(), Some(last.1)),
             _ => (replay.hashes.clone(), None),
@@ -113,6 +189,9 @@ impl Engine {
         let interval = u64::from(TICKS_PER_SECOND / u32::from(DEFAULT_SNAPSHOT_RATE));
         let mut engine = Self {
             publisher: Publisher::new(replay.config.surface, interval),
+            keys,
+            live,
+            scanned: None,
             playback: start.clone(),
             checkpoints: Vec::new(),
             markers: Vec::new(),
@@ -126,17 +205,19 @@ impl Engine {
             roster_dirty: false,
             replay,
         };
-        engine.scan(start);
+        engine.scan(start, 0);
         engine.restart();
-        Ok(engine)
+        engine
     }
 
-    /// The re-run at open: checkpoints, markers and the check of every recorded hash.
-    fn scan(&mut self, mut p: Playback) {
-        let mut next_hash = 0;
+    /// The re-run at open (and on from the old end after [`Engine::extend`]): checkpoints,
+    /// markers and the check of every recorded hash from `next_hash` on.
+    fn scan(&mut self, mut p: Playback, mut next_hash: usize) {
         loop {
             let tick = p.world().tick();
-            if tick.is_multiple_of(CHECKPOINT_TICKS) {
+            if tick.is_multiple_of(CHECKPOINT_TICKS)
+                && self.checkpoints.len() as u64 * CHECKPOINT_TICKS == tick
+            {
                 self.checkpoints.push(p.clone());
             }
             while let Some(&(t, h)) = self.recorded.get(next_hash).filter(|r| r.0 <= tick) {
@@ -148,7 +229,7 @@ impl Engine {
                     }
                 }
             }
-            let Some(events) = p.step(&self.replay) else {
+            let Some(events) = p.step_keyed(&self.replay, &self.keys) else {
                 break;
             };
             let at = tick + 1;
@@ -160,6 +241,12 @@ impl Engine {
             if h != p.world().state_hash() && self.verification.first_mismatch.is_none() {
                 self.verification.first_mismatch = Some(p.world().tick());
             }
+        }
+        // A world that lacked a key cannot go on: its state is not the match's.
+        if let Some(f) = p.world().fault() {
+            self.verification.first_mismatch.get_or_insert(f.tick);
+        } else if self.live.is_some() {
+            self.scanned = Some((p, next_hash));
         }
     }
 
@@ -239,7 +326,7 @@ impl Engine {
     pub fn step(&mut self, n: u64) -> u64 {
         let mut done = 0;
         while done < n {
-            let Some(events) = self.playback.step(&self.replay) else {
+            let Some(events) = self.playback.step_keyed(&self.replay, &self.keys) else {
                 break;
             };
             let joins = events
@@ -260,7 +347,7 @@ impl Engine {
     /// benchmarks); the next snapshot is a keyframe. Returns the ticks stepped.
     pub fn run(&mut self, n: u64) -> u64 {
         let mut done = 0;
-        while done < n && self.playback.step(&self.replay).is_some() {
+        while done < n && self.playback.step_keyed(&self.replay, &self.keys).is_some() {
             done += 1;
         }
         if done > 0 {
@@ -286,7 +373,7 @@ impl Engine {
             self.playback = p;
         }
         while self.playback.world().tick() < tick {
-            if self.playback.step(&self.replay).is_none() {
+            if self.playback.step_keyed(&self.replay, &self.keys).is_none() {
                 break;
             }
         }

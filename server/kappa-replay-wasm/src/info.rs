@@ -8,7 +8,8 @@ use crate::engine::{CHECKPOINT_TICKS, Engine};
 
 /// `{"surface":…,"seed":"…","ticks":…,"pvp":…,"friendlyFire":…,"lives":…,"waves":…,
 /// "roundTicks":…,"scoreLimit":…,"players":[slots],"checkpointTicks":…,"checkpoints":…,
-/// "checks":…,"firstMismatch":tick|null,"markers":[[tick,"kind",a,b],…]}`. The seed is a
+/// "checks":…,"firstMismatch":tick|null,"live":bool,"markers":[[tick,"kind",a,b],…]}`
+/// (`live`: a spectator's live log, whose `ticks` grow with `kr_extend`). The seed is a
 /// string of 16 hex digits (u64 does not fit a JSON number).
 #[must_use]
 pub fn info_json(e: &Engine) -> String {
@@ -31,7 +32,7 @@ pub fn info_json(e: &Engine) -> String {
         s,
         "{{\"surface\":\"{}\",\"seed\":\"{:016x}\",\"ticks\":{},\"pvp\":{},\"friendlyFire\":{},\
          \"lives\":{},\"waves\":{},\"roundTicks\":{},\"scoreLimit\":{},\"players\":{:?},\
-         \"checkpointTicks\":{},\"checkpoints\":{},\"checks\":{},\"firstMismatch\":{},\"markers\":[",
+         \"checkpointTicks\":{},\"checkpoints\":{},\"checks\":{},\"firstMismatch\":{},\"live\":{},\"markers\":[",
         c.surface,
         r.seed,
         r.ticks,
@@ -47,6 +48,7 @@ pub fn info_json(e: &Engine) -> String {
         v.checks,
         v.first_mismatch
             .map_or_else(|| "null".to_owned(), |t| t.to_string()),
+        e.is_live(),
     );
     for (i, m) in e.markers().iter().enumerate() {
         let sep = if i == 0 { "" } else { "," };

@@ -5,12 +5,14 @@
 //! recorded, the timeline's markers, and the wire messages a spectator of the live match
 //! would have received (the `Welcome`, snapshots by `kappa_net::Publisher`, `Events` by
 //! `kappa_net::messages`), so the browser feeds them to the same pipeline as a live match.
+//! It opens a spectator's live log as well (`kappa_sim::livelog`: re-run from the revealed
+//! keys, never a seed), extendable as the match goes on: the instant replay of a live match.
 //! Built for `wasm32-unknown-unknown` by `make wasm` (profile `wasm`) and loaded by
 //! `client/src/replay/engine.ts`; the same code runs natively in its tests.
 //!
 //! ## Layout
-//! - [`engine`]: [`Engine`]: open (scan, checkpoints, markers, hash checks), step, seek, the
-//!   queued messages.
+//! - [`engine`]: [`Engine`]: open a replay or a live log (scan, checkpoints, markers, hash
+//!   checks), extend a live log, step, seek, the queued messages.
 //! - [`info`]: the replay's facts as JSON for the page.
 //! - [`abi`] (the exports): the plain `extern "C"` functions `kr_*` over numbered engines and
 //!   module-owned buffers.

@@ -406,6 +406,37 @@ impl LiveLog {
         }
     }
 
+    /// The log a spectator of `replay`'s match would hold at its last tick: its records before
+    /// that tick, the keys each step drew (by re-running it seeded) and its check hashes (a
+    /// complete replay's final hash, taken after the records past the last step, left out).
+    /// For tests and benchmarks of the re-simulation.
+    ///
+    /// # Errors
+    /// A config that makes no world.
+    pub fn of_replay(replay: &Replay) -> Result<Self, ConfigError> {
+        let mut p = Playback::start(replay)?;
+        let mut keys = Vec::new();
+        while p.step(replay).is_some() {
+            keys.extend_from_slice(p.world().drawn_keys());
+        }
+        let checks = match (replay.complete, replay.hashes.split_last()) {
+            (true, Some((_, rest))) => rest,
+            _ => &replay.hashes[..],
+        };
+        Ok(Self {
+            config: replay.config,
+            to: replay.ticks,
+            records: replay
+                .records
+                .iter()
+                .copied()
+                .filter(|r| r.tick < replay.ticks)
+                .collect(),
+            keys,
+            hashes: checks.to_vec(),
+        })
+    }
+
     /// Whether `self` is `earlier` with more ticks: the same config, and `earlier`'s records,
     /// keys and hashes are its first ones (what a spectator's next chunks make).
     #[must_use]

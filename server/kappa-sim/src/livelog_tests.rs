@@ -107,6 +107,33 @@ fn a_logged_bot_match_resimulates_from_its_keys_to_every_hash_on_each_surface() 
 }
 
 #[test]
+fn a_replay_gives_the_log_its_spectators_would_hold() {
+    let mut replay = Replay {
+        config: MatchConfig::new(SurfaceKind::Torus),
+        seed: 5,
+        ticks: 400,
+        records: vec![Record {
+            tick: 0,
+            action: Action::Join(PlayerId::new(2).expect("a slot")),
+        }],
+        hashes: Vec::new(),
+        complete: false,
+    };
+    replay.rehash().expect("a valid config");
+    let log = LiveLog::of_replay(&replay).expect("a valid config");
+    assert_eq!(
+        log.hashes.len(),
+        replay.hashes.len() - 1,
+        "without the final hash"
+    );
+    let played = log.play().expect("re-simulates");
+    assert_eq!(
+        played.world.state_hash(),
+        replay.play().expect("plays").state_hash()
+    );
+}
+
+#[test]
 fn every_cut_of_the_log_is_a_whole_log_that_the_longer_one_extends() {
     let (log, _) = logged_match(SurfaceKind::Genus2, 11, 700);
     let mut prev: Option<LiveLog> = None;
