@@ -1,7 +1,8 @@
 /**
  * Kappa Arcade's entry point: parse the URL, put up the canvas, and show either the lobby (over
  * a local demo match), an offline demo match (`?demo=SURFACE`), or a live match
- * (`?match=ID&role=…&view=…`), or a replay (`?replay=ID&t=…` or `?replay_url=…`; src/replay/).
+ * (`?match=ID&role=…&view=…`; a spectator gets the instant replay, src/replay/rewind.ts), or a
+ * replay (`?replay=ID&t=…` or `?replay_url=…`; src/replay/).
  *
  * Demo extras for the bench and tests: `ships=`, `rocks=`, `bullets=` (counts), `seed=`.
  */
@@ -15,6 +16,7 @@ import { netAvailable, openConnection } from './ui/net';
 import { initialView } from './ui/settings';
 import { parseUrl } from './ui/url';
 import { fetchReplay, installReplayOpener, startViewer } from './replay/viewer';
+import { Rewind } from './replay/rewind';
 import './ui/style.css';
 
 function count(q: URLSearchParams, key: string, fallback: number, max: number): number {
@@ -97,6 +99,10 @@ async function start(): Promise<void> {
       sessionStorage.setItem(tokenKey, token);
     }
     app.setView(conn.view, conn, initialView(url, app.store.value, summary.surface), true);
+    if (conn.liveLog !== null) {
+      // a spectator: the instant replay (players get no log)
+      new Rewind(app, conn.view, conn.liveLog, document.body);
+    }
   } catch (e) {
     app.showStatus(`Could not join: ${e instanceof Error ? e.message : String(e)}`);
   }

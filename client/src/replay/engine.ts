@@ -6,10 +6,13 @@
  * timeline's markers, the check of the hashes the server recorded); a `Replay` then steps,
  * seeks, hashes and hands out the wire messages a spectator of the live match would have
  * received (a Welcome and a keyframe after an open or a seek, then each interval's Events and
- * Snapshot), for the client's own protocol pipeline.
+ * Snapshot), for the client's own protocol pipeline. `ReplayModule.openLive` does the same for a
+ * spectator's live log (live-log.ts's "KLIVELOG" bytes: re-run from the revealed keys, the logged
+ * hashes checked), and `Replay.extend` hands it the log again with more ticks as the match goes on
+ * (the engine scans on from where it stopped; the playback runs into the new ticks).
  *
  * ABI (src/abi.rs of the crate): `kr_input(n) → address`, `kr_open(n) → handle | −1`,
- * `kr_error() → len`, `kr_close(h)`, `kr_step(h, n) → stepped` (with messages), `kr_run(h, n) → stepped` (without), `kr_seek(h, t) → tick`,
+ * `kr_open_live(n) → handle | −1`, `kr_extend(h, n) → ticks | −1`, `kr_error() → len`, `kr_close(h)`, `kr_step(h, n) → stepped` (with messages), `kr_run(h, n) → stepped` (without), `kr_seek(h, t) → tick`,
  * `kr_tick(h)`, `kr_hash(h) → u64`, `kr_messages(h) → len`, `kr_info(h) → len`; byte results are
  * read at `kr_out_ptr()`.
  */
@@ -20,6 +23,8 @@ interface Exports {
   kr_input(len: number): number;
   kr_out_ptr(): number;
   kr_open(len: number): number;
+  kr_open_live(len: number): number;
+  kr_extend(h: number, len: number): number;
   kr_error(): number;
   kr_close(h: number): void;
   kr_step(h: number, n: number): number;
@@ -31,7 +36,7 @@ interface Exports {
   kr_info(h: number): number;
 }
 
-const EXPORTS = ['memory', 'kr_input', 'kr_out_ptr', 'kr_open', 'kr_error', 'kr_close', 'kr_step', 'kr_run', 'kr_seek', 'kr_tick', 'kr_hash', 'kr_messages', 'kr_info'] as const;
+const EXPORTS = ['memory', 'kr_input', 'kr_out_ptr', 'kr_open', 'kr_open_live', 'kr_extend', 'kr_error', 'kr_close', 'kr_step', 'kr_run', 'kr_seek', 'kr_tick', 'kr_hash', 'kr_messages', 'kr_info'] as const;
 
 export type MarkerKind = 'kill' | 'wave' | 'round-start' | 'round-end';
 
@@ -66,6 +71,8 @@ export interface ReplayInfo {
   readonly checks: number;
   /** The first tick whose hash differs, or null. */
   readonly firstMismatch: number | null;
+  /** A spectator's live log (its `ticks` grow with `Replay.extend`). */
+  readonly live: boolean;
   readonly markers: readonly Marker[];
 }
 
@@ -83,13 +90,28 @@ export class ReplayModule {
 
   /** Parse and scan `bytes`; throws an Error with the parser's reason if they are no valid replay. */
   open(bytes: Uint8Array): Replay {
-    const at = this.x.kr_input(bytes.length);
-    new Uint8Array(this.x.memory.buffer, at, bytes.length).set(bytes);
+    this.input(bytes);
     const h = this.x.kr_open(bytes.length);
     if (h < 0) {
       throw new Error(this.text(this.x.kr_error()));
     }
     return new Replay(this, this.x, h);
+  }
+
+  /** Open a spectator's live log (LiveLog.toBytes()); throws an Error with the reason if it is none. */
+  openLive(bytes: Uint8Array): Replay {
+    this.input(bytes);
+    const h = this.x.kr_open_live(bytes.length);
+    if (h < 0) {
+      throw new Error(this.text(this.x.kr_error()));
+    }
+    return new Replay(this, this.x, h);
+  }
+
+  /** Copy `bytes` into the module's input buffer. */
+  input(bytes: Uint8Array): void {
+    const at = this.x.kr_input(bytes.length);
+    new Uint8Array(this.x.memory.buffer, at, bytes.length).set(bytes);
   }
 
   /** The output buffer's first `len` bytes (a copy). */
@@ -104,7 +126,7 @@ export class ReplayModule {
 
 /** One opened replay. Ticks count steps (0: before the first). */
 export class Replay {
-  readonly info: ReplayInfo;
+  private infoValue: ReplayInfo;
   private readonly m: ReplayModule;
   private readonly x: Exports;
   private readonly h: number;
@@ -114,7 +136,28 @@ export class Replay {
     this.m = m;
     this.x = x;
     this.h = h;
-    this.info = parseInfo(m.text(x.kr_info(h)));
+    this.infoValue = parseInfo(m.text(x.kr_info(h)));
+  }
+
+  /** The facts found by the scan (of a live log: so far). */
+  get info(): ReplayInfo {
+    return this.infoValue;
+  }
+
+  /**
+   * A live log's bytes again with more ticks (the whole log so far): the scan goes on, `info`
+   * grows. Returns the ticks now covered; throws (the engine unchanged) if the bytes do not extend
+   * the log held or this is a replay file.
+   */
+  extend(bytes: Uint8Array): number {
+    const h = this.handle();
+    this.m.input(bytes);
+    const to = this.x.kr_extend(h, bytes.length);
+    if (to < 0) {
+      throw new Error(this.m.text(this.x.kr_error()));
+    }
+    this.infoValue = parseInfo(this.m.text(this.x.kr_info(h)));
+    return to;
   }
 
   private handle(): number {

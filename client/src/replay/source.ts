@@ -9,6 +9,9 @@
  * tick (the "server" time); the view draws `DELAY_TICKS` behind it, so the tick shown is
  * `head − DELAY_TICKS`. A seek re-opens the session (a fresh Welcome and keyframe, like a
  * spectator joining at that moment) from the engine's nearest checkpoint.
+ *
+ * A live log (`replay.info.live`, the instant replay of rewind.ts) grows while it plays: at its
+ * end playback waits for the next ticks instead of stopping, and play never jumps back to 0.
  */
 
 import { NetMatchView } from '../net/match-view';
@@ -84,7 +87,7 @@ export class ReplaySource {
   }
 
   play(): void {
-    if (this.tick >= this.ticks) this.seek(0);
+    if (this.tick >= this.ticks && !this.replay.info.live) this.seek(0);
     this.playingValue = true;
     this.lastRealMs = Number.NaN;
   }
@@ -117,7 +120,7 @@ export class ReplaySource {
     if (this.playingValue) {
       const dt = Number.isNaN(this.lastRealMs) ? 0 : Math.min(MAX_FRAME_MS, Math.max(0, realMs - this.lastRealMs));
       this.advanceTo(this.head + (dt / TICK_MS) * this.speedValue);
-      if (this.tick >= this.ticks) {
+      if (this.tick >= this.ticks && !this.replay.info.live) {
         this.playingValue = false;
         this.onChange?.();
       }

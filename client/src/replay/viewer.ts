@@ -6,6 +6,8 @@
  * 0.25–8×, one tick, ±10 s, a timeline with kill/wave/round markers, follow a player, the
  * hash check ("verified: identical to the server (N checks)" or the first tick that differs)
  * and the state hash. The URL carries `t=` (updated on pause and seek) with the view.
+ * `PlaybackBar` is also the instant replay's bar (rewind.ts): `refresh()` after its live log grew,
+ * `close()` when it returns to live, without the URL's `t=`.
  *
  * Element ids for tests: `#replay-bar`, `#replay-play`, `#replay-time`, `#replay-seek`,
  * `#replay-verify` (`data-state` verified | differs | unchecked), `#replay-hash`.
@@ -59,12 +61,12 @@ export async function startViewer(app: App, bytes: Uint8Array, t: number | null)
   const source = new ReplaySource(engine.open(bytes));
   source.seek(t ?? 0);
   app.setView(source.view, null, {}, true);
-  new Bar(app, source, document.body);
+  new PlaybackBar(app, source, document.body);
   return source;
 }
 
 /** The playback bar. */
-class Bar {
+export class PlaybackBar {
   private readonly app: App;
   private readonly src: ReplaySource;
   private readonly playButton = el('button', { id: 'replay-play', type: 'button' }, '▶ play');
@@ -74,13 +76,29 @@ class Bar {
   private readonly follow = el('select', { id: 'replay-follow', 'aria-label': 'follow a player' });
   private readonly verify = el('span', { id: 'replay-verify', class: 'replay-verify' });
   private readonly hashLine = el('span', { id: 'replay-hash', class: 'replay-hash' });
+  private readonly bar = el('div', { id: 'replay-bar', class: 'replay-bar' });
+  private readonly marks = el('div', { class: 'replay-marks', id: 'replay-marks' });
+  private readonly syncUrl: boolean;
   private lastShown = -1;
+  private shownMarkers = -1;
+  private shownTicks = -1;
+  private frameId = 0;
+  private readonly onKey = (e: KeyboardEvent): void => {
+    if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
+    if (e.code === 'Space') {
+      e.preventDefault();
+      if (this.src.playing) this.src.pause();
+      else this.src.play();
+    }
+  };
 
-  constructor(app: App, src: ReplaySource, parent: HTMLElement) {
+  /** `syncUrl`: keep `t=` in the page's URL (the replay page; not the instant replay of a live match). */
+  constructor(app: App, src: ReplaySource, parent: HTMLElement, syncUrl = true) {
     this.app = app;
     this.src = src;
+    this.syncUrl = syncUrl;
     const info = src.replay.info;
-    const bar = el('div', { id: 'replay-bar', class: 'replay-bar' });
+    const bar = this.bar;
     const button = (id: string, text: string, label: string, f: () => void): HTMLButtonElement => {
       const b = el('button', { id, type: 'button', 'aria-label': label }, text);
       b.addEventListener('click', f);
@@ -102,20 +120,10 @@ class Bar {
         app.settings.camera = 'follow';
       }
     });
-    this.seek.max = String(info.ticks);
     this.seek.addEventListener('input', () => src.seek(Number(this.seek.value)));
     const timeline = el('div', { class: 'replay-timeline' });
-    const marks = el('div', { class: 'replay-marks', id: 'replay-marks' });
-    for (const m of info.markers) {
-      const d = el('span', { class: `replay-mark ${m.kind}`, title: `${m.kind} at ${clock(m.tick)}` });
-      d.style.left = `${(100 * m.tick) / Math.max(1, info.ticks)}%`;
-      d.addEventListener('click', () => src.seek(Math.max(0, m.tick - TICKS_PER_SECOND)));
-      marks.append(d);
-    }
-    timeline.append(this.seek, marks);
-    const v = verifyText(info);
-    this.verify.dataset['state'] = v.state;
-    this.verify.textContent = v.text;
+    timeline.append(this.seek, this.marks);
+    this.refresh();
     bar.append(
       this.playButton,
       button('replay-step', '⏭ tick', 'one tick forward', () => src.stepTick()),
@@ -130,22 +138,42 @@ class Bar {
     );
     parent.append(bar);
     src.onChange = () => this.updateUrl();
-    window.addEventListener('keydown', (e) => {
-      if (e.target instanceof HTMLInputElement || e.target instanceof HTMLSelectElement) return;
-      if (e.code === 'Space') {
-        e.preventDefault();
-        if (src.playing) src.pause();
-        else src.play();
-      }
-    });
+    window.addEventListener('keydown', this.onKey);
     const frame = (ms: number): void => {
       src.update(ms);
       this.show();
-      requestAnimationFrame(frame);
+      this.frameId = requestAnimationFrame(frame);
     };
-    requestAnimationFrame(frame);
+    this.frameId = requestAnimationFrame(frame);
     this.show();
     this.updateUrl();
+  }
+
+  /** Follow the replay's facts: its length, markers and hash check (a live log's grow). */
+  refresh(): void {
+    const info = this.src.replay.info;
+    this.seek.max = String(info.ticks);
+    const v = verifyText(info);
+    this.verify.dataset['state'] = v.state;
+    this.verify.textContent = v.text;
+    if (info.markers.length === this.shownMarkers && info.ticks === this.shownTicks) return;
+    this.shownMarkers = info.markers.length;
+    this.shownTicks = info.ticks;
+    this.marks.replaceChildren();
+    for (const m of info.markers) {
+      const d = el('span', { class: `replay-mark ${m.kind}`, title: `${m.kind} at ${clock(m.tick)}` });
+      d.style.left = `${(100 * m.tick) / Math.max(1, info.ticks)}%`;
+      d.addEventListener('click', () => this.src.seek(Math.max(0, m.tick - TICKS_PER_SECOND)));
+      this.marks.append(d);
+    }
+  }
+
+  /** Take the bar down (its frame loop and key handler too). */
+  close(): void {
+    cancelAnimationFrame(this.frameId);
+    window.removeEventListener('keydown', this.onKey);
+    this.src.onChange = null;
+    this.bar.remove();
   }
 
   private show(): void {
@@ -164,6 +192,7 @@ class Bar {
 
   /** `t=` (and the view, through the App's URL state) on pause and seek. */
   private updateUrl(): void {
+    if (!this.syncUrl) return;
     const t = Math.floor(this.src.tick);
     this.app.url = { ...this.app.url, t };
     const q = new URLSearchParams(location.search);

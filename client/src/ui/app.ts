@@ -224,6 +224,13 @@ export class App {
     }
   }
 
+  /** Show another view of the same match, keeping the connection and the settings (the instant replay, replay/rewind.ts). */
+  swapView(view: MatchView): void {
+    this.view = view;
+    this.wasLive = false;
+    this.lastHud = 0;
+  }
+
   /** A settings change (from the help overlay or the controls): keys, sound, the mute button. */
   private applySettings(s: Settings): void {
     const keys = JSON.stringify(s.bindings);

@@ -31,6 +31,8 @@ export interface KappaDebug {
   readonly view: { split: boolean; kappa: number; projection: number; camera: string; overlays: boolean; sim: string; simKappa: number };
   readonly mySlot: number | null;
   readonly live: boolean;
+  /** The tick the view draws (a live match: the server's, behind by the view's delay; the instant replay: the replayed one). */
+  readonly displayTick: number;
   readonly inMatch: boolean;
   /**
    * Feedback: live debris particles and the debris instances drawn in the last frame, explosions
@@ -128,6 +130,9 @@ export function installDebugHook(app: App): void {
     },
     get mySlot() {
       return app.view.mySlot;
+    },
+    get displayTick() {
+      return app.view.displayTick;
     },
     get live() {
       return app.view.live;

@@ -2,10 +2,14 @@
  * The bridge to the network layer (`src/net`, written separately): `connect(url, role, name,
  * token?)` from `src/net/ws.ts` gives a `MatchView` and a way to send the buttons. The module is
  * looked up with `import.meta.glob`, so this client builds and runs (lobby, demo) before it
- * exists, and uses it as soon as it does.
+ * exists, and uses it as soon as it does. A spectator's connection also collects the match's
+ * input log (MatchLog chunks, from before the first Welcome on) into a `LiveLog`, which the
+ * instant replay (replay/rewind.ts) re-runs.
  */
 
+import type { MatchLog } from 'kappa-proto';
 import type { MatchView } from '../net/view';
+import { LiveLog } from '../replay/live-log';
 import type { Role } from './url';
 
 /** What the match screen needs from a connection. */
@@ -16,6 +20,17 @@ export interface Connection {
   close(): void;
   /** The rejoin token (hex), once the server gave one. */
   token(): string | null;
+  /** A spectator's input log of the match so far (null: a player, who gets none). */
+  readonly liveLog: LiveLog | null;
+}
+
+/** Collect the session's MatchLog chunks (subscribed before the socket opens, so none is missed). */
+function collectLiveLog(session: unknown): LiveLog | null {
+  const subscribe = method(session, ['subscribe']);
+  if (subscribe === null) return null;
+  const log = new LiveLog();
+  subscribe({ matchLog: (m: MatchLog) => log.add(m) });
+  return log;
 }
 
 type Loader = () => Promise<unknown>;
@@ -57,6 +72,7 @@ export async function openConnection(url: string, role: Role, name: string, toke
     throw new Error('src/net/ws.ts has no connect()');
   }
   const r: unknown = await (connect as Fn)(url, role, name, token);
+  const liveLog = role === 'spectator' ? collectLiveLog((r as { session?: unknown }).session) : null;
   // the view knows its surface at the first Welcome: wait for it when the client says when
   const ready = (r as { ready?: unknown }).ready;
   if (ready instanceof Promise) {
@@ -71,6 +87,7 @@ export async function openConnection(url: string, role: Role, name: string, toke
   const session = (r as { session?: { tokenHex?: unknown } }).session;
   return {
     view,
+    liveLog,
     token: () => (typeof session?.tokenHex === 'string' ? session.tokenHex : null),
     setButtons: (bits) => {
       send?.(bits);
