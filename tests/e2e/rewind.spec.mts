@@ -60,19 +60,9 @@ async function seen(page: Page): Promise<Seen> {
 }
 
 async function frames(page: Page, n: number): Promise<void> {
-  await page.evaluate(
-    (count) =>
-      new Promise<void>((resolve) => {
-        let left = count;
-        const tick = (): void => {
-          left -= 1;
-          if (left <= 0) resolve();
-          else requestAnimationFrame(tick);
-        };
-        requestAnimationFrame(tick);
-      }),
-    n,
-  );
+  for (let i = 0; i < n; i++) {
+    await page.evaluate(() => new Promise<void>((resolve) => requestAnimationFrame(() => resolve())));
+  }
 }
 
 async function liveTickAbove(page: Page, t: number): Promise<void> {
