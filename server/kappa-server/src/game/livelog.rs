@@ -5,12 +5,14 @@
 //! snapshots. Players never get it.
 //!
 //! [`LiveLog`] accumulates the log as the world steps ([`LiveLog::note_step`],
-//! [`LiveLog::note_hash`]) and, every [`LOG_INTERVAL_TICKS`], [`Game::send_match_log`] queues
-//! for each spectator the stretch since what it was last sent: one shared chunk, encoded once,
-//! for every spectator that keeps up; a newcomer's catch-up from tick 0 in messages of at most
-//! `MAX_SERVER_MESSAGE_BYTES`, at most [`CATCH_UP_MESSAGES`] per interval (so a long match's log
-//! arrives over several intervals), and never more than its control queue takes: what a
-//! spectator was sent ends at a chunk boundary, so its log has no gaps.
+//! [`LiveLog::note_hash`]); every [`LOG_INTERVAL_TICKS`], [`Game::send_match_log`] encodes the
+//! new stretch once into chunks of at most `MAX_SERVER_MESSAGE_BYTES` (the first from tick 0 with
+//! the config), keeps the encoded chunks (the items themselves are dropped once encoded) and
+//! queues for each spectator the chunks after the last one it was sent: the new ones for the
+//! spectators that keep up, a newcomer's catch-up from tick 0 at most [`CATCH_UP_MESSAGES`] per
+//! interval (so a long match's log arrives over several intervals), and never more than its
+//! control queue takes. Every spectator is at a chunk boundary, so its log has no gaps, and
+//! serving any of them costs a reference count per message, never an encoding.
 
 use std::collections::HashMap;
 
@@ -34,9 +36,9 @@ pub(super) const LOG_INTERVAL_TICKS: u64 = 30;
 /// holds 64).
 pub(super) const CATCH_UP_MESSAGES: usize = 16;
 
-/// The log stops growing past this many records (about 70 h of a full 16-player match; a match
-/// is at most 24 h): spectators then get no more MatchLog, the match goes on.
-pub(super) const MAX_LOG_RECORDS: usize = 1 << 24;
+/// The log stops growing past this many bytes, encoded (about 9 days of an 8-bot match at
+/// 0.5 kB/s): spectators then get no more MatchLog, the match goes on.
+pub(super) const MAX_LOG_BYTES: usize = 1 << 28;
 
 /// Bytes of a chunk besides its items: type, from, to, flags, config, the three counts.
 const CHUNK_BASE_BYTES: usize = 1 + 4 + 4 + 1 + 14 + 2 + 1 + 1;
@@ -60,6 +62,10 @@ pub(super) struct LiveLog {
     held: [Option<u8>; 16],
     /// The end (`to`) of the stretch each spectator has been sent.
     sent: HashMap<ConnId, u32>,
+    /// The encoded chunks of ticks `0..last_send`, in order, each with its `to`.
+    chunks: Vec<(u32, Bytes)>,
+    /// Their bytes.
+    chunk_bytes: usize,
     /// The tick the log covers up to (exclusive): the world's tick after the last step.
     end: u32,
     /// `end` at the last send (where the spectators that keep up start).
@@ -86,6 +92,8 @@ impl LiveLog {
             hashes: Vec::new(),
             held: [None; 16],
             sent: HashMap::new(),
+            chunks: Vec::new(),
+            chunk_bytes: 0,
             end: 0,
             last_send: 0,
             full: false,
@@ -139,9 +147,9 @@ impl LiveLog {
             });
         }
         self.end = t.saturating_add(1);
-        if self.records.len() >= MAX_LOG_RECORDS {
+        if self.bytes() >= MAX_LOG_BYTES {
             warn!(
-                records = self.records.len(),
+                bytes = self.bytes(),
                 "match log full: spectators get no more of it"
             );
             self.full = true;
@@ -241,33 +249,46 @@ impl LiveLog {
     }
 }
 
+impl LiveLog {
+    /// The log's size: its encoded chunks and, roughly, what waits to be encoded.
+    fn bytes(&self) -> usize {
+        self.chunk_bytes
+            + self.records.len() * 6
+            + self.keys.len() * KEY_BYTES
+            + self.hashes.len() * HASH_BYTES
+    }
+
+    /// Encode ticks `last_send..end` into the kept chunks and drop the encoded items.
+    fn seal(&mut self) {
+        let (last, end) = (self.last_send, self.end);
+        if end <= last {
+            return;
+        }
+        let fresh = self.encode(last, end, last == 0, usize::MAX);
+        self.chunk_bytes += fresh.iter().map(|(_, b)| b.len()).sum::<usize>();
+        self.chunks.extend(fresh);
+        let [rec, key, hash] = self.ranges(last, end);
+        self.records.drain(..rec.end);
+        self.keys.drain(..key.end);
+        self.hashes.drain(..hash.end);
+        self.last_send = end;
+    }
+}
+
 impl Game {
-    /// Queue each spectator's MatchLog messages: the stretch since its last one (SPEC §4.6).
+    /// Queue each spectator's MatchLog messages: the chunks after its last one (SPEC §4.6).
     pub(super) fn send_match_log(&mut self) {
         let log = &mut self.live_log;
-        let (last, end) = (log.last_send, log.end);
+        log.seal();
         log.sent.retain(|c, _| self.clients.contains_key(c));
-        // The spectators that keep up all start at the last send's end: their chunk is encoded
-        // once (a long interval may take more than one message).
-        let shared = log.encode(last, end, false, usize::MAX);
         for (conn, c) in &self.clients {
             if c.role != Role::Spectator {
                 continue;
             }
-            let sent = log.sent.get(conn).copied();
-            let from = sent.unwrap_or(0);
-            if from >= end {
-                continue;
-            }
-            let own;
-            let msgs = if sent == Some(last) {
-                &shared
-            } else {
-                own = log.encode(from, end, sent.is_none(), CATCH_UP_MESSAGES);
-                &own
-            };
+            let from = log.sent.get(conn).copied().unwrap_or(0);
+            let first = log.chunks.partition_point(|(to, _)| *to <= from);
             let mut to = from;
-            for (chunk_end, m) in msgs {
+            for (chunk_end, m) in log.chunks.iter().skip(first).take(CATCH_UP_MESSAGES) {
                 if !c.link.outbox.push_control(m.clone()) {
                     break;
                 }
@@ -278,6 +299,5 @@ impl Game {
                 log.sent.insert(*conn, to);
             }
         }
-        log.last_send = end;
     }
 }

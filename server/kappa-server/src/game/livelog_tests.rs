@@ -242,3 +242,36 @@ fn the_log_of_an_eight_bot_match_costs_a_spectator_little() {
         assert!(r.to >= 3570);
     }
 }
+
+/// A spectator that stops reading fills its control queue: the log it is sent later resumes
+/// where what it did receive ended, with no gap, and still re-simulates to the hashes.
+#[test]
+fn a_stalled_spectator_resumes_its_log_without_a_gap() {
+    let t0 = Instant::now();
+    let settings = MatchSettings {
+        id: "stall".into(),
+        config: MatchConfig::new(SurfaceKind::Torus),
+        max_players: 8,
+        snapshot_rate: 30,
+        empty_timeout: Duration::from_secs(60),
+        data_dir: "replays".into(),
+        seed: 3,
+        bots: 6,
+    };
+    let config = settings.config;
+    let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());
+    let mut g = Game::new(settings, metrics, t0);
+    let s = link(Role::Spectator);
+    g.join(1, Role::Spectator, "sam", None, s.clone())
+        .expect("room");
+    let mut r = Received::default();
+    for t in 0..2400u64 {
+        g.step(t0);
+        // Not read for ticks 200..1500: its control queue fills and messages are refused.
+        if !(200..1500).contains(&t) {
+            drain(&s, &mut r);
+        }
+    }
+    assert!(r.to >= 2370, "caught up: {}", r.to);
+    assert!(resimulate(config, &r) >= 30);
+}
