@@ -3,7 +3,10 @@
  * state hash (`kappa-sim replay FILE`); Debian's Chromium opens the file from the lobby, draws
  * the match through the live pipeline, seeks to the end and shows the same final hash computed
  * by the WebAssembly simulation, with the hash check's line; κ changes during playback; a `t=`
- * link (`?replay_url=…&t=…&view=split`) opens at that tick in that view.
+ * link (`?replay_url=…&t=…&view=split`) opens at that tick in that view; a match the server
+ * played and recorded (house bots, ended by nobody joining) is opened from the lobby's "Watch"
+ * link and verified against the server's recorded hashes, ending on the hash `kappa-sim replay`
+ * prints of the downloaded file.
  *
  * Run with (repository root): make wasm && npm run build -w client && cargo build --release -p
  * kappa-server -p kappa-sim && (cd client && node --import tsx --test ../tests/e2e/replay.spec.mts).
@@ -11,7 +14,7 @@
 
 import assert from 'node:assert/strict';
 import { execFileSync } from 'node:child_process';
-import { mkdtempSync, readFileSync } from 'node:fs';
+import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { test } from 'node:test';
@@ -142,6 +145,47 @@ test('a t= link opens the replay at that tick in the linked view', async () => {
   assert.equal(s.tick, 900, 't=15s is tick 900');
   assert.equal(s.split, true, 'view=split is kept');
   await page.screenshot({ path: artifact('e2e-replay-split-at-15s.png') });
+  await page.close();
+  assert.deepEqual(errors, []);
+});
+
+test('a match the server recorded opens from the lobby and is verified to its final hash', async () => {
+  const r = await fetch(`${server.base}/api/matches`, {
+    method: 'POST',
+    headers: { 'content-type': 'application/json' },
+    body: JSON.stringify({ surface: 'torus', options: { bots: 2 } }),
+  });
+  assert.equal(r.status, 201);
+  const { id } = (await r.json()) as { id: string };
+  const deadline = Date.now() + 60_000;
+  let listed = false;
+  while (!listed && Date.now() < deadline) {
+    await new Promise((res) => setTimeout(res, 2000));
+    const list = (await (await fetch(`${server.base}/api/replays`)).json()) as { replays: { id: string }[] };
+    listed = list.replays.some((e) => e.id === id);
+  }
+  assert.ok(listed, 'the match ended and its replay is listed');
+  const file = path.join(mkdtempSync(path.join(tmpdir(), 'kappa-replay-e2e-')), `${id}.kreplay`);
+  writeFileSync(file, new Uint8Array(await (await fetch(`${server.base}/api/replays/${id}`)).arrayBuffer()));
+  const out = execFileSync(SIM, ['replay', file], { encoding: 'utf8' });
+  const native = /hash ([0-9a-f]{16})/.exec(out)?.[1];
+  assert.ok(native !== undefined, out);
+
+  const page = await newPage(browser, errors, 'lobby-watch');
+  await page.goto(`${server.base}/`);
+  const watch = `#replay-list [data-id="${id}"] a.watch-replay`;
+  await page.waitForSelector(watch, { timeout: 15000 });
+  await page.click(watch);
+  await page.waitForURL(/replay=/);
+  await page.waitForSelector('#replay-bar', { timeout: 20000 });
+  const start = await shown(page);
+  assert.equal(start.verify, 'verified', start.verifyText);
+  const ticks = Number(await page.$eval('#replay-seek', (e) => (e as HTMLInputElement).max));
+  assert.ok(ticks > 0);
+  await seek(page, ticks);
+  await page.waitForFunction((n) => Number((document.getElementById('replay-hash') as HTMLElement).dataset['tick']) === n, ticks, { timeout: 10000 });
+  const end = await shown(page);
+  assert.equal(end.hash, native, 'the viewer ends on the hash kappa-sim replay prints');
   await page.close();
   assert.deepEqual(errors, []);
 });
