@@ -94,7 +94,7 @@ test-ts: node-deps wasm replay-vectors
 
 ## The browser tests: Debian's Chromium (headless, SwiftShader WebGL2) against the real server.
 e2e: client-build
-	$(CARGO) build --release -q -p kappa-server
+	$(CARGO) build --release -q -p kappa-server -p kappa-sim
 	$(NPM) run -s e2e -w client
 
 ## A 60-second soak of the real server with bots (report and chart in target/soak). The CI
