@@ -99,7 +99,8 @@ class Bar {
       const slot = Number(this.follow.value);
       app.scene.watch = slot;
       if (slot >= 0 && app.settings.camera !== 'follow') {
-        app.settings.camera = 'follow';
+        // through the App's own camera control: its label, the URL and the saved settings follow
+        document.getElementById('camera-toggle')?.click();
       }
     });
     this.seek.max = String(info.ticks);
