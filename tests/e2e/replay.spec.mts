@@ -96,7 +96,6 @@ test('a replay opened from the lobby plays, seeks to the end with the native has
   await page.setInputFiles('#replay-file', file);
   await page.waitForSelector('#replay-bar', { timeout: 20000 });
   await waitForHook(page);
-  await page.waitForFunction(() => (window as unknown as { __kappa: { entities(): unknown[] } }).__kappa.entities().length > 0, undefined, { timeout: 10000 });
   await page.waitForSelector('#replay-time[data-tick]');
   await page.waitForFunction(() => (window as unknown as { __kappa: { inMatch: boolean } }).__kappa.inMatch, undefined, { timeout: 10000 });
   // two frames drawn from the replay's view (the lobby's demo had four ships)
@@ -118,6 +117,13 @@ test('a replay opened from the lobby plays, seeks to the end with the native has
   await page.waitForFunction((t) => Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']) > t + 30, mid1.tick, { timeout: 10000 });
   const mid2 = await shown(page);
   assert.ok(mid2.ships >= 1, 'ships still drawn after the κ change');
+  // follow player 2: the follow camera on its ship
+  await page.selectOption('#replay-follow', '1');
+  const cam = await page.evaluate(() => {
+    const k = (window as unknown as { __kappa: { view: { camera: string }; feedback(): { watch: number } } }).__kappa;
+    return { camera: k.view.camera, watch: k.feedback().watch };
+  });
+  assert.deepEqual(cam, { camera: 'follow', watch: 1 });
   await page.screenshot({ path: artifact('e2e-replay-torus-view.png') });
 
   // seek to the end: the engine stands at the last tick with the native final hash
