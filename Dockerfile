@@ -34,6 +34,9 @@ COPY server server
 COPY shared-proto shared-proto
 RUN cargo build --release --locked -p kappa-server ${FEATURES:+--features "$FEATURES"} \
  && cargo build --release --locked -p kappa-bot --bin kappa-soak
+# The replay viewer's engine (`make wasm`): the simulation as WebAssembly, served with the client.
+RUN rustup target add wasm32-unknown-unknown \
+ && cargo build --locked -p kappa-replay-wasm --lib --target wasm32-unknown-unknown --profile wasm
 
 # --- 3. The runtime: small, non-root ------------------------------------------------------------
 FROM debian:bookworm-slim
@@ -47,6 +50,7 @@ RUN apt-get update \
 COPY --from=server /src/target/release/kappa-server /usr/local/bin/kappa-server
 COPY --from=server /src/target/release/kappa-soak /usr/local/bin/kappa-soak
 COPY --from=client /src/client/dist /app/client
+COPY --from=server /src/target/wasm32-unknown-unknown/wasm/kappa_replay_wasm.wasm /app/client/kappa-replay.wasm
 USER kappa
 WORKDIR /app
 # Finished matches write their replays here (a named volume in docker-compose.yml).
