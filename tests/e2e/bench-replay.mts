@@ -3,8 +3,9 @@
  * match per surface, recorded by the native `kappa-sim`, re-simulated from the start
  * (1) natively (`kappa-sim replay`, the process's wall time), (2) by the WASM module in Node and
  * (3) by the same module in headless Chromium, in the same run; then the time of seeks to
- * random ticks (from the 5 s checkpoints) in Node and Chromium, and the module's size and gzip
- * size. `BENCH_MINUTES` (default 10) and `BENCH_SEEKS` (default 50) shorten it.
+ * random ticks (from the 5 s checkpoints) in Node and Chromium, the stepping speed with the
+ * spectator's messages built (the first minute, what playback costs), and the module's size and
+ * gzip size. `BENCH_MINUTES` (default 10) and `BENCH_SEEKS` (default 50) shorten it.
  *
  * Run from client/: node --import tsx ../tests/e2e/bench-replay.mts
  */
@@ -36,6 +37,8 @@ function pseudoRandomTicks(n: number, max: number): number[] {
 
 interface Figures {
   openMs: number;
+  /** Stepping with the spectator's messages built (what playback does), ticks/s. */
+  playbackTicksPerS: number;
   runMs: number;
   seekMeanMs: number;
   seekMaxMs: number;
@@ -50,6 +53,8 @@ async function measure(wasm: Uint8Array, replay: Uint8Array, seeks: number[]): P
     kr_input(n: number): number;
     kr_open(n: number): number;
     kr_run(h: number, n: number): number;
+    kr_step(h: number, n: number): number;
+    kr_messages(h: number): number;
     kr_seek(h: number, t: number): number;
     kr_hash(h: number): bigint;
   };
@@ -72,12 +77,21 @@ async function measure(wasm: Uint8Array, replay: Uint8Array, seeks: number[]): P
     sum += d;
     max = Math.max(max, d);
   }
-  return { openMs, runMs, seekMeanMs: sum / seeks.length, seekMaxMs: max, hash };
+  x.kr_seek(h, 0);
+  x.kr_messages(h);
+  const p0 = performance.now();
+  let stepped = 0;
+  for (let i = 0; i < 60; i++) {
+    stepped += x.kr_step(h, 60);
+    x.kr_messages(h);
+  }
+  const playbackTicksPerS = stepped / ((performance.now() - p0) / 1000);
+  return { openMs, playbackTicksPerS, runMs, seekMeanMs: sum / seeks.length, seekMaxMs: max, hash };
 }
 
 function line(where: string, f: Figures, ticks: number): string {
   const rate = (ms: number): string => `${Math.round(ticks / (ms / 1000)).toLocaleString('en')} ticks/s`;
-  return `  ${where.padEnd(9)} open (scan + checkpoints) ${f.openMs.toFixed(0).padStart(5)} ms · re-simulate from the start ${f.runMs.toFixed(0).padStart(5)} ms (${rate(f.runMs)}) · seek mean ${f.seekMeanMs.toFixed(2)} ms, max ${f.seekMaxMs.toFixed(2)} ms · hash ${f.hash}`;
+  return `  ${where.padEnd(9)} open (scan + checkpoints) ${f.openMs.toFixed(0).padStart(5)} ms · re-simulate from the start ${f.runMs.toFixed(0).padStart(5)} ms (${rate(f.runMs)}) · seek mean ${f.seekMeanMs.toFixed(2)} ms, max ${f.seekMaxMs.toFixed(2)} ms · playback with messages ${Math.round(f.playbackTicksPerS).toLocaleString('en')} ticks/s (8× needs 480) · hash ${f.hash}`;
 }
 
 async function main(): Promise<void> {
