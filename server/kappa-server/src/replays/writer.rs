@@ -168,3 +168,68 @@ async fn write_all(path: PathBuf, mut rx: mpsc::Receiver<Vec<u8>>) -> std::io::R
     }
     Ok(written)
 }
+
+#[cfg(test)]
+mod tests {
+    //! The sink against a disk that stalls (a FIFO nobody reads: opening it for writing blocks)
+    //! and one that fails (the data directory is a file).
+
+    use super::*;
+    use crate::replays::Retention;
+
+    fn temp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("kappa-sink-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        let _ = std::fs::remove_file(&d);
+        d
+    }
+
+    fn metrics() -> Metrics {
+        Metrics::register(&mut prometheus_client::registry::Registry::default())
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_stalled_disk_never_blocks_append_and_the_file_is_given_up() {
+        let dir = temp("stall");
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        let index = Arc::new(ReplayIndex::open(&dir, Retention::default()));
+        let fifo = replay_path(&dir, "stall");
+        let made = std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .expect("mkfifo runs");
+        assert!(made.success());
+        let m = metrics();
+        let mut sink = ReplaySink::open(&index, "stall", m.clone());
+        // The writer is stuck opening the file: every append returns at once (the test would
+        // hang otherwise) until the held-back bytes pass the bound.
+        let chunk = 1024;
+        for _ in 0..(MAX_PENDING_BYTES / chunk + QUEUE_CHUNKS + 64) {
+            sink.append(vec![7; chunk]);
+        }
+        assert_eq!(m.replays_abandoned.get(), 1);
+        assert!(index.is_writing("stall"));
+        // The disk comes back: the writer's first write goes through (then a FIFO refuses
+        // its fsync, and the writer stops); the held-back megabyte is never written.
+        let reader = std::thread::spawn(move || std::fs::read(&fifo).map(|b| b.len()));
+        assert!(matches!(
+            sink.finish(Vec::new()).await,
+            Err(SinkError::Abandoned)
+        ));
+        let got = reader.join().expect("reader").expect("read");
+        assert!(got >= chunk && got < MAX_PENDING_BYTES, "{got}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[tokio::test]
+    async fn a_failing_disk_is_an_error_not_a_panic() {
+        let dir = temp("fail");
+        std::fs::write(&dir, "a file, not a directory").expect("temp file");
+        let index = Arc::new(ReplayIndex::open(&dir, Retention::default()));
+        let mut sink = ReplaySink::open(&index, "x", metrics());
+        sink.append(vec![1; 64]);
+        let r = sink.finish(vec![2; 64]).await;
+        assert!(matches!(r, Err(SinkError::Io(_))), "{r:?}");
+        let _ = std::fs::remove_file(&dir);
+    }
+}
