@@ -211,7 +211,7 @@ mod tests {
         let after = hashes.iter().filter(|&&(t, _)| t > 2 * 60 + 60).count() as u64;
         let mut seen = SeenHashes::default();
         seen.add(&hashes);
-        let v = verify(&rec.finish(), &seen);
+        let v = verify(&rec.finish(&world), &seen);
         assert_eq!((v.desyncs, v.rounds_ended), (0, 2));
         assert!(v.checked_after_round_1 >= after, "{v:?}");
         assert!(v.checked_after_round_1 < v.checked, "{v:?}");
