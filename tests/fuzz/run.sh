@@ -26,4 +26,5 @@ run shared-proto/rust client_msg 1400
 run shared-proto/rust server_msg 1400
 run shared-proto/rust roundtrip 1400
 run shared-proto/rust session 4096
+run shared-proto/rust frames 8192
 run server/kappa-sim parse 65536

@@ -1,11 +1,12 @@
-//! One headless session over the real WebSocket protocol (SPEC §2): `Join`, then every message
-//! decoded, every snapshot applied (and one a second acknowledged), inputs sent at 60 Hz for the estimated
-//! server tick plus a lead, a `Ping` a second, and the checks a watching person would make.
+//! One headless session over the real protocol (SPEC §2), over WebSocket or WebTransport
+//! ([`crate::conn`]): `Join`, then every message decoded, every snapshot applied (and one a
+//! second acknowledged over WebSocket, every one over WebTransport), inputs sent at 60 Hz for
+//! the estimated server tick plus a lead, a `Ping` a second, and the checks a watching person
+//! would make.
 
 use std::sync::Arc;
 use std::time::Duration;
 
-use futures_util::{SinkExt, StreamExt};
 use kappa_net::{ApplyError, Assembler, RefBody, Reference, Table};
 use kappa_proto::consts::{PROTOCOL_VERSION, SPECTATOR_SLOT, TOKEN_BYTES};
 use kappa_proto::msg::{ClientMsg, Role, ServerMsg, Token};
@@ -13,11 +14,11 @@ use kappa_proto::snapshot::PlayerRecord;
 use serde::Serialize;
 use tokio::net::TcpStream;
 use tokio::time::{Instant, MissedTickBehavior};
-use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
 use tokio_util::sync::CancellationToken;
 
 use crate::checks::{DEFAULT_JUMP_BOUND, Jump, JumpCheck};
+use crate::conn::{Conn, Transport};
 use crate::inputs::{InputQueue, TickClock};
 use crate::pilot::Pilot;
 
@@ -62,6 +63,8 @@ pub struct BotConfig {
     pub jump_bound: f64,
     /// Players: steer with the [`Pilot`] (false: send no buttons, only empty inputs).
     pub steer: bool,
+    /// WebSocket or WebTransport.
+    pub transport: Transport,
 }
 
 impl BotConfig {
@@ -78,7 +81,15 @@ impl BotConfig {
             stall_after: DEFAULT_STALL_AFTER,
             jump_bound: DEFAULT_JUMP_BOUND,
             steer: true,
+            transport: Transport::Ws,
         }
+    }
+
+    /// The same, over `transport`.
+    #[must_use]
+    pub fn over(mut self, transport: Transport) -> Self {
+        self.transport = transport;
+        self
     }
 
     /// The WebSocket URL of the match.
@@ -205,7 +216,7 @@ pub struct BotStats {
 
 /// One headless client.
 pub struct Bot {
-    ws: Ws,
+    conn: Conn,
     config: BotConfig,
     /// Our slot (`None` for a spectator).
     pub slot: Option<u8>,
@@ -221,8 +232,11 @@ pub struct Bot {
     /// The table before the newest (for the jump check).
     previous: Option<Arc<Table>>,
     /// Tables completed since the last `Ack`: the first table is acknowledged, then one in
-    /// `ACK_INTERVAL_SNAPSHOTS` (as the browser does).
+    /// `ack_interval` (as the browser does).
     unacked_tables: u32,
+    /// `ACK_INTERVAL_SNAPSHOTS` over WebSocket, `DATAGRAM_ACK_INTERVAL_SNAPSHOTS` over
+    /// WebTransport (deltas there need an acknowledged baseline, SPEC §4.2).
+    ack_interval: u32,
     last_table_at: Option<Instant>,
     stalled: bool,
     ping_nonce: u32,
@@ -254,19 +268,7 @@ impl Bot {
     }
 
     async fn connect_inner(config: BotConfig) -> Result<Self, ConnectError> {
-        use tokio_tungstenite::tungstenite::Error as WsError;
-        let (mut ws, _) = match tokio_tungstenite::connect_async(config.ws_url()).await {
-            Ok(ok) => ok,
-            Err(WsError::Http(resp)) => {
-                let body = resp
-                    .body()
-                    .as_ref()
-                    .map(|b| String::from_utf8_lossy(b).into_owned())
-                    .unwrap_or_default();
-                return Err(ConnectError::Http(resp.status().as_u16(), body));
-            }
-            Err(e) => return Err(transport(e)),
-        };
+        let mut conn = Conn::open(&config).await?;
         let join = ClientMsg::Join {
             version: PROTOCOL_VERSION,
             role: config.role,
@@ -275,58 +277,56 @@ impl Bot {
         }
         .encode_vec()
         .map_err(transport)?;
-        ws.send(Message::Binary(join.into()))
-            .await
-            .map_err(transport)?;
-        loop {
-            let msg = match ws.next().await {
-                Some(Ok(Message::Binary(b))) => b,
-                Some(Ok(Message::Close(_))) | None => {
-                    return Err(ConnectError::Transport("closed before Welcome".into()));
-                }
-                Some(Ok(_)) => continue,
-                Some(Err(e)) => return Err(transport(e)),
-            };
-            return match ServerMsg::decode(&msg) {
-                Ok(ServerMsg::Welcome(w)) => {
-                    let interval = u64::from(60 / w.snapshot_rate.max(1)).max(1);
-                    Ok(Self {
-                        slot: (w.slot != SPECTATOR_SLOT).then_some(w.slot),
-                        token: w.token,
-                        asm: Assembler::new(kappa_net::surface_kind(w.surface), interval),
-                        clock: TickClock::new(u64::from(w.tick), std::time::Instant::now()),
-                        queue: InputQueue::new(),
-                        pilot: Pilot::new(),
-                        buttons: 0,
-                        jump: JumpCheck::new(config.jump_bound),
-                        jumps: Vec::new(),
-                        previous: None,
-                        unacked_tables: kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS - 1,
-                        last_table_at: None,
-                        stalled: false,
-                        ping_nonce: 0,
-                        ping_sent: None,
-                        rtts: std::collections::VecDeque::with_capacity(RTT_WINDOW),
-                        hashes: Vec::new(),
-                        stats: BotStats {
-                            messages: 1,
-                            bytes_in: msg.len() as u64,
-                            ..BotStats::default()
-                        },
-                        ended: None,
-                        config,
-                        ws,
-                    })
-                }
-                Ok(ServerMsg::Error { code, text }) => {
-                    Err(ConnectError::Refused(code, text.to_owned()))
-                }
-                Ok(other) => Err(ConnectError::Transport(format!(
-                    "first message is {:#04x}, not Welcome",
-                    other.type_byte()
-                ))),
-                Err(e) => Err(ConnectError::Transport(format!("Welcome: {e}"))),
-            };
+        if !conn.send(join, true).await {
+            return Err(ConnectError::Transport("Join not sent".into()));
+        }
+        let ack_interval = match config.transport {
+            Transport::Ws => kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS,
+            Transport::Wt => kappa_proto::consts::DATAGRAM_ACK_INTERVAL_SNAPSHOTS,
+        };
+        let Some(msg) = conn.next().await else {
+            return Err(ConnectError::Transport("closed before Welcome".into()));
+        };
+        match ServerMsg::decode(&msg) {
+            Ok(ServerMsg::Welcome(w)) => {
+                let interval = u64::from(60 / w.snapshot_rate.max(1)).max(1);
+                Ok(Self {
+                    slot: (w.slot != SPECTATOR_SLOT).then_some(w.slot),
+                    token: w.token,
+                    asm: Assembler::new(kappa_net::surface_kind(w.surface), interval),
+                    clock: TickClock::new(u64::from(w.tick), std::time::Instant::now()),
+                    queue: InputQueue::new(),
+                    pilot: Pilot::new(),
+                    buttons: 0,
+                    jump: JumpCheck::new(config.jump_bound),
+                    jumps: Vec::new(),
+                    previous: None,
+                    unacked_tables: ack_interval - 1,
+                    ack_interval,
+                    last_table_at: None,
+                    stalled: false,
+                    ping_nonce: 0,
+                    ping_sent: None,
+                    rtts: std::collections::VecDeque::with_capacity(RTT_WINDOW),
+                    hashes: Vec::new(),
+                    stats: BotStats {
+                        messages: 1,
+                        bytes_in: msg.len() as u64,
+                        ..BotStats::default()
+                    },
+                    ended: None,
+                    config,
+                    conn,
+                })
+            }
+            Ok(ServerMsg::Error { code, text }) => {
+                Err(ConnectError::Refused(code, text.to_owned()))
+            }
+            Ok(other) => Err(ConnectError::Transport(format!(
+                "first message is {:#04x}, not Welcome",
+                other.type_byte()
+            ))),
+            Err(e) => Err(ConnectError::Transport(format!("Welcome: {e}"))),
         }
     }
 
@@ -379,9 +379,15 @@ impl Bot {
 
     async fn send(&mut self, msg: ClientMsg<'_>) -> bool {
         match msg.encode_vec() {
-            Ok(b) => self.ws.send(Message::Binary(b.into())).await.is_ok(),
+            Ok(b) => self.conn.send(b, false).await,
             Err(_) => false,
         }
+    }
+
+    /// Snapshot parts that came as datagrams (WebTransport).
+    #[must_use]
+    pub fn datagrams_in(&self) -> u64 {
+        self.conn.datagrams_in()
     }
 
     fn end(&mut self, end: End) -> End {
@@ -433,7 +439,7 @@ impl Bot {
                 biased;
                 () = stop.cancelled() => return None,
                 () = tokio::time::sleep_until(until) => return None,
-                m = self.ws.next() => {
+                m = self.conn.next() => {
                     if let Some(end) = self.on_transport(m).await {
                         return Some(end);
                     }
@@ -453,7 +459,7 @@ impl Bot {
     pub async fn pump(&mut self, dur: Duration) -> Option<End> {
         let until = Instant::now() + dur;
         while self.ended.is_none() {
-            let m = match tokio::time::timeout_at(until, self.ws.next()).await {
+            let m = match tokio::time::timeout_at(until, self.conn.next()).await {
                 Err(_) => return None,
                 Ok(m) => m,
             };
@@ -464,18 +470,11 @@ impl Bot {
         self.ended.as_ref().map(|(e, _)| e.clone())
     }
 
-    /// One item from the WebSocket: a binary message is processed, other frames are skipped;
-    /// `Some` once the session is over (a close, an error, or what the message said).
-    async fn on_transport(
-        &mut self,
-        m: Option<Result<Message, tokio_tungstenite::tungstenite::Error>>,
-    ) -> Option<End> {
-        let bytes = match m {
-            Some(Ok(Message::Binary(b))) => b,
-            Some(Ok(Message::Close(_))) | None | Some(Err(_)) => {
-                return Some(self.end(End::Closed));
-            }
-            Some(Ok(_)) => return None,
+    /// One message from the transport (`None`: it closed); `Some` once the session is over (a
+    /// close, an error, or what the message said).
+    async fn on_transport(&mut self, m: Option<bytes::Bytes>) -> Option<End> {
+        let Some(bytes) = m else {
+            return Some(self.end(End::Closed));
         };
         let end = self.on_message(&bytes).await?;
         Some(self.end(end))
@@ -483,7 +482,7 @@ impl Bot {
 
     /// Close politely (a close frame, bounded in time).
     pub async fn close(&mut self) {
-        let _ = tokio::time::timeout(CLOSE_TIMEOUT, self.ws.close(None)).await;
+        self.conn.close(CLOSE_TIMEOUT).await;
     }
 
     /// Drop the connection without a close frame, as a crashed client would.
@@ -516,7 +515,7 @@ impl Bot {
             let msg = ClientMsg::Input { seq, tick, buttons };
             if let Ok(b) = msg.encode_vec() {
                 self.stats.input_messages += 1;
-                let _ = self.ws.send(Message::Binary(b.into())).await;
+                let _ = self.conn.send(b, false).await;
             }
         }
     }
@@ -556,7 +555,7 @@ impl Bot {
                         self.stats.keyframe_requests += 1;
                         self.send(ClientMsg::Ack { tick: 0 }).await;
                         // The keyframe that answers is acknowledged.
-                        self.unacked_tables = kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS - 1;
+                        self.unacked_tables = self.ack_interval - 1;
                     }
                 }
                 None
@@ -641,9 +640,9 @@ impl Bot {
             let tick = self.clock.tick_at(now.into_std()) + u64::from(self.lead());
             self.buttons = self.pilot.decide(self.asm.predictor(), &table, slot, tick);
         }
-        // As the browser does (SPEC §3): an `Ack` once in ACK_INTERVAL_SNAPSHOTS tables.
+        // As the browser does (SPEC §3): an `Ack` once in `ack_interval` tables.
         self.unacked_tables += 1;
-        if self.unacked_tables >= kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS {
+        if self.unacked_tables >= self.ack_interval {
             self.unacked_tables = 0;
             let tick = u32::try_from(table.tick).unwrap_or(u32::MAX);
             self.send(ClientMsg::Ack { tick }).await;

@@ -12,7 +12,9 @@
 //! [`Assembler`]: kappa_net::Assembler
 //!
 //! ## Layout
-//! - [`client`]: [`Bot`] — one WebSocket session (player or spectator) and its [`BotStats`].
+//! - [`client`]: [`Bot`] — one session (player or spectator) and its [`BotStats`].
+//! - [`conn`]: [`conn::Conn`] — the connection under it, WebSocket or WebTransport
+//!   (`--transport ws|wt`).
 //! - [`pilot`]: [`Pilot`] — the steering: nearest rock along the geodesic, dodge, thrust, fire,
 //!   read from the reference tables alone.
 //! - [`inputs`]: [`InputQueue`] (unacknowledged inputs) and [`TickClock`] (the server tick
@@ -39,6 +41,7 @@
 
 pub mod checks;
 pub mod client;
+pub mod conn;
 pub mod inputs;
 pub mod pilot;
 pub mod process;

@@ -343,7 +343,7 @@ fn main() {
         );
         // Spectator writes and the snapshots they carried (SPECTATOR_BATCH per write).
         let written = || {
-            let role = RoleLabel { role: "spectator" };
+            let role = RoleLabel { role: "spectator", transport: "ws" };
             (
                 state.metrics.snapshot_writes.get_or_create(&role).get(),
                 state.metrics.snapshots_written.get_or_create(&role).get(),

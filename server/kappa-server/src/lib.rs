@@ -16,7 +16,9 @@
 //!   the replay file at the end).
 //! - [`mailbox`]: what a match and a session share per client (the outbox, the closer).
 //! - [`random`]: random bytes from the OS (ids, join codes, tokens, seeds).
-//! - [`session`]: one WebSocket session (Join handshake, reader with limits, writer).
+//! - [`session`]: one session over any transport (Join handshake, reader with limits, writer).
+//! - [`transport`]: WebSocket and WebTransport behind one interface; the WebTransport listener
+//!   and its certificate.
 //! - [`metrics`]: Prometheus metrics.
 //! - [`edge`]: the public edge: per-client limits, timeouts, security and cache headers, the
 //!   origin policy, the accept loop.
@@ -38,6 +40,7 @@ pub mod quickplay;
 pub mod random;
 pub mod registry;
 pub mod session;
+pub mod transport;
 
 use std::future::Future;
 use std::net::{IpAddr, Ipv4Addr};
@@ -110,6 +113,9 @@ pub struct Shared {
     /// Held while a quick play chooses or hosts its match: concurrent quick plays see each
     /// other's choice (see [`quickplay`]).
     pub quickplay: Mutex<()>,
+    /// The WebTransport listener's port and pinned certificate hash, once it listens
+    /// (`GET /api/transport`).
+    pub webtransport: std::sync::OnceLock<transport::wt::WtInfo>,
 }
 
 /// How many finished matches [`Shared::finished`] remembers.
@@ -157,6 +163,7 @@ impl Shared {
             match_runtime,
             finished: Mutex::new(Vec::new()),
             quickplay: Mutex::new(()),
+            webtransport: std::sync::OnceLock::new(),
         })
     }
 
@@ -185,6 +192,7 @@ pub fn app(state: AppState) -> Router {
         .route("/api/matches/{id}", get(get_match))
         .route("/api/quickplay", post(quickplay::quickplay))
         .route("/ws/{id}", get(websocket))
+        .route("/api/transport", get(transports))
         .route("/healthz", get(|| async { "ok" }))
         .route("/readyz", get(readyz))
         .route("/metrics", get(metrics))
@@ -533,9 +541,26 @@ async fn websocket(
         .max_message_size(TRANSPORT_FRAME_LIMIT)
         .max_frame_size(TRANSPORT_FRAME_LIMIT)
         .on_upgrade(move |socket| async move {
-            session::run(socket, entry, requested, metrics, join_timeout, permit).await;
+            let halves = transport::ws::split(socket);
+            let kind = transport::Kind::Ws;
+            session::run(
+                halves,
+                kind,
+                entry,
+                requested,
+                metrics,
+                join_timeout,
+                permit,
+            )
+            .await;
             drop(slot);
         })
+}
+
+/// `GET /api/transport`: `{"webtransport": null}` or `{"webtransport": {"port", "path",
+/// "certificateHashes"}}` (the hashes a browser pins with `serverCertificateHashes`).
+async fn transports(State(state): State<AppState>) -> Response {
+    Json(serde_json::json!({ "webtransport": state.webtransport.get() })).into_response()
 }
 
 async fn readyz(State(state): State<AppState>) -> Response {
@@ -569,6 +594,24 @@ pub async fn run(
     state: AppState,
     shutdown: impl Future<Output = ()> + Send + 'static,
 ) -> anyhow::Result<()> {
+    run_with(listener, None, state, shutdown).await
+}
+
+/// As [`run`], also accepting WebTransport sessions on `wt` (until shutdown starts; its
+/// sessions are drained with the WebSocket ones).
+///
+/// # Errors
+/// If serving fails (the listener breaks).
+pub async fn run_with(
+    listener: TcpListener,
+    wt: Option<transport::wt::WtListener>,
+    state: AppState,
+    shutdown: impl Future<Output = ()> + Send + 'static,
+) -> anyhow::Result<()> {
+    let wt_task = wt.map(|wt| {
+        let _ = state.webtransport.set(wt.info());
+        tokio::spawn(transport::wt::serve(wt, state.clone()))
+    });
     let router = app(state.clone());
     let st = state.clone();
     let stop = async move {
@@ -583,6 +626,10 @@ pub async fn run(
         info!("shutdown: every match ended and wrote its replay");
     };
     edge::serve::serve(listener, router, state.clients.clone(), stop).await;
+    if let Some(t) = wt_task {
+        // It stops accepting as soon as shutdown starts.
+        let _ = t.await;
+    }
     // The HTTP server's graceful shutdown does not track upgraded WebSocket connections: without
     // this wait the process could exit before the session writers have sent their Kick. Every
     // session holds a place of the connection limit until it has closed, so having them all back

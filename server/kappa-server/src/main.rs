@@ -97,6 +97,21 @@ struct Args {
     /// Seconds a WebSocket session may take to send Join after the upgrade.
     #[arg(long, default_value_t = kappa_server::config::JOIN_TIMEOUT.as_secs())]
     join_timeout: u64,
+    /// Also accept WebTransport (HTTP/3 over UDP) sessions on this address, e.g. 127.0.0.1:8443;
+    /// default: off. Without --tls-cert the server makes a self-signed certificate valid 13
+    /// days and publishes its hash at /api/transport for clients to pin.
+    #[arg(long)]
+    wt_listen: Option<SocketAddr>,
+    /// PEM certificate chain for WebTransport (with --tls-key): one browsers trust.
+    #[arg(long, requires = "tls_key")]
+    tls_cert: Option<PathBuf>,
+    /// PEM private key of --tls-cert.
+    #[arg(long, requires = "tls_cert")]
+    tls_key: Option<PathBuf>,
+    /// Extra names (host names or IP addresses, comma-separated) of the self-signed
+    /// WebTransport certificate, besides localhost, 127.0.0.1 and ::1.
+    #[arg(long, value_delimiter = ',')]
+    wt_cert_name: Vec<String>,
 }
 
 impl Args {
@@ -238,7 +253,21 @@ async fn main() -> anyhow::Result<()> {
     }
     #[cfg(not(feature = "agones"))]
     let shutdown = shutdown_signal();
-    kappa_server::run(listener, state, shutdown).await?;
+    let wt = match args.wt_listen {
+        None => None,
+        Some(at) => {
+            use kappa_server::transport::{cert, wt::WtListener};
+            let identity = match (&args.tls_cert, &args.tls_key) {
+                (Some(c), Some(k)) => cert::from_files(c, k).await?,
+                _ => cert::self_signed(&args.wt_cert_name)?,
+            };
+            let l = WtListener::bind(at, identity)
+                .with_context(|| format!("cannot listen for WebTransport on {at}"))?;
+            tracing::info!(addr = %l.local_addr(), pinned = ?l.info().certificate_hashes, "WebTransport");
+            Some(l)
+        }
+    };
+    kappa_server::run_with(listener, wt, state, shutdown).await?;
     #[cfg(feature = "agones")]
     agones.finish().await;
     // `run` waited for every match task; the runtime is idle (and may not be dropped here,

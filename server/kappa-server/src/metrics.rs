@@ -20,11 +20,13 @@ pub const TICK_SECONDS_BUCKETS: [f64; 30] = [
     10e-3, 16.7e-3, 25e-3, 50e-3, 100e-3,
 ];
 
-/// A label naming a connection role.
+/// A label naming a connection role and its transport.
 #[derive(Clone, Debug, Hash, PartialEq, Eq, EncodeLabelSet)]
 pub struct RoleLabel {
     /// `player` or `spectator`.
     pub role: &'static str,
+    /// `ws` (WebSocket) or `wt` (WebTransport).
+    pub transport: &'static str,
 }
 
 /// A label naming a protocol error.

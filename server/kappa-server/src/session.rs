@@ -1,19 +1,14 @@
-//! One WebSocket session: the `Join` handshake, then a reader (client messages → match commands,
-//! with rate limiting and validation) and a writer (the newest snapshot, control messages).
+//! One session, over any transport ([`crate::transport`]: WebSocket or WebTransport): the `Join`
+//! handshake, then a reader (client messages → match commands, with rate limiting and
+//! validation) and a writer (the newest snapshot, control messages).
 //! A misbehaving client gets an `Error` with its SPEC code and a close; it never affects the match.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
-use axum::extract::ws::{CloseFrame, Message, WebSocket};
 use bytes::Bytes;
-use futures_util::stream::{SplitSink, SplitStream};
-use futures_util::{SinkExt, StreamExt};
-use kappa_proto::consts::{
-    ERR_BAD_MESSAGE, ERR_JOIN_EXPECTED, ERR_OVERSIZE, IDLE_TIMEOUT_SECONDS, KICK_TIMEOUT,
-    SPECTATOR_BATCH,
-};
+use kappa_proto::consts::{ERR_JOIN_EXPECTED, IDLE_TIMEOUT_SECONDS, KICK_TIMEOUT, SPECTATOR_BATCH};
 use kappa_proto::msg::{Role, ServerMsg};
 use kappa_proto::session::{Action, Frame, ServerSession, Violation as MachineViolation};
 use tokio::sync::oneshot;
@@ -24,6 +19,7 @@ use crate::command::{Command, ConnId, JoinRequest};
 use crate::mailbox::{ClientLink, Closer, Outbox, Pending, Side};
 use crate::metrics::{ErrorLabel, Metrics, RoleLabel};
 use crate::registry::MatchEntry;
+use crate::transport::{Inbound, Incoming, Kind, Outbound, Violation};
 
 static NEXT_CONN: AtomicU64 = AtomicU64::new(1);
 
@@ -36,37 +32,8 @@ pub struct Requested {
     pub name: Option<String>,
 }
 
-/// A protocol violation: the SPEC error code and a text for the client.
-#[derive(Debug)]
-struct Violation {
-    code: u16,
-    text: String,
-}
-
-impl Violation {
-    fn new(code: u16, text: impl Into<String>) -> Self {
-        Self {
-            code,
-            text: text.into(),
-        }
-    }
-
-    /// A WebSocket-level failure. The transport refuses frames beyond its limit before
-    /// buffering them, and says so only in its message ("Space limit exceeded: Message too
-    /// long: …"): that is `OVERSIZE`, anything else `BAD_MESSAGE`.
-    fn transport(e: &axum::Error) -> Self {
-        let text = e.to_string();
-        let code = if text.contains("too long") || text.contains("Space limit") {
-            ERR_OVERSIZE
-        } else {
-            ERR_BAD_MESSAGE
-        };
-        Self::new(code, format!("websocket: {text}"))
-    }
-
-    fn from_machine(v: MachineViolation) -> Self {
-        Self::new(v.code, v.reason.to_string())
-    }
+fn from_machine(v: MachineViolation) -> Violation {
+    Violation::new(v.code, v.reason.to_string())
 }
 
 /// The SPEC name of an error code (for metrics labels).
@@ -89,10 +56,12 @@ pub fn error_name(code: u16) -> &'static str {
     }
 }
 
-/// Run one session to its end: it must send `Join` within `join_timeout` (`--join-timeout`).
-/// `_permit` holds a place in the server's connection limit.
-pub async fn run(
-    socket: WebSocket,
+/// Run one session to its end over `transport` (its reading and writing halves, of `kind`):
+/// it must send `Join` within `join_timeout` (`--join-timeout`). `_permit` holds a place in the
+/// server's connection limit.
+pub async fn run<I: Inbound, O: Outbound>(
+    (mut stream, sink): (I, O),
+    kind: Kind,
     entry: Arc<MatchEntry>,
     requested: Requested,
     metrics: Metrics,
@@ -100,7 +69,6 @@ pub async fn run(
     _permit: tokio::sync::OwnedSemaphorePermit,
 ) {
     let conn: ConnId = NEXT_CONN.fetch_add(1, Ordering::Relaxed);
-    let (mut sink, mut stream) = socket.split();
     let clock = Clock(Instant::now());
     let mut machine = ServerSession::new(requested.role, requested.name.as_deref(), clock.now_us());
     let join = match tokio::time::timeout(
@@ -110,10 +78,10 @@ pub async fn run(
     .await
     {
         Ok(Ok(j)) => j,
-        Ok(Err(v)) => return refuse(&mut sink, &metrics, conn, &entry.id, v).await,
+        Ok(Err(v)) => return refuse(sink, &metrics, conn, &entry.id, v).await,
         Err(_) => {
             let v = Violation::new(ERR_JOIN_EXPECTED, "no Join within the time limit");
-            return refuse(&mut sink, &metrics, conn, &entry.id, v).await;
+            return refuse(sink, &metrics, conn, &entry.id, v).await;
         }
     };
     // Spectators get their snapshots in batches, one write each; players one per interval
@@ -122,7 +90,11 @@ pub async fn run(
         Role::Player => 1,
         Role::Spectator => SPECTATOR_BATCH,
     };
-    let outbox = Arc::new(Outbox::new(batch));
+    // Over datagrams a delta's baseline must be one the client acknowledged (SPEC §4.2).
+    let outbox = Arc::new(match kind {
+        Kind::Ws => Outbox::new(batch),
+        Kind::Wt => Outbox::for_datagrams(batch),
+    });
     let closer = Closer::default();
     let link = ClientLink {
         outbox: outbox.clone(),
@@ -143,20 +115,20 @@ pub async fn run(
             kappa_proto::consts::ERR_UNKNOWN_MATCH,
             "the match has ended",
         );
-        return refuse(&mut sink, &metrics, conn, &entry.id, v).await;
+        return refuse(sink, &metrics, conn, &entry.id, v).await;
     }
     let joined = match reply_rx.await {
         Ok(Ok(j)) => j,
         Ok(Err(r)) => {
             let v = Violation::new(r.code, r.text);
-            return refuse(&mut sink, &metrics, conn, &entry.id, v).await;
+            return refuse(sink, &metrics, conn, &entry.id, v).await;
         }
         Err(_) => {
             let v = Violation::new(
                 kappa_proto::consts::ERR_UNKNOWN_MATCH,
                 "the match has ended",
             );
-            return refuse(&mut sink, &metrics, conn, &entry.id, v).await;
+            return refuse(sink, &metrics, conn, &entry.id, v).await;
         }
     };
     let role_label = RoleLabel {
@@ -164,12 +136,14 @@ pub async fn run(
             Role::Player => "player",
             Role::Spectator => "spectator",
         },
+        transport: kind.label(),
     };
     metrics.connections.get_or_create(&role_label).inc();
     metrics.bytes_out.inc_by(joined.welcome.len() as u64);
     let mut reason: &'static str = "ended";
     let mut cut_off = false;
-    if sink.send(Message::Binary(joined.welcome)).await.is_ok() {
+    let mut sink = sink;
+    if sink.control(joined.welcome).await && sink.flush().await {
         let counters = WriteCounters {
             writes: metrics.snapshot_writes.get_or_create(&role_label).clone(),
             snapshots: metrics.snapshots_written.get_or_create(&role_label).clone(),
@@ -226,7 +200,7 @@ pub async fn run(
     // reason: a SPEC error name, "TIMEOUT" (idle kick), or "ended" (the peer closed, a kick, the
     // match ended);
     // cut_off: the writer was aborted because the peer stopped reading.
-    info!(match_id = %entry.id, conn, ?role, reason, cut_off, "session closed");
+    info!(match_id = %entry.id, conn, ?role, transport = kind.label(), reason, cut_off, "session closed");
 }
 
 struct JoinFields {
@@ -235,31 +209,21 @@ struct JoinFields {
     token: Option<kappa_proto::msg::Token>,
 }
 
-/// The next frame from the transport, as the state machine sees it; `Err` for a transport
-/// failure, `Ok(None)` for the end of the stream.
-async fn next_frame(stream: &mut SplitStream<WebSocket>) -> Result<Option<Message>, Violation> {
-    match stream.next().await {
-        Some(Ok(Message::Close(_))) | None => Ok(None),
-        Some(Ok(m)) => Ok(Some(m)),
-        Some(Err(e)) => Err(Violation::transport(&e)),
-    }
-}
-
-fn as_frame(m: &Message) -> Frame<'_> {
+fn as_frame(m: &Incoming) -> Frame<'_> {
     match m {
-        Message::Binary(b) => Frame::Binary(b),
-        Message::Text(_) => Frame::Text,
-        _ => Frame::Control,
+        Incoming::Binary(b) => Frame::Binary(b),
+        Incoming::Text => Frame::Text,
+        Incoming::Control => Frame::Control,
     }
 }
 
-async fn read_join(
-    stream: &mut SplitStream<WebSocket>,
+async fn read_join<I: Inbound>(
+    stream: &mut I,
     machine: &mut ServerSession,
     clock: &Clock,
 ) -> Result<JoinFields, Violation> {
     loop {
-        let Some(msg) = next_frame(stream).await? else {
+        let Some(msg) = stream.next().await? else {
             return Err(Violation::new(ERR_JOIN_EXPECTED, "closed before Join"));
         };
         match machine.on_frame(clock.now_us(), as_frame(&msg)) {
@@ -271,7 +235,7 @@ async fn read_join(
                 });
             }
             Ok(_) => continue,
-            Err(v) => return Err(Violation::from_machine(v)),
+            Err(v) => return Err(from_machine(v)),
         }
     }
 }
@@ -285,8 +249,8 @@ impl Clock {
     }
 }
 
-async fn refuse(
-    sink: &mut SplitSink<WebSocket, Message>,
+async fn refuse<O: Outbound>(
+    sink: O,
     metrics: &Metrics,
     conn: ConnId,
     match_id: &str,
@@ -303,22 +267,12 @@ async fn refuse(
         code: v.code,
         text: &v.text,
     };
-    if let Ok(b) = msg.encode_vec() {
-        let _ = sink.send(Message::Binary(Bytes::from(b))).await;
-    }
-    let _ = sink.send(Message::Close(Some(close_frame(v.code)))).await;
+    sink.finish(msg.encode_vec().ok().map(|b| (Bytes::from(b), v.code)))
+        .await;
 }
 
-fn close_frame(code: u16) -> CloseFrame {
-    CloseFrame {
-        // 1008 "policy violation" for protocol errors, 1000 for kicks.
-        code: if code < 100 { 1008 } else { 1000 },
-        reason: "".into(),
-    }
-}
-
-async fn read_loop(
-    stream: &mut SplitStream<WebSocket>,
+async fn read_loop<I: Inbound>(
+    stream: &mut I,
     machine: &mut ServerSession,
     clock: &Clock,
     entry: &MatchEntry,
@@ -355,7 +309,7 @@ async fn read_loop(
                 }
                 return Ok("TIMEOUT");
             }
-            r = next_frame(stream) => r,
+            r = stream.next() => r,
         };
         last_heard = Instant::now();
         let msg = match next {
@@ -364,7 +318,7 @@ async fn read_loop(
             Ok(Some(m)) => m,
         };
         let cmd = match machine.on_frame(clock.now_us(), as_frame(&msg)) {
-            Err(v) => return Err(Violation::from_machine(v)),
+            Err(v) => return Err(from_machine(v)),
             Ok(Action::None | Action::Join { .. }) => continue,
             Ok(Action::Input { tick, buttons }) => Command::Input {
                 conn,
@@ -408,8 +362,8 @@ struct WriteCounters {
     snapshots: prometheus_client::metrics::counter::Counter,
 }
 
-async fn write_loop(
-    mut sink: SplitSink<WebSocket, Message>,
+async fn write_loop<O: Outbound>(
+    mut sink: O,
     outbox: Arc<Outbox>,
     closer: Closer,
     counters: WriteCounters,
@@ -436,23 +390,23 @@ async fn write_loop(
             for m in control.by_ref().take(before.saturating_sub(fed)) {
                 fed += 1;
                 if ok {
-                    ok = sink.feed(Message::Binary(m)).await.is_ok();
+                    ok = sink.control(m).await;
                 }
             }
             for part in slot.parts.iter() {
                 if !ok {
                     break;
                 }
-                ok = sink.feed(Message::Binary(part.clone())).await.is_ok();
+                ok = sink.snapshot(part.clone()).await;
             }
             written += 1;
         }
         for m in control {
             if ok {
-                ok = sink.feed(Message::Binary(m)).await.is_ok();
+                ok = sink.control(m).await;
             }
         }
-        ok = ok && sink.flush().await.is_ok();
+        ok = ok && sink.flush().await;
         if !ok {
             closer.close();
             break;
@@ -462,14 +416,13 @@ async fn write_loop(
             counters.snapshots.inc_by(written);
         }
     }
-    if let Some(last) = closer.take_last() {
+    let last = closer.take_last().map(|last| {
         // Kick and Error start with type, then the u16 code.
         let code = u16::from_le_bytes([
             last.get(1).copied().unwrap_or(0),
             last.get(2).copied().unwrap_or(0),
         ]);
-        let _ = sink.send(Message::Binary(last)).await;
-        let _ = sink.send(Message::Close(Some(close_frame(code)))).await;
-    }
-    let _ = sink.close().await;
+        (last, code)
+    });
+    sink.finish(last).await;
 }

@@ -345,7 +345,15 @@ async fn spectators_get_every_snapshot_in_batches_and_players_one_per_write() {
     // Once both sessions have ended (their writers too), count snapshots per write.
     drop((p, watchers));
     let metrics = &server.state.metrics;
-    let open = |role| metrics.connections.get_or_create(&RoleLabel { role }).get();
+    let open = |role| {
+        metrics
+            .connections
+            .get_or_create(&RoleLabel {
+                role,
+                transport: "ws",
+            })
+            .get()
+    };
     for _ in 0..100 {
         if open("player") == 0 && open("spectator") == 0 {
             break;
@@ -356,11 +364,17 @@ async fn spectators_get_every_snapshot_in_batches_and_players_one_per_write() {
     let count = |role| {
         let writes = metrics
             .snapshot_writes
-            .get_or_create(&RoleLabel { role })
+            .get_or_create(&RoleLabel {
+                role,
+                transport: "ws",
+            })
             .get();
         let snapshots = metrics
             .snapshots_written
-            .get_or_create(&RoleLabel { role })
+            .get_or_create(&RoleLabel {
+                role,
+                transport: "ws",
+            })
             .get();
         (writes, snapshots)
     };

@@ -168,6 +168,13 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     /// acknowledgement (their baseline is the last snapshot handed to TCP, SPEC §4.2), so an
     /// `Ack` per snapshot would only cost every connection a message and the server a read.
     pub const ACK_INTERVAL_SNAPSHOTS: u32 = 30;
+    /// Over WebTransport datagrams (SPEC §1.1) a client acknowledges every complete snapshot:
+    /// a delta's baseline must be one the client acknowledged (datagrams are lost and
+    /// reordered), so the older the newest acknowledgement, the longer every delta.
+    pub const DATAGRAM_ACK_INTERVAL_SNAPSHOTS: u32 = 1;
+    /// Bytes of the length prefix of a frame on the WebTransport control stream (SPEC §1.1):
+    /// a `u16`, little-endian.
+    pub const STREAM_FRAME_HEADER_BYTES: usize = 2;
     /// Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in
     /// batches of this many, one TCP write per batch (a player gets each one at once). Each is
     /// still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1`

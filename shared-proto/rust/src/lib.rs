@@ -16,6 +16,8 @@
 //! - [`motion`]: the records' motion: one quantized pose [`QPose`] (and [`PoseResidual`]) for
 //!   every record, with [`ShipMotion`]/[`BodyMotion`] absolute or residual (§4.3, §6.1–6.3).
 //! - [`parts`]: splitting a snapshot into parts of at most `MAX_SERVER_MESSAGE_BYTES` (§4.4).
+//! - [`framing`]: length-prefixed frames of the WebTransport control stream (§1.1), and
+//!   [`FrameReader`], which reassembles them from a stream's chunks.
 //! - [`list`]: [`List`], a message's sequence: the sender's slice, or validated wire bytes
 //!   parsed on iteration.
 //! - [`quant`]: quantization of poses and velocities (§6.1–6.2), pure scalar functions.
@@ -43,6 +45,7 @@ pub mod crc;
 pub mod error;
 pub mod events;
 pub mod fields;
+pub mod framing;
 #[cfg(feature = "json")]
 pub mod json;
 pub mod list;
@@ -59,6 +62,7 @@ pub mod welcome;
 pub use bits::{BitReader, BitWriter};
 pub use crc::{crc32, table_crc};
 pub use error::{DecodeError, EncodeError};
+pub use framing::{FrameReader, encode_frame, frame_vec};
 pub use list::{List, ListItem, ListIter};
 pub use motion::{BodyMotion, PoseResidual, QPose, ShipMotion};
 pub use msg::{

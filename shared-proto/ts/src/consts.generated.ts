@@ -91,6 +91,10 @@ export const IDLE_TIMEOUT_SECONDS = 15;
 export const REJOIN_GRACE_SECONDS = 30;
 /** A client acknowledges a received snapshot at most once in this many snapshots (one second at the default rate); `Ack 0` (a keyframe, please) goes at once. Deltas need no acknowledgement (their baseline is the last snapshot handed to TCP, SPEC §4.2), so an `Ack` per snapshot would only cost every connection a message and the server a read. */
 export const ACK_INTERVAL_SNAPSHOTS = 30;
+/** Over WebTransport datagrams (SPEC §1.1) a client acknowledges every complete snapshot: a delta's baseline must be one the client acknowledged (datagrams are lost and reordered), so the older the newest acknowledgement, the longer every delta. */
+export const DATAGRAM_ACK_INTERVAL_SNAPSHOTS = 1;
+/** Bytes of the length prefix of a frame on the WebTransport control stream (SPEC §1.1): a `u16`, little-endian. */
+export const STREAM_FRAME_HEADER_BYTES = 2;
 /** Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in batches of this many, one TCP write per batch (a player gets each one at once). Each is still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1` intervals later than a player's, and a spectator's client draws that much further behind the server. A third of the writes (and of the kernel's TCP work per spectator) against a snapshot per write, for at most 67 ms more delay to someone who watches. */
 export const SPECTATOR_BATCH = 3;
 /** A reference older than this many snapshot intervals is republished (SPEC §4.2). */

@@ -1,6 +1,6 @@
 //! Every client's snapshot of an interval (SPEC §4.2): the baseline each one needs (the
 //! snapshot queued just ahead of it, else the newest the writer took or the client
-//! acknowledged, else a keyframe), each distinct delta encoded once and shared, and the
+//! acknowledged, else a keyframe; over datagrams only the newest acknowledged), each distinct delta encoded once and shared, and the
 //! spectators' batches released on their write phase.
 
 use std::collections::HashMap;
@@ -57,8 +57,10 @@ impl Game {
             // the one queued just ahead of it, else the last one the writer took (TCP delivers
             // in order) or the last acknowledged; a keyframe when it asked for one or the
             // baseline left the history.
+            // Over datagrams only an acknowledged snapshot is known to have arrived.
             let plan = outbox.plan();
             let known = match plan {
+                _ if outbox.acked_only => outbox.acked.load(Ordering::Acquire),
                 Plan::Chain(t) => t,
                 Plan::Append | Plan::Replace => outbox
                     .sent

@@ -55,6 +55,9 @@ pub struct Outbox {
     pub acked: AtomicU64,
     /// The client asked for a keyframe (`Ack 0`, e.g. after a CRC mismatch).
     pub wants_keyframe: AtomicBool,
+    /// Snapshots go as datagrams (WebTransport), which may be lost or reordered: a delta's
+    /// baseline must be one the client acknowledged, never one merely taken or queued ahead.
+    pub acked_only: bool,
 }
 
 /// What waits in an [`Outbox`] for the writer.
@@ -111,6 +114,17 @@ impl Outbox {
             sent: AtomicU64::new(0),
             acked: AtomicU64::new(0),
             wants_keyframe: AtomicBool::new(false),
+            acked_only: false,
+        }
+    }
+
+    /// As [`Outbox::new`], for a client whose snapshots go as datagrams: deltas only against
+    /// what it acknowledged ([`Outbox::acked_only`]).
+    #[must_use]
+    pub fn for_datagrams(batch: usize) -> Self {
+        Self {
+            acked_only: true,
+            ..Self::new(batch)
         }
     }
 

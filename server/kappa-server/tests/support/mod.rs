@@ -21,6 +21,8 @@ use tokio_tungstenite::{MaybeTlsStream, WebSocketStream};
 
 pub struct TestServer {
     pub addr: SocketAddr,
+    /// The WebTransport listener (UDP), when started with [`TestServer::start_with_wt`].
+    pub wt: Option<SocketAddr>,
     pub state: AppState,
     pub data_dir: PathBuf,
     stop: Option<oneshot::Sender<()>>,
@@ -29,6 +31,16 @@ pub struct TestServer {
 
 impl TestServer {
     pub async fn start(tune: impl FnOnce(&mut ServerConfig)) -> Self {
+        Self::start_inner(tune, false).await
+    }
+
+    /// As [`TestServer::start`], also listening for WebTransport on 127.0.0.1 (UDP, a free
+    /// port) with a fresh self-signed certificate.
+    pub async fn start_with_wt(tune: impl FnOnce(&mut ServerConfig)) -> Self {
+        Self::start_inner(tune, true).await
+    }
+
+    async fn start_inner(tune: impl FnOnce(&mut ServerConfig), wt: bool) -> Self {
         let data_dir = std::env::temp_dir().join(format!(
             "kappa-test-{}-{}",
             std::process::id(),
@@ -45,11 +57,27 @@ impl TestServer {
         let addr = listener.local_addr().expect("addr");
         let state = Shared::new(config);
         let (tx, rx) = oneshot::channel::<()>();
-        let handle = tokio::spawn(kappa_server::run(listener, state.clone(), async move {
-            let _ = rx.await;
-        }));
+        let wt = wt.then(|| {
+            use kappa_server::transport::{cert, wt::WtListener};
+            let id = cert::self_signed(&[]).expect("certificate");
+            WtListener::bind(SocketAddr::from(([127, 0, 0, 1], 0)), id).expect("bind UDP")
+        });
+        let wt_addr = wt.as_ref().map(|w| w.local_addr());
+        if let Some(w) = &wt {
+            // Known at once (run_with sets it too, once it runs).
+            let _ = state.webtransport.set(w.info());
+        }
+        let handle = tokio::spawn(kappa_server::run_with(
+            listener,
+            wt,
+            state.clone(),
+            async move {
+                let _ = rx.await;
+            },
+        ));
         Self {
             addr,
+            wt: wt_addr,
             state,
             data_dir,
             stop: Some(tx),
