@@ -171,8 +171,9 @@ async fn a_webtransport_session_joins_plays_rejoins_and_is_kicked_on_drain() {
         .expect("spectator");
     assert_eq!(open_sessions(&server, "player"), 1);
     assert_eq!(open_sessions(&server, "spectator"), 1);
-    assert!(player.play_for(Duration::from_secs(3)).await.is_none());
-    assert!(spectator.pump(Duration::from_millis(200)).await.is_none());
+    let three = Duration::from_secs(3);
+    let (p, s) = tokio::join!(player.play_for(three), spectator.play_for(three));
+    assert!(p.is_none() && s.is_none(), "still connected: {p:?} {s:?}");
     for (who, b) in [("player", &player), ("spectator", &spectator)] {
         let s = &b.stats;
         assert!(s.tables >= 45, "{who}: {} tables in 3 s", s.tables);
