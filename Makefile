@@ -6,6 +6,8 @@ SHELL := /bin/bash
 CARGO ?= cargo
 NPM ?= npm
 BIND ?= 127.0.0.1:8080
+# WebTransport (UDP) beside the HTTP port; `make run WT_LISTEN=` turns it off.
+WT_LISTEN ?= 127.0.0.1:8443
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: run replay deps test lint lint-ts wasm-check test-rust test-ts conformance codegen codegen-check vectors \
@@ -23,7 +25,7 @@ help:
 ## tool the README names (`$(TARGET_DIR)/release/kappa-sim replay FILE`, or `make replay FILE=…`).
 run: client-build
 	$(CARGO) build --release -q -p kappa-sim --bin kappa-sim
-	$(CARGO) run --release -p kappa-server -- --bind $(BIND) --static client/dist
+	$(CARGO) run --release -p kappa-server -- --bind $(BIND) --static client/dist $(if $(WT_LISTEN),--wt-listen $(WT_LISTEN))
 
 replay:
 	@[ -n "$(FILE)" ] || { echo "usage: make replay FILE=path/to/match.kreplay"; exit 2; }

@@ -503,6 +503,9 @@ async fn a_short_soak_carries_out_every_step() {
         "2",
         "--duration",
         "6s",
+        // Every other bot over WebTransport (the child listens with --wt-listen).
+        "--transport",
+        "both",
         "--warmup",
         "2s",
         "--server-bin",

@@ -35,6 +35,37 @@ pub fn parse_duration(s: &str) -> Result<Duration, String> {
     Ok(Duration::from_secs_f64(v * scale))
 }
 
+/// Which transport the bots use (`--transport`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TransportChoice {
+    /// WebSocket.
+    Ws,
+    /// WebTransport.
+    Wt,
+    /// Alternating, bot by bot.
+    Both,
+}
+
+impl TransportChoice {
+    /// The transport of the `n`th bot.
+    #[must_use]
+    pub fn of(self, n: u32) -> crate::conn::Transport {
+        use crate::conn::Transport;
+        match self {
+            Self::Ws => Transport::Ws,
+            Self::Wt => Transport::Wt,
+            Self::Both if n % 2 == 0 => Transport::Ws,
+            Self::Both => Transport::Wt,
+        }
+    }
+
+    /// Whether any bot uses WebTransport.
+    #[must_use]
+    pub fn any_wt(self) -> bool {
+        self != Self::Ws
+    }
+}
+
 /// Which surfaces the matches are played on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum SurfaceChoice {
@@ -129,6 +160,10 @@ pub struct SoakArgs {
     /// A reference farther than this from the previous one's prediction is a jump, units.
     #[arg(long, default_value_t = crate::checks::DEFAULT_JUMP_BOUND)]
     pub jump_bound: f64,
+    /// The bots' transport: `ws`, `wt` (WebTransport; the child server gets `--wt-listen`), or
+    /// `both` (every other bot on each).
+    #[arg(long, value_enum, default_value_t = TransportChoice::Ws)]
+    pub transport: TransportChoice,
     /// Interval between two bot connections (spreads the join burst).
     #[arg(long, default_value = "5ms", value_parser = parse_duration)]
     pub connect_every: Duration,

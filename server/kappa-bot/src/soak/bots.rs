@@ -90,8 +90,11 @@ pub(super) async fn spawn_all(
 ) -> Fleet {
     let mut tasks = JoinSet::new();
     let mut first_sample = None;
-    let spawn = |tasks: &mut JoinSet<Outcome>, mi: usize, role, name: String| {
-        let mut cfg = BotConfig::new(base, &matches[mi].id, role, &name);
+    let mut count = 0u32;
+    let mut spawn = |tasks: &mut JoinSet<Outcome>, mi: usize, role, name: String| {
+        let mut cfg = BotConfig::new(base, &matches[mi].id, role, &name)
+            .over(args.transport.of(count));
+        count += 1;
         cfg.lead_ticks = args.lead_ticks;
         cfg.stall_after = args.stall_after;
         cfg.jump_bound = args.jump_bound;

@@ -42,6 +42,10 @@ pub(super) async fn start(args: &SoakArgs, probe_tid: Option<i32>) -> anyhow::Re
                 keep.to_string(),
                 "--no-client-limits".into(),
             ];
+            if args.transport.any_wt() {
+                // A free UDP port; the bots read it from /api/transport.
+                opts.args.extend(["--wt-listen".into(), "127.0.0.1:0".into()]);
+            }
             opts.args.extend(args.server_args.iter().cloned());
             let p = ServerProcess::start(opts).await?;
             info!(pid = p.pid(), url = %p.url(), "kappa-server started");
