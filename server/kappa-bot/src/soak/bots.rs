@@ -92,8 +92,8 @@ pub(super) async fn spawn_all(
     let mut first_sample = None;
     let mut count = 0u32;
     let mut spawn = |tasks: &mut JoinSet<Outcome>, mi: usize, role, name: String| {
-        let mut cfg = BotConfig::new(base, &matches[mi].id, role, &name)
-            .over(args.transport.of(count));
+        let mut cfg =
+            BotConfig::new(base, &matches[mi].id, role, &name).over(args.transport.of(count));
         count += 1;
         cfg.lead_ticks = args.lead_ticks;
         cfg.stall_after = args.stall_after;

@@ -44,7 +44,8 @@ pub(super) async fn start(args: &SoakArgs, probe_tid: Option<i32>) -> anyhow::Re
             ];
             if args.transport.any_wt() {
                 // A free UDP port; the bots read it from /api/transport.
-                opts.args.extend(["--wt-listen".into(), "127.0.0.1:0".into()]);
+                opts.args
+                    .extend(["--wt-listen".into(), "127.0.0.1:0".into()]);
             }
             opts.args.extend(args.server_args.iter().cloned());
             let p = ServerProcess::start(opts).await?;
