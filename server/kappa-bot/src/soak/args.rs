@@ -54,7 +54,7 @@ impl TransportChoice {
         match self {
             Self::Ws => Transport::Ws,
             Self::Wt => Transport::Wt,
-            Self::Both if n % 2 == 0 => Transport::Ws,
+            Self::Both if n.is_multiple_of(2) => Transport::Ws,
             Self::Both => Transport::Wt,
         }
     }
