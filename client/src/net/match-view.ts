@@ -213,6 +213,10 @@ export class NetMatchView implements MatchView {
     return this.session.rttMs;
   }
 
+  get transport(): string {
+    return this.session.transportKind;
+  }
+
   get displayTick(): number {
     return this.lastDisplayTick;
   }

@@ -208,6 +208,16 @@ export class Session {
     return this.rtt.srttMs;
   }
 
+  /** The transport's kind (`ws`, `wt`), `''` while none is open. */
+  get transportKind(): string {
+    return this.transport?.kind ?? '';
+  }
+
+  /** Snapshots per `Ack`: the transport's (datagrams need every one acknowledged). */
+  private get ackInterval(): number {
+    return this.transport?.ackIntervalSnapshots ?? ACK_INTERVAL_SNAPSHOTS;
+  }
+
   /** Ticks per second (the simulation's, 60, before the Welcome). */
   get tickRate(): number {
     return this.welcomeValue?.tickRate ?? TICKS_PER_SECOND;
@@ -535,15 +545,16 @@ export class Session {
         this.keyframeRequests++;
         this.send({ type: 'Ack', tick: 0 });
         // The keyframe that answers is acknowledged.
-        this.tablesSinceAck = ACK_INTERVAL_SNAPSHOTS - 1;
+        this.tablesSinceAck = this.ackInterval - 1;
       }
       return;
     }
     const t = res.table;
     this.tablesReceived++;
-    // Deltas do not wait for acknowledgements (SPEC §3, §4.2): one Ack a second is enough.
+    // Over WebSocket deltas do not wait for acknowledgements (SPEC §3, §4.2): one Ack a second
+    // is enough; over datagrams every table is acknowledged (the transport says so).
     this.tablesSinceAck++;
-    if (this.tablesSinceAck >= ACK_INTERVAL_SNAPSHOTS) {
+    if (this.tablesSinceAck >= this.ackInterval) {
       this.tablesSinceAck = 0;
       this.send({ type: 'Ack', tick: t.tick });
     }

@@ -1,13 +1,18 @@
 /**
  * The session's view of a connection (SPEC §1): a `Transport` to send bytes and close, a
  * `TransportSink` the transport reports to, and a `Dialer` that opens one per attempt. The
- * WebSocket edge (`ws.ts`) and the tests' fake server implement them; `session.ts` only uses them.
+ * WebSocket edge (`ws.ts`), the WebTransport edge (`wt.ts`), the fallback between them
+ * (`dial.ts`) and the tests' fake server implement them; `session.ts` only uses them.
  */
 
 /** Sends bytes to the server; `close` ends the connection (no callbacks needed after it). */
 export interface Transport {
   send(bytes: Uint8Array): void;
   close(): void;
+  /** `ws` or `wt` (shown in the HUD); absent: unnamed (tests). */
+  readonly kind?: string;
+  /** Acknowledge one snapshot in this many (default `ACK_INTERVAL_SNAPSHOTS`; datagrams: 1). */
+  readonly ackIntervalSnapshots?: number | undefined;
 }
 
 /** What a transport reports, for one connection attempt. */

@@ -77,6 +77,8 @@ export interface MatchView {
   readonly live: boolean;
   /** Round-trip time, ms (NaN before the first pong). */
   readonly rttMs: number;
+  /** The transport, `ws` or `wt` (absent or `''`: none, e.g. the offline demo). */
+  readonly transport?: string;
   /** The server tick shown (fractional: the render time in ticks). */
   readonly displayTick: number;
   /** Spectators connected. */

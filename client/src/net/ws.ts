@@ -11,7 +11,10 @@ import type { MatchViewOptions } from './match-view';
 import { describeProblem } from './problem';
 import { Session } from './session';
 import type { SessionOptions } from './session';
-import type { Transport, TransportSink } from './transport';
+import type { Dialer, Transport, TransportSink } from './transport';
+import { fallbackDialer, transportChoice } from './dial';
+import type { TransportChoice } from './dial';
+import { WebTransportTransport, webTransportAvailable } from './wt';
 import type { MatchView } from './view';
 
 /** How often the session's timers run, ms (inputs are per 16.7 ms tick). */
@@ -19,6 +22,7 @@ export const UPDATE_INTERVAL_MS = 4;
 
 /** A WebSocket to the server, reporting to one `TransportSink`. */
 export class WebSocketTransport implements Transport {
+  readonly kind = 'ws';
   private readonly ws: WebSocket;
 
   constructor(url: string, sink: TransportSink) {
@@ -75,6 +79,23 @@ export function matchSocketUrl(url: string, role: Role, name: string, base?: str
   return u.toString();
 }
 
+/**
+ * The dialer for `choice`: `ws` the WebSocket alone, `wt` WebTransport alone, `auto`
+ * WebTransport first with the WebSocket as the fallback (or the WebSocket alone in a browser
+ * without WebTransport).
+ */
+export function chooseDialer(choice: TransportChoice, url: string, socketUrl: string, role: Role, name: string): Dialer {
+  const ws = (sink: TransportSink): WebSocketTransport => new WebSocketTransport(socketUrl, sink);
+  const wt = (sink: TransportSink): WebTransportTransport => new WebTransportTransport(url, role, name, sink);
+  if (choice === 'ws' || (choice === 'auto' && !webTransportAvailable())) return ws;
+  if (choice === 'wt') return wt;
+  const after = (ms: number, f: () => void): (() => void) => {
+    const t = setTimeout(f, ms);
+    return () => clearTimeout(t);
+  };
+  return fallbackDialer(wt, ws, after);
+}
+
 /** A connected match: the view for the renderer and the controls for the UI. */
 export interface NetClient {
   readonly session: Session;
@@ -91,6 +112,8 @@ export interface NetClient {
 
 export interface ConnectOptions {
   readonly view?: MatchViewOptions;
+  /** `auto` (default: `?transport=` of the page, else WebTransport first), `ws` or `wt`. */
+  readonly transport?: TransportChoice;
   readonly session?: Partial<Pick<SessionOptions, 'pingIntervalMs' | 'silenceTimeoutMs' | 'connectTimeoutMs' | 'backoff'>>;
 }
 
@@ -111,7 +134,7 @@ export function connect(
     role,
     name,
     token: tokenBytes,
-    dial: (sink) => new WebSocketTransport(socketUrl, sink),
+    dial: chooseDialer(options.transport ?? transportChoice(globalThis.location?.search ?? ''), url, socketUrl, role, name),
     now: () => performance.now(),
     ...options.session,
   });

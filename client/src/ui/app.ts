@@ -342,7 +342,9 @@ export class App {
     this.hudGeo.dataset['sim'] = String(sim);
     this.hudGeo.dataset['shown'] = this.settings.split ? 'split' : String(this.settings.kappa);
     const ping = Number.isFinite(v.rttMs) ? `${Math.round(v.rttMs)} ms` : '—';
-    this.hudNet.textContent = `ping ${ping} · ${v.spectators} watching · ${this.fps.toFixed(0)} fps · ${this.renderer.stats.drawCalls} draw calls`;
+    const via = v.transport === undefined || v.transport === '' ? '' : ` · ${v.transport.toUpperCase()}`;
+    this.hudNet.dataset['transport'] = v.transport ?? '';
+    this.hudNet.textContent = `ping ${ping}${via} · ${v.spectators} watching · ${this.fps.toFixed(0)} fps · ${this.renderer.stats.drawCalls} draw calls`;
     this.hudPlayers.replaceChildren(
       ...v.players().map((p) => {
         const row = el('div', `player${p.slot === v.mySlot ? ' me' : ''}${p.connected ? '' : ' gone'}`);
