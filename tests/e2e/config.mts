@@ -53,10 +53,16 @@ export async function launch(): Promise<Browser> {
  * A page that records console errors and page errors into `errors`. Its browser profile is fresh,
  * but (unless `firstVisit`) it has seen the help overlay once, as a returning visitor has: the
  * overlay would otherwise open by itself over the match the test drives. Only an absent settings
- * record is seeded, so what the page saves survives its reloads.
+ * record is seeded, so what the page saves survives its reloads. `bypassCSP`: the page's
+ * Content-Security-Policy is not enforced (a test that sends it to another port).
  */
-export async function newPage(browser: Browser, errors: string[], label: string, opts: { firstVisit?: boolean } = {}): Promise<Page> {
-  const ctx = await browser.newContext({ viewport: VIEWPORT, deviceScaleFactor: 1 });
+export async function newPage(
+  browser: Browser,
+  errors: string[],
+  label: string,
+  opts: { firstVisit?: boolean; bypassCSP?: boolean } = {},
+): Promise<Page> {
+  const ctx = await browser.newContext({ viewport: VIEWPORT, deviceScaleFactor: 1, bypassCSP: opts.bypassCSP === true });
   if (opts.firstVisit !== true) {
     await ctx.addInitScript(() => {
       try {
@@ -78,10 +84,13 @@ export async function newPage(browser: Browser, errors: string[], label: string,
   return page;
 }
 
-/** The server on a free loopback port, serving the built client. Resolves with its base URL. */
-export async function startServer(): Promise<{ base: string; proc: ChildProcess; stop: () => Promise<void> }> {
+/**
+ * The server on a free loopback port, serving the built client, with `extraArgs` (e.g.
+ * `--wt-listen 127.0.0.1:0`). Resolves with its base URL.
+ */
+export async function startServer(extraArgs: readonly string[] = []): Promise<{ base: string; proc: ChildProcess; stop: () => Promise<void> }> {
   const dataDir = mkdtempSync(path.join(tmpdir(), 'kappa-e2e-'));
-  const proc = spawn(SERVER_BIN, ['--bind', '127.0.0.1:0', '--static', STATIC_DIR, '--data-dir', dataDir, '--empty-match-timeout', '20'], {
+  const proc = spawn(SERVER_BIN, ['--bind', '127.0.0.1:0', '--static', STATIC_DIR, '--data-dir', dataDir, '--empty-match-timeout', '20', ...extraArgs], {
     cwd: ROOT,
     env: { ...process.env, RUST_LOG: 'info', NO_COLOR: '1' },
     stdio: ['ignore', 'pipe', 'pipe'],
@@ -197,15 +206,15 @@ export type Server = Awaited<ReturnType<typeof startServer>>;
 
 /**
  * A suite's server and browser: `before` its tests it checks the built binary and client, starts
- * both and hands them to `ready`; `after` them it stops both.
+ * both and hands them to `ready`; `after` them it stops both. `serverArgs` go to the server.
  */
-export function serverAndBrowser(ready: (server: Server, browser: Browser) => void): void {
+export function serverAndBrowser(ready: (server: Server, browser: Browser) => void, serverArgs: readonly string[] = []): void {
   let server: Server | undefined;
   let browser: Browser | undefined;
   before(async () => {
     assert.ok(existsSync(SERVER_BIN), `no server binary at ${SERVER_BIN}: cargo build --release -p kappa-server`);
     assert.ok(existsSync(`${STATIC_DIR}/index.html`), 'no client/dist: npm run build -w client');
-    server = await startServer();
+    server = await startServer(serverArgs);
     browser = await launch();
     ready(server, browser);
   });

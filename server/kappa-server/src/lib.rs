@@ -210,7 +210,10 @@ pub fn app(state: AppState) -> Router {
             state.clone(),
             count_timeouts,
         ))
-        .layer(axum::middleware::from_fn(edge::headers::security_headers))
+        .layer(axum::middleware::from_fn_with_state(
+            state.clone(),
+            edge::headers::security_headers,
+        ))
         .with_state(state)
 }
 

@@ -28,17 +28,26 @@ pub const NO_CACHE: &str = "no-cache";
 const HASHED_PREFIX: &str = "/assets/";
 
 /// The Content-Security-Policy for a request addressed to `host` (its `Host` header): the
-/// WebSocket origin is the page's own host (`'self'` does not cover `ws:` in every browser).
+/// WebSocket origin is the page's own host (`'self'` does not cover `ws:` in every browser);
+/// with WebTransport on UDP port `wt_port`, `https://` that host name on that port too.
 #[must_use]
-pub fn content_security_policy(host: Option<&str>) -> String {
-    let ws = host
-        .filter(|h| {
-            !h.is_empty()
-                && h.bytes()
-                    .all(|b| b.is_ascii_alphanumeric() || b".-:[]".contains(&b))
-        })
+pub fn content_security_policy(host: Option<&str>, wt_port: Option<u16>) -> String {
+    let host = host.filter(|h| {
+        !h.is_empty()
+            && h.bytes()
+                .all(|b| b.is_ascii_alphanumeric() || b".-:[]".contains(&b))
+    });
+    let mut ws = host
         .map(|h| format!(" ws://{h} wss://{h}"))
         .unwrap_or_default();
+    if let (Some(h), Some(port)) = (host, wt_port) {
+        // The host name without the HTTP port (`[v6]:port`, `name:port`).
+        let name = match h.rsplit_once(':') {
+            Some((n, p)) if p.bytes().all(|b| b.is_ascii_digit()) && !n.ends_with(':') => n,
+            _ => h,
+        };
+        ws.push_str(&format!(" https://{name}:{port}"));
+    }
     format!(
         "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data:; \
          connect-src 'self'{ws}; object-src 'none'; base-uri 'none'; form-action 'self'; \
@@ -47,11 +56,17 @@ pub fn content_security_policy(host: Option<&str>) -> String {
 }
 
 /// Middleware: the security headers on every response.
-pub async fn security_headers(req: Request, next: Next) -> Response {
+pub async fn security_headers(
+    axum::extract::State(state): axum::extract::State<crate::AppState>,
+    req: Request,
+    next: Next,
+) -> Response {
+    let wt_port = state.webtransport.get().map(|i| i.port);
     let csp = content_security_policy(
         req.headers()
             .get(header::HOST)
             .and_then(|h| h.to_str().ok()),
+        wt_port,
     );
     let mut resp = next.run(req).await;
     let h = resp.headers_mut();
@@ -116,7 +131,7 @@ mod tests {
 
     #[test]
     fn csp_names_the_hosts_websocket_only_when_it_is_a_host() {
-        let p = content_security_policy(Some("play.example:8080"));
+        let p = content_security_policy(Some("play.example:8080"), None);
         assert!(
             p.contains("connect-src 'self' ws://play.example:8080 wss://play.example:8080;"),
             "{p}"
@@ -125,8 +140,16 @@ mod tests {
             p.contains("script-src 'self';") && !p.contains("unsafe"),
             "{p}"
         );
-        let bad = content_security_policy(Some("x; script-src *"));
+        let bad = content_security_policy(Some("x; script-src *"), Some(8443));
         assert!(bad.contains("connect-src 'self';"), "{bad}");
-        assert_eq!(content_security_policy(None), bad);
+        assert_eq!(content_security_policy(None, Some(8443)), bad);
+        // With WebTransport: its port on the page's host name.
+        let wt = content_security_policy(Some("play.example:8080"), Some(8443));
+        assert!(
+            wt.contains("wss://play.example:8080 https://play.example:8443;"),
+            "{wt}"
+        );
+        let v6 = content_security_policy(Some("[::1]:8080"), Some(8443));
+        assert!(v6.contains(" https://[::1]:8443;"), "{v6}");
     }
 }
