@@ -117,7 +117,8 @@ export class PlaybackBar {
       const slot = Number(this.follow.value);
       app.scene.watch = slot;
       if (slot >= 0 && app.settings.camera !== 'follow') {
-        app.settings.camera = 'follow';
+        // through the App's own camera control: its label, the URL and the saved settings follow
+        document.getElementById('camera-toggle')?.click();
       }
     });
     this.seek.addEventListener('input', () => src.seek(Number(this.seek.value)));
