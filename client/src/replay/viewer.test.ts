@@ -18,6 +18,7 @@ const info = (checks: number, firstMismatch: number | null): ReplayInfo => ({
   checkpointTicks: 300,
   checkpoints: 13,
   checks,
+  live: false,
   firstMismatch,
   markers: [],
 });
