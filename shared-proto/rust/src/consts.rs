@@ -75,7 +75,7 @@ macro_rules! protocol_consts {
 
 protocol_consts! { list_version, "Version";
     /// The protocol version carried by `Join` and `Welcome` (SPEC §3, §4.1).
-    pub const PROTOCOL_VERSION: u16 = 2;
+    pub const PROTOCOL_VERSION: u16 = 3;
 }
 
 protocol_consts! { list_types, "Message types (byte 0 of every message, SPEC §3–4)";

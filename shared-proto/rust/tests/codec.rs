@@ -34,7 +34,7 @@ fn server_round_trip(m: &ServerMsg<'_>) -> usize {
 fn every_client_variant_round_trips() {
     assert_eq!(
         client_round_trip(&ClientMsg::Join {
-            version: 2,
+            version: kappa_proto::consts::PROTOCOL_VERSION,
             role: Role::Spectator,
             token: [7; 16],
             name: "Ünïcødé ok",
@@ -88,7 +88,7 @@ fn every_server_variant_round_trips() {
     let shape = [[1i8, -1], [-128, 127]];
     let shapes = [List::from_slice(&shape[..]), List::from_slice(&[][..])];
     server_round_trip(&ServerMsg::Welcome(Welcome {
-        version: 2,
+        version: kappa_proto::consts::PROTOCOL_VERSION,
         role: Role::Player,
         slot: 15,
         token: [0xAB; 16],
@@ -197,12 +197,12 @@ fn exact_bytes() {
         .encode_vec(),
         Ok(vec![0x83, 1, 0, 0, 0, 1, 0, 8, 3, 0, 2, 0xFF, 0x2C, 0x01])
     );
-    let mut join = vec![0x01, 2, 0, 0];
+    let mut join = vec![0x01, 3, 0, 0];
     join.extend([0; 16]);
     join.extend([3, b'A', b'd', b'a']);
     assert_eq!(
         ClientMsg::Join {
-            version: 2,
+            version: 3,
             role: Role::Player,
             token: [0; 16],
             name: "Ada"
@@ -297,7 +297,7 @@ fn encoder_rejects_what_the_decoder_would() {
     );
     assert_eq!(
         bad(ClientMsg::Join {
-            version: 2,
+            version: kappa_proto::consts::PROTOCOL_VERSION,
             role: Role::Player,
             token: [0; 16],
             name: ""

@@ -49,7 +49,7 @@ fn client() -> impl Strategy<Value = OwnedClient> {
 fn with_client<R>(o: &OwnedClient, f: impl FnOnce(&ClientMsg<'_>) -> R) -> R {
     let m = match o {
         OwnedClient::Join(role, token, name) => ClientMsg::Join {
-            version: 2,
+            version: kappa_proto::consts::PROTOCOL_VERSION,
             role: *role,
             token: *token,
             name,
@@ -420,7 +420,7 @@ fn with_server<R>(o: &OwnedServer, f: impl FnOnce(&ServerMsg<'_>) -> R) -> R {
         OwnedServer::Welcome(w) => {
             let shapes: Vec<_> = w.shapes.iter().map(|s| List::from_slice(s)).collect();
             f(&ServerMsg::Welcome(Welcome {
-                version: 2,
+                version: kappa_proto::consts::PROTOCOL_VERSION,
                 role: w.role,
                 slot: w.slot,
                 token: w.token,

@@ -3,7 +3,7 @@
 // ## Version
 
 /** The protocol version carried by `Join` and `Welcome` (SPEC §3, §4.1). */
-export const PROTOCOL_VERSION = 2;
+export const PROTOCOL_VERSION = 3;
 
 // ## Message types (byte 0 of every message, SPEC §3–4)
 

@@ -8,7 +8,9 @@
 //! content does. Their values are those the file was first written with.
 
 use kappa_proto::RoundEnd;
-use kappa_proto::consts::{MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, Q};
+use kappa_proto::consts::{
+    MAX_SERVER_MESSAGE_BYTES, MAX_SPECTATORS_PER_MATCH, PROTOCOL_VERSION, Q,
+};
 use kappa_proto::samples::{
     SampleTable, delta_header, keyframe_header, standard_delta_ships, standard_keyframe,
 };
@@ -43,7 +45,7 @@ const SHAPES: [Shape<'static>; 5] = [
 const CONSTANTS: [f64; 10] = [0.025, 0.02, 0.04, 0.08, 0.004, 3.5, 1.2, 2.0, 2.5, 1.6];
 
 const WELCOME: Welcome<'static> = Welcome {
-    version: 2,
+    version: PROTOCOL_VERSION,
     role: Role::Player,
     slot: 3,
     token: *b"\x9a\x01\x22\x33\x44\x55\x66\x77\x88\x99\xaa\xbb\xcc\xdd\xee\xff",
@@ -79,7 +81,7 @@ const ROSTER: [RosterEntry<'static>; 2] = [
 
 const fn join(name: &str) -> ClientMsg<'_> {
     ClientMsg::Join {
-        version: 2,
+        version: PROTOCOL_VERSION,
         role: Role::Player,
         token: [0; 16],
         name,
@@ -106,7 +108,7 @@ const CLIENT: [(&str, ClientMsg<'static>); 8] = [
     (
         "join_spectator_token_utf8_name",
         ClientMsg::Join {
-            version: 2,
+            version: PROTOCOL_VERSION,
             role: Role::Spectator,
             token: *b"\x00\x01\x02\x03\x04\x05\x06\x07\x08\x09\x0a\x0b\x0c\x0d\x0e\x0f",
             name: "Zoë κ-pilot ✈ ok",
@@ -525,7 +527,7 @@ const MALFORMED: &[Malformed] = {
         ("join_truncated_in_name", C, Edited(Join, &[DropLast]), E::Truncated),
         ("join_trailing_byte", C, Edited(Join, &[Append(0)]), E::TrailingBytes),
         ("join_version_1", C, Edited(Join, &[Set(1, 1)]), E::VersionMismatch),
-        ("join_version_3", C, Edited(Join, &[Set(1, 3)]), E::VersionMismatch),
+        ("join_version_4", C, Edited(Join, &[Set(1, 4)]), E::VersionMismatch),
         ("join_role_2", C, Edited(Join, &[Set(3, 2)]), E::BadValue),
         ("join_name_empty", C, JoinName(b""), E::BadName),
         ("join_name_25_bytes", C, JoinName(b"abcdefghijklmnopqrstuvwxy"), E::BadName),
