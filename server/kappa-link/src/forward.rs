@@ -78,7 +78,9 @@ pub(crate) struct Direction {
 impl Direction {
     /// Start its thread.
     pub(crate) fn spawn(self, name: String) -> std::io::Result<JoinHandle<()>> {
-        std::thread::Builder::new().name(name).spawn(move || self.run())
+        std::thread::Builder::new()
+            .name(name)
+            .spawn(move || self.run())
     }
 
     fn deliver_due(&self, queue: &mut VecDeque<(Duration, Vec<u8>)>) {

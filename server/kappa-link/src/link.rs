@@ -111,7 +111,9 @@ pub fn check_supported() -> Result<(), LinkError> {
         .open("/dev/net/tun")
         .is_err()
     {
-        return Err(LinkError::Unsupported("/dev/net/tun cannot be opened".into()));
+        return Err(LinkError::Unsupported(
+            "/dev/net/tun cannot be opened".into(),
+        ));
     }
     Ok(())
 }
@@ -219,7 +221,9 @@ impl Link {
                             .unwrap_or_else(|e| e.into_inner().0);
                     }
                     if !*stopped {
-                        eprintln!("kappa-link: maximum run time {max_run:?} reached, forwarding stops");
+                        eprintln!(
+                            "kappa-link: maximum run time {max_run:?} reached, forwarding stops"
+                        );
                     }
                     stop.store(true, Ordering::Relaxed);
                 })?,

@@ -189,7 +189,9 @@ mod tests {
         let shape = Shape::with(20 * MS, 10 * MS, 0.3);
         let run = |seed| {
             let mut line = DelayLine::new(shape, seed);
-            (0..500u32).map(|i| line.admit(i * MS, 60)).collect::<Vec<_>>()
+            (0..500u32)
+                .map(|i| line.admit(i * MS, 60))
+                .collect::<Vec<_>>()
         };
         assert_eq!(run(7), run(7));
         assert_ne!(run(7), run(8));

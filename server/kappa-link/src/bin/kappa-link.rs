@@ -99,7 +99,12 @@ fn main() -> std::process::ExitCode {
     let s = link.stats();
     println!(
         "A→B {} in, {} lost, {} delivered; B→A {} in, {} lost, {} delivered",
-        s.a_to_b.arrived, s.a_to_b.lost, s.a_to_b.delivered, s.b_to_a.arrived, s.b_to_a.lost, s.b_to_a.delivered
+        s.a_to_b.arrived,
+        s.a_to_b.lost,
+        s.a_to_b.delivered,
+        s.b_to_a.arrived,
+        s.b_to_a.lost,
+        s.b_to_a.delivered
     );
     drop(link);
     std::process::ExitCode::SUCCESS
