@@ -18,7 +18,14 @@
  * the event tick, held until the display tick reaches them: `drainFeedback`.
  */
 
-import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
+import {
+  BUTTON_THRUST,
+  MAX_RENDER_DELAY_MS,
+  RENDER_DELAY_INTERVALS,
+  SHIP_FLAG_INVULNERABLE,
+  SPECTATOR_BATCH,
+  dequantizeSpeed,
+} from 'kappa-proto';
 import type { Events, Role, Roster, Welcome } from 'kappa-proto';
 import { type ShipState, copyShipState, newShipState } from '../geom/integrate';
 import { advanceInto, interpolateInto, relativeTwistInto, smoothstep } from '../geom/interpolate';
@@ -44,18 +51,14 @@ export interface MatchViewOptions {
   readonly snapDistance?: number;
 }
 
-/** The longest a remote delay may be, ms. */
-export const MAX_DELAY_MS = 100;
-/** Snapshot intervals of remote delay by default. */
-export const DELAY_INTERVALS = 3;
-
 /**
- * The default remote delay, ticks: `DELAY_INTERVALS` snapshot intervals, at most
- * `MAX_DELAY_MS`; a spectator's `SPECTATOR_BATCH − 1` intervals more, as its snapshots come in
+ * The default remote delay, ticks: `RENDER_DELAY_INTERVALS` snapshot intervals, at most
+ * `MAX_RENDER_DELAY_MS` (both from kappa-proto's constants, which the bots' held-frame figure
+ * reads too: kappa-bot `feel.rs` `render_delay_ticks`, the same formula); a spectator's `SPECTATOR_BATCH − 1` intervals more, as its snapshots come in
  * batches, the first of a batch that much late (SPEC §4.2).
  */
 export function defaultDelayTicks(role: Role, interval: number, tickMs: number): number {
-  const player = Math.min(DELAY_INTERVALS * interval, MAX_DELAY_MS / tickMs);
+  const player = Math.min(RENDER_DELAY_INTERVALS * interval, MAX_RENDER_DELAY_MS / tickMs);
   return role === 'spectator' ? player + (SPECTATOR_BATCH - 1) * interval : player;
 }
 /** Own-ship prediction steps at most this many ticks past its table (a stalled stream). */

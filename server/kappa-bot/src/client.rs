@@ -235,6 +235,8 @@ pub struct Bot {
     pub stats: BotStats,
     /// When the session ended and how (`None` while it runs).
     pub ended: Option<(End, Instant)>,
+    /// The figures a player feels (gaps, held frames, corrections, input to effect).
+    pub feel: crate::feel::Feel,
 }
 
 fn transport(e: impl std::fmt::Display) -> ConnectError {
@@ -314,6 +316,7 @@ impl Bot {
                             ..BotStats::default()
                         },
                         ended: None,
+                        feel: crate::feel::Feel::new(w.slot == SPECTATOR_SLOT, interval),
                         config,
                         ws,
                     })
@@ -491,8 +494,14 @@ impl Bot {
         drop(self);
     }
 
+    /// The mean of the recent round trips, s.
+    fn mean_rtt(&self) -> Option<f64> {
+        (!self.rtts.is_empty()).then(|| self.rtts.iter().sum::<f64>() / self.rtts.len() as f64)
+    }
+
     async fn on_tick(&mut self) {
         let now = Instant::now();
+        self.feel.on_frame(now.into_std(), self.mean_rtt());
         if let Some(at) = self.last_table_at {
             let gap = now.saturating_duration_since(at);
             if gap > self.config.stall_after && !self.stalled {
@@ -507,6 +516,8 @@ impl Bot {
         let target = self.clock.tick_at(now.into_std()) + u64::from(self.lead());
         let target = u32::try_from(target).unwrap_or(u32::MAX);
         let added = self.queue.schedule(target, self.buttons);
+        self.feel
+            .on_input(u64::from(target), self.buttons, now.into_std());
         self.stats.input_ticks += u64::from(added);
         if self.buttons & kappa_proto::consts::BUTTON_FIRE != 0 {
             self.stats.fire_ticks += u64::from(added);
@@ -635,6 +646,14 @@ impl Bot {
             }
         }
         self.previous = Some(table.clone());
+        let client_tick = self.clock.tick_at(now.into_std()) + u64::from(self.lead());
+        self.feel.on_table(
+            &table,
+            self.asm.predictor(),
+            self.slot,
+            client_tick,
+            now.into_std(),
+        );
         if let Some(slot) = self.slot
             && self.config.steer
         {

@@ -18,6 +18,8 @@
 //! - [`inputs`]: [`InputQueue`] (unacknowledged inputs) and [`TickClock`] (the server tick
 //!   estimated from snapshot ticks).
 //! - [`checks`]: [`JumpCheck`] — a reference's prediction against the next reference.
+//! - [`feel`]: [`feel::Feel`] — what a player feels: snapshot gaps, held frames, own-ship
+//!   corrections, input-to-effect latency ([`feel::FeelFigures`]).
 //! - [`process`]: [`ServerProcess`] — the real `kappa-server` binary as a child on 127.0.0.1
 //!   (free port, temp data dir, log file, RSS from `/proc`, SIGTERM).
 //! - [`prom`]: a small parser of the Prometheus text exposition and histogram quantiles.
@@ -39,6 +41,7 @@
 
 pub mod checks;
 pub mod client;
+pub mod feel;
 pub mod inputs;
 pub mod pilot;
 pub mod process;

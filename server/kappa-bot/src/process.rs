@@ -1,6 +1,7 @@
-//! The real `kappa-server` binary as a child process on 127.0.0.1: a free port, a temporary data
-//! directory, stdout and stderr in a log file, RSS read from `/proc/PID/status`, SIGTERM. The soak
-//! and the fault tests use it so that memory and signals are the real ones.
+//! The real `kappa-server` binary as a child process on 127.0.0.1 (or, for the link bench, on
+//! a namespace's address inside that namespace): a free port, a temporary data directory,
+//! stdout and stderr in a log file, RSS read from `/proc/PID/status`, SIGTERM. The soak and the
+//! fault tests use it so that memory and signals are the real ones.
 
 use std::net::SocketAddr;
 use std::path::{Path, PathBuf};
@@ -28,6 +29,10 @@ pub struct ServerOptions {
     pub args: Vec<String>,
     /// `RUST_LOG` for it (default `info`).
     pub rust_log: String,
+    /// Run it inside this network namespace (`ip netns exec NS …`; the link bench).
+    pub netns: Option<String>,
+    /// The address it binds (default 127.0.0.1; inside `netns`, that namespace's address).
+    pub ip: std::net::IpAddr,
 }
 
 impl ServerOptions {
@@ -40,6 +45,8 @@ impl ServerOptions {
             log: None,
             args: Vec::new(),
             rust_log: "info".into(),
+            netns: None,
+            ip: std::net::IpAddr::from([127, 0, 0, 1]),
         }
     }
 }
@@ -48,7 +55,7 @@ impl ServerOptions {
 /// a data directory it made.
 pub struct ServerProcess {
     child: Child,
-    /// Where it listens (127.0.0.1).
+    /// Where it listens (127.0.0.1 unless [`ServerOptions::ip`] said otherwise).
     pub addr: SocketAddr,
     /// Its `--data-dir` (replays).
     pub data_dir: PathBuf,
@@ -198,11 +205,20 @@ impl ServerProcess {
         let mut last_err = None;
         for _ in 0..START_ATTEMPTS {
             let port = free_port()?;
-            let addr = SocketAddr::from(([127, 0, 0, 1], port));
+            let addr = SocketAddr::from((opts.ip, port));
             let out =
                 std::fs::File::create(&log).with_context(|| format!("create {}", log.display()))?;
             let err = out.try_clone()?;
-            let mut child = Command::new(&opts.binary)
+            let mut command = match &opts.netns {
+                None => Command::new(&opts.binary),
+                Some(ns) => {
+                    // `ip netns exec` execs the binary: the child's pid is the server's.
+                    let mut c = Command::new("ip");
+                    c.args(["netns", "exec", ns]).arg(&opts.binary);
+                    c
+                }
+            };
+            let mut child = command
                 .arg("--bind")
                 .arg(addr.to_string())
                 .arg("--data-dir")
@@ -240,7 +256,7 @@ impl ServerProcess {
             .context(format!("kappa-server did not start; its log:\n{log_text}")))
     }
 
-    /// The base URL, `http://127.0.0.1:PORT`.
+    /// The base URL, `http://ADDR:PORT`.
     #[must_use]
     pub fn url(&self) -> String {
         format!("http://{}", self.addr)

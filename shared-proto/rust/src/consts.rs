@@ -175,6 +175,13 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     /// behind the server. A third of the writes (and of the kernel's TCP work per spectator)
     /// against a snapshot per write, for at most 67 ms more delay to someone who watches.
     pub const SPECTATOR_BATCH: usize = 3;
+    /// A client draws remote entities this many snapshot intervals behind its estimate of the
+    /// server's tick (at most [`MAX_RENDER_DELAY_MS`]; a spectator `SPECTATOR_BATCH − 1`
+    /// intervals more), so that a snapshot to interpolate to has usually arrived. The browser's
+    /// `defaultDelayTicks` and the bots' held-frame figure read it from here.
+    pub const RENDER_DELAY_INTERVALS: u32 = 3;
+    /// The longest a player's remote delay may be, ms.
+    pub const MAX_RENDER_DELAY_MS: u32 = 100;
     /// A reference older than this many snapshot intervals is republished (SPEC §4.2).
     pub const MAX_REF_AGE_SNAPSHOTS: u32 = 120;
     /// A reference is republished when the true state leaves its prediction by more than this,

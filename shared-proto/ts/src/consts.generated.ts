@@ -93,6 +93,10 @@ export const REJOIN_GRACE_SECONDS = 30;
 export const ACK_INTERVAL_SNAPSHOTS = 30;
 /** Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in batches of this many, one TCP write per batch (a player gets each one at once). Each is still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1` intervals later than a player's, and a spectator's client draws that much further behind the server. A third of the writes (and of the kernel's TCP work per spectator) against a snapshot per write, for at most 67 ms more delay to someone who watches. */
 export const SPECTATOR_BATCH = 3;
+/** A client draws remote entities this many snapshot intervals behind its estimate of the server's tick (at most `MAX_RENDER_DELAY_MS`; a spectator `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually arrived. The browser's `defaultDelayTicks` and the bots' held-frame figure read it from here. */
+export const RENDER_DELAY_INTERVALS = 3;
+/** The longest a player's remote delay may be, ms. */
+export const MAX_RENDER_DELAY_MS = 100;
 /** A reference older than this many snapshot intervals is republished (SPEC §4.2). */
 export const MAX_REF_AGE_SNAPSHOTS = 120;
 /** A reference is republished when the true state leaves its prediction by more than this, metric units (1 unit = 1 km: 1 m). About 45 quantization half-steps on the octagon. */

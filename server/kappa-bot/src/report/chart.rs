@@ -1,21 +1,22 @@
 //! The report as a picture: [`chart_svg`], a hand-written SVG of three panels over the run's
 //! time — tick time (p50, p99, CPU-time p99 and the p99 limit), server RSS (with the end of the
-//! warm-up) and CPU (the server, the bots, the rest of the machine) — and its axis helpers.
+//! warm-up) and CPU (the server, the bots, the rest of the machine) — and its axis helpers
+//! ([`Panel`], shared with the link bench's chart in `link_chart`).
 
 use std::fmt::Write as _;
 
 use super::{Report, SamplePoint};
 
 /// Chart geometry.
-const WIDTH: f64 = 960.0;
-const PANEL_HEIGHT: f64 = 240.0;
-const LEFT: f64 = 80.0;
-const RIGHT: f64 = 30.0;
-const TOP: f64 = 40.0;
-const GAP: f64 = 70.0;
+pub(super) const WIDTH: f64 = 960.0;
+pub(super) const PANEL_HEIGHT: f64 = 240.0;
+pub(super) const LEFT: f64 = 80.0;
+pub(super) const RIGHT: f64 = 30.0;
+pub(super) const TOP: f64 = 40.0;
+pub(super) const GAP: f64 = 70.0;
 
 /// "Nice" axis maximum: 1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 × 10ⁿ at or above `v`.
-fn nice_max(v: f64) -> f64 {
+pub(super) fn nice_max(v: f64) -> f64 {
     if !(v > 0.0) {
         return 1.0;
     }
@@ -28,10 +29,12 @@ fn nice_max(v: f64) -> f64 {
     10.0 * e
 }
 
-struct Panel {
-    top: f64,
-    t_max: f64,
-    y_max: f64,
+/// One panel: the x axis from 0 to `t_max` (labelled in `x_unit`), the y axis from 0 to `y_max`.
+pub(super) struct Panel {
+    pub(super) top: f64,
+    pub(super) t_max: f64,
+    pub(super) y_max: f64,
+    pub(super) x_unit: &'static str,
 }
 
 impl Panel {
@@ -42,7 +45,7 @@ impl Panel {
         self.top + PANEL_HEIGHT * (1.0 - (v / self.y_max).clamp(0.0, 1.0))
     }
 
-    fn frame(&self, out: &mut String, title: &str, unit: &str) {
+    pub(super) fn frame(&self, out: &mut String, title: &str, unit: &str) {
         let _ = writeln!(
             out,
             r##"<text x="{LEFT}" y="{:.1}" font-size="15" font-weight="bold">{title}</text>"##,
@@ -65,9 +68,10 @@ impl Panel {
             let x = self.x(t);
             let _ = writeln!(
                 out,
-                r##"<text x="{x:.1}" y="{:.1}" font-size="11" text-anchor="middle">{} s</text>"##,
+                r##"<text x="{x:.1}" y="{:.1}" font-size="11" text-anchor="middle">{} {}</text>"##,
                 self.top + PANEL_HEIGHT + 16.0,
-                trim(t)
+                trim(t),
+                self.x_unit
             );
         }
         let _ = writeln!(
@@ -78,7 +82,7 @@ impl Panel {
         );
     }
 
-    fn line(&self, out: &mut String, pts: &[(f64, f64)], color: &str, dash: bool) {
+    pub(super) fn line(&self, out: &mut String, pts: &[(f64, f64)], color: &str, dash: bool) {
         if pts.is_empty() {
             return;
         }
@@ -120,7 +124,7 @@ fn trim(v: f64) -> String {
     }
 }
 
-fn legend(out: &mut String, x: f64, y: f64, items: &[(&str, &str, bool)]) {
+pub(super) fn legend(out: &mut String, x: f64, y: f64, items: &[(&str, &str, bool)]) {
     let mut x = x;
     for &(label, color, dash) in items {
         let _ = writeln!(
@@ -181,6 +185,7 @@ pub fn chart_svg(report: &Report, p99_limit_us: f64) -> String {
         ))
     );
     let ticks = Panel {
+        x_unit: "s",
         top: TOP + 20.0,
         t_max,
         y_max: nice_max(tick_max * 1.1),
@@ -211,6 +216,7 @@ pub fn chart_svg(report: &Report, p99_limit_us: f64) -> String {
         ],
     );
     let mem = Panel {
+        x_unit: "s",
         top: ticks.top + PANEL_HEIGHT + GAP,
         t_max,
         y_max: nice_max(rss_max * 1.15),
@@ -229,6 +235,7 @@ pub fn chart_svg(report: &Report, p99_limit_us: f64) -> String {
     }
     mem.line(&mut out, &rss, "#2ca02c", false);
     let cpu = Panel {
+        x_unit: "s",
         top: mem.top + PANEL_HEIGHT + GAP,
         t_max,
         y_max: report.cpu.cores.max(1) as f64,
@@ -264,7 +271,7 @@ pub fn chart_svg(report: &Report, p99_limit_us: f64) -> String {
     out
 }
 
-fn xml_escape(s: &str) -> String {
+pub(super) fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -7,9 +7,12 @@
 //!   [`TickFigures`], [`CpuFigures`], [`RssFigures`], [`ReplayFigures`], [`BotTotals`].
 //! - [`summary`]: [`Report::summary`], the few human-readable lines `kappa-soak` prints.
 //! - [`chart`]: [`chart_svg`], the hand-written SVG chart.
+//! - [`link_chart`]: [`link_chart::link_chart_svg`], the link bench's chart (a figure against
+//!   the loss, a panel per transport), drawn with the same helpers.
 
 pub mod chart;
 pub mod figures;
+pub mod link_chart;
 pub mod summary;
 
 use serde::{Deserialize, Serialize};

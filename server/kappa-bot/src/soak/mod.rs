@@ -21,7 +21,7 @@ mod bots;
 mod replays;
 mod run;
 mod sampling;
-mod server;
+pub(crate) mod server;
 mod thresholds;
 
 use anyhow::Context;

@@ -75,12 +75,12 @@ pub(super) fn rss(child: Option<&ServerProcess>) -> Option<u64> {
 
 /// A created match.
 #[derive(Clone, Debug)]
-pub(super) struct Created {
-    pub(super) id: String,
-    pub(super) surface: SurfaceKind,
+pub(crate) struct Created {
+    pub(crate) id: String,
+    pub(crate) surface: SurfaceKind,
 }
 
-pub(super) async fn create_match(
+pub(crate) async fn create_match(
     client: &reqwest::Client,
     base: &str,
     surface: SurfaceKind,
