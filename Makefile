@@ -10,7 +10,7 @@ TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: run replay deps test lint lint-ts wasm-check test-rust test-ts conformance codegen codegen-check vectors \
         vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check \
-        node-deps client-build help fuzz fuzz-smoke
+        node-deps client-build help fuzz fuzz-smoke bench-link
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -69,9 +69,10 @@ test-ts: node-deps
 	$(NPM) test -s -w client
 	$(NPM) test -s -w shared-proto/ts
 
-## The browser tests: Debian's Chromium (headless, SwiftShader WebGL2) against the real server.
+## The browser tests: Debian's Chromium (headless, SwiftShader WebGL2) against the real server
+## (link.spec.mts: over the link emulator, kappa-link, which needs root and /dev/net/tun).
 e2e: client-build
-	$(CARGO) build --release -q -p kappa-server
+	$(CARGO) build --release -q -p kappa-server -p kappa-link
 	$(NPM) run -s e2e -w client
 
 ## A 60-second soak of the real server with bots (report and chart in target/soak). The CI
@@ -140,3 +141,13 @@ bench-fanout:
 	$(CARGO) bench -p kappa-server --bench fanout
 bench-fps: client-build
 	$(NPM) run -s bench:fps -w client
+
+## The standard match over emulated links (server/kappa-link; needs root and /dev/net/tun): the
+## grid RTT 20/100/200 ms × loss 0/1/2/5 % × jitter 0/10 ms per transport, a short cell each.
+## Prints a table and writes target/bench-link/report.json and gap-p99.svg. Loads the machine
+## for about 5 minutes: not part of `make bench` or `make test`. LINK_FLAGS adds options
+## (`--transport ws`, `--duration 10s`, …; `kappa-bench-link --help`).
+LINK_FLAGS ?=
+bench-link:
+	$(CARGO) build --release -q -p kappa-server -p kappa-bot
+	$(TARGET_DIR)/release/kappa-bench-link --out target/bench-link $(LINK_FLAGS)

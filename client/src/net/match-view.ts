@@ -18,20 +18,14 @@
  * the event tick, held until the display tick reaches them: `drainFeedback`.
  */
 
-import {
-  BUTTON_THRUST,
-  MAX_RENDER_DELAY_MS,
-  RENDER_DELAY_INTERVALS,
-  SHIP_FLAG_INVULNERABLE,
-  SPECTATOR_BATCH,
-  dequantizeSpeed,
-} from 'kappa-proto';
+import { BUTTON_THRUST, MAX_RENDER_DELAY_MS, RENDER_DELAY_INTERVALS, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
 import type { Events, Role, Roster, Welcome } from 'kappa-proto';
 import { type ShipState, copyShipState, newShipState } from '../geom/integrate';
 import { advanceInto, interpolateInto, relativeTwistInto, smoothstep } from '../geom/interpolate';
 import { type Isometry, type MutIsometry, copyIsometry, newIsometry } from '../geom/isometry';
 import { type MutTwist, newTwist } from '../geom/motion';
 import { type FeedbackEvent, FeedbackQueue } from './feedback';
+import { type HeldCount, HeldFrames } from './held';
 import { EventTranslator, type TrackLookup, pathLeavesDomain } from './events';
 import type { SurfaceName } from '../geom/surface';
 import type { Predictor } from './predict';
@@ -139,6 +133,7 @@ export class NetMatchView implements MatchView {
   private readonly tracks = new Map<number, Track>();
   private own: Own | null = null;
   private delay = 6;
+  private readonly held = new HeldFrames();
   private blendTicks = 6;
 
   private lastDisplayTick = Number.NaN;
@@ -241,6 +236,7 @@ export class NetMatchView implements MatchView {
     if (Number.isNaN(server)) return 0;
     const t = server - this.delay;
     this.lastDisplayTick = t;
+    this.held.frame(nowMs, t, this.table?.tick ?? Number.NaN);
     const mySlot = this.session.slot;
     let n = 0;
     for (const track of this.tracks.values()) {
@@ -319,6 +315,11 @@ export class NetMatchView implements MatchView {
   }
 
   // ---- extras for tests and tools
+
+  /** Frames drawn and those with nothing to interpolate to (held.ts). */
+  heldFrames(): HeldCount {
+    return { frames: this.held.frames, held: this.held.held };
+  }
 
   /**
    * The drawn pose of remote entity `id` at display tick `t` (no pruning), or null. A fresh

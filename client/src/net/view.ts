@@ -10,6 +10,7 @@
 import type { Isometry } from '../geom/isometry';
 import type { SurfaceName } from '../geom/surface';
 import type { FeedbackEvent } from './feedback';
+import type { HeldCount } from './held';
 
 /** What an entity is. */
 export type EntityKindName = 'ship' | 'rock' | 'bullet';
@@ -100,4 +101,6 @@ export interface MatchView {
    * without events has none).
    */
   drainFeedback?(out: FeedbackEvent[]): number;
+  /** Frames drawn and the held ones, with nothing to interpolate to (optional: a local view has no snapshots). */
+  heldFrames?(): HeldCount;
 }

@@ -89,6 +89,11 @@ export interface KappaDebug {
   renderSound(name: string, opts?: OfflineOptions): Promise<Loudness>;
   /** Whether the help overlay is open. */
   readonly helpOpen: boolean;
+  /**
+   * Frames drawn in the match and those at which the remote entities had no snapshot to
+   * interpolate to (net/held.ts); null for a view without snapshots (the demo).
+   */
+  readonly heldFrames: { frames: number; held: number } | null;
 }
 
 function isSoundName(name: string): name is SoundName {
@@ -208,6 +213,9 @@ export function installDebugHook(app: App): void {
     renderSound: (name, opts) => (isSoundName(name) ? renderOffline(name, opts) : Promise.reject(new Error(`no sound named ${name}`))),
     get helpOpen() {
       return app.help.isOpen;
+    },
+    get heldFrames() {
+      return app.view.heldFrames?.() ?? null;
     },
   };
   Object.defineProperty(window, '__kappa', { value: Object.freeze(hook), configurable: true });

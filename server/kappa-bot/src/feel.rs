@@ -8,7 +8,9 @@
 //!   server time − [`render_delay_ticks`] (kappa-proto's `RENDER_DELAY_INTERVALS` and
 //!   `MAX_RENDER_DELAY_MS`, the constants the browser's `defaultDelayTicks` uses), and server
 //!   time is what the browser's `ServerClock` converges to: the early envelope of
-//!   `snapshot tick − arrival time`, plus half the mean round trip.
+//!   `snapshot tick − arrival time` (the largest over the last [`CLOCK_WINDOW`], so that it
+//!   follows a server that falls behind as the browser's slow downward gain does), plus half
+//!   the mean round trip.
 //! - **Own-ship correction**: the browser predicts its ship from the newest own reference by
 //!   re-simulating the inputs it sent (match-view.ts `predictOwn`); when a table brings a new
 //!   reference, the prediction for the client's time moves. Here the same re-simulation is done
@@ -30,6 +32,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::inputs::TICK_RATE;
 
+/// The window of the server-clock envelope.
+pub const CLOCK_WINDOW: Duration = Duration::from_secs(2);
 /// A button change not seen in a table for this long is given up (a dead ship, a lost race).
 pub const EFFECT_TIMEOUT: Duration = Duration::from_secs(2);
 /// Inputs remembered for the re-simulation, ticks (10 s).
@@ -86,8 +90,9 @@ pub struct Feel {
     epoch: Instant,
     last_table_at: Option<Instant>,
     newest_tick: Option<u64>,
-    /// Max of `tick − arrival · TICK_RATE` (ticks).
-    envelope: Option<f64>,
+    /// `(arrival, tick − arrival · TICK_RATE)` of the last [`CLOCK_WINDOW`], decreasing
+    /// samples (a monotone queue: the front is the window's largest).
+    envelope: VecDeque<(Instant, f64)>,
     gaps_ms: Vec<f64>,
     frames: u64,
     held: u64,
@@ -146,7 +151,7 @@ impl Feel {
             epoch: Instant::now(),
             last_table_at: None,
             newest_tick: None,
-            envelope: None,
+            envelope: VecDeque::new(),
             gaps_ms: Vec::new(),
             frames: 0,
             held: 0,
@@ -169,7 +174,8 @@ impl Feel {
     /// A virtual render frame at `now`; `rtt_s` is the mean recent round trip (`None` before
     /// the first `Pong`: no frame is counted).
     pub fn on_frame(&mut self, now: Instant, rtt_s: Option<f64>) {
-        let (Some(newest), Some(env), Some(rtt)) = (self.newest_tick, self.envelope, rtt_s) else {
+        let env = self.envelope.front().map(|&(_, e)| e);
+        let (Some(newest), Some(env), Some(rtt)) = (self.newest_tick, env, rtt_s) else {
             return;
         };
         let server = env + self.ticks_at(now) + rtt / 2.0 * TICK_RATE as f64;
@@ -269,7 +275,17 @@ impl Feel {
         self.last_table_at = Some(now);
         self.newest_tick = Some(self.newest_tick.map_or(table.tick, |t| t.max(table.tick)));
         let sample = table.tick as f64 - self.ticks_at(now);
-        self.envelope = Some(self.envelope.map_or(sample, |e| e.max(sample)));
+        while self.envelope.back().is_some_and(|&(_, e)| e <= sample) {
+            self.envelope.pop_back();
+        }
+        self.envelope.push_back((now, sample));
+        while self
+            .envelope
+            .front()
+            .is_some_and(|&(at, _)| now.saturating_duration_since(at) > CLOCK_WINDOW)
+        {
+            self.envelope.pop_front();
+        }
         let Some(slot) = slot else {
             return;
         };

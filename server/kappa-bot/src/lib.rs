@@ -27,6 +27,8 @@
 //! - [`soak`]: the `kappa-soak` run — [`soak::args`] (the command line), then one module per
 //!   phase: the child server and the matches, the bots, sampling `/metrics`, replay
 //!   verification, thresholds, and the run that strings them together.
+//! - [`linkbench`]: the `kappa-bench-link` run — the standard match over the emulated link
+//!   (kappa-link) per cell of round trip × loss × jitter × transport, its table and chart.
 //! - [`report`]: its JSON report ([`report::Report`], [`report::figures`]), the text summary
 //!   ([`report::summary`]) and the SVG chart ([`report::chart`]).
 //!
@@ -37,12 +39,15 @@
 //!
 //! ## Network
 //! Nothing here picks an address: the soak's own server listens on 127.0.0.1, and `--server`
-//! targets exactly the URL it is given. Every loop is bounded by a deadline.
+//! targets exactly the URL it is given. The link bench uses only the private addresses inside
+//! the two network namespaces kappa-link creates (and removes) for each cell. Every loop is
+//! bounded by a deadline.
 
 pub mod checks;
 pub mod client;
 pub mod feel;
 pub mod inputs;
+pub mod linkbench;
 pub mod pilot;
 pub mod process;
 pub mod prom;
