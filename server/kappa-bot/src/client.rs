@@ -257,18 +257,20 @@ impl Bot {
 
     async fn connect_inner(config: BotConfig) -> Result<Self, ConnectError> {
         use tokio_tungstenite::tungstenite::Error as WsError;
-        let (mut ws, _) = match tokio_tungstenite::connect_async(config.ws_url()).await {
-            Ok(ok) => ok,
-            Err(WsError::Http(resp)) => {
-                let body = resp
-                    .body()
-                    .as_ref()
-                    .map(|b| String::from_utf8_lossy(b).into_owned())
-                    .unwrap_or_default();
-                return Err(ConnectError::Http(resp.status().as_u16(), body));
-            }
-            Err(e) => return Err(transport(e)),
-        };
+        // TCP_NODELAY, as a browser's WebSocket has: inputs are small writes at 60 Hz.
+        let (mut ws, _) =
+            match tokio_tungstenite::connect_async_with_config(config.ws_url(), None, true).await {
+                Ok(ok) => ok,
+                Err(WsError::Http(resp)) => {
+                    let body = resp
+                        .body()
+                        .as_ref()
+                        .map(|b| String::from_utf8_lossy(b).into_owned())
+                        .unwrap_or_default();
+                    return Err(ConnectError::Http(resp.status().as_u16(), body));
+                }
+                Err(e) => return Err(transport(e)),
+            };
         let join = ClientMsg::Join {
             version: PROTOCOL_VERSION,
             role: config.role,

@@ -20,7 +20,8 @@
 //! - **Input to effect**: a change of buttons, from the tick it was first sent for to the first
 //!   table whose own reference carries those buttons with an anchor at or after that tick
 //!   (minus one: the tick whose step the input drives). A change overtaken by a later one before
-//!   it showed is counted as superseded, one not seen within [`EFFECT_TIMEOUT`] as unresolved.
+//!   it showed is counted as superseded, one not seen within [`EFFECT_TIMEOUT`] (or pressed
+//!   while the ship is down) as unresolved.
 //! - **Bytes per second** downstream, from the bot's message bytes (the caller divides).
 
 use std::collections::{BTreeMap, VecDeque};
@@ -294,7 +295,10 @@ impl Feel {
             _ => None,
         });
         let Some((id, r)) = mine else {
+            // No ship (down, respawning): what was pressed meanwhile has no effect to see.
             self.own = None;
+            self.unresolved += self.pending.len() as u64;
+            self.pending.clear();
             return;
         };
         let base = p.predict(&r, table.tick);

@@ -51,7 +51,14 @@ pub async fn serve(
         let (stream, peer) = tokio::select! {
             () = &mut stop => break,
             accepted = listener.accept() => match accepted {
-                Ok(a) => a,
+                Ok(a) => {
+                    // No Nagle: a snapshot is a small write every 33 ms, and with Nagle each
+                    // one waits for the ACK of the one before whenever the round trip is longer
+                    // than that (kappa-bench-link: at 100 ms RTT, loss 0, the gap p99 was
+                    // 126 ms, snapshots arriving in bursts of three). Browsers set it too.
+                    let _ = a.0.set_nodelay(true);
+                    a
+                }
                 Err(e) => {
                     accept_error(e).await;
                     continue;
