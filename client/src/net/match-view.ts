@@ -18,13 +18,14 @@
  * the event tick, held until the display tick reaches them: `drainFeedback`.
  */
 
-import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
+import { BUTTON_THRUST, MAX_RENDER_DELAY_MS, RENDER_DELAY_INTERVALS, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
 import type { Events, Role, Roster, Welcome } from 'kappa-proto';
 import { type ShipState, copyShipState, newShipState } from '../geom/integrate';
 import { advanceInto, interpolateInto, relativeTwistInto, smoothstep } from '../geom/interpolate';
 import { type Isometry, type MutIsometry, copyIsometry, newIsometry } from '../geom/isometry';
 import { type MutTwist, newTwist } from '../geom/motion';
 import { type FeedbackEvent, FeedbackQueue } from './feedback';
+import { type HeldCount, HeldFrames } from './held';
 import { EventTranslator, type TrackLookup, pathLeavesDomain } from './events';
 import type { SurfaceName } from '../geom/surface';
 import type { Predictor } from './predict';
@@ -44,18 +45,14 @@ export interface MatchViewOptions {
   readonly snapDistance?: number;
 }
 
-/** The longest a remote delay may be, ms. */
-export const MAX_DELAY_MS = 100;
-/** Snapshot intervals of remote delay by default. */
-export const DELAY_INTERVALS = 3;
-
 /**
- * The default remote delay, ticks: `DELAY_INTERVALS` snapshot intervals, at most
- * `MAX_DELAY_MS`; a spectator's `SPECTATOR_BATCH − 1` intervals more, as its snapshots come in
+ * The default remote delay, ticks: `RENDER_DELAY_INTERVALS` snapshot intervals, at most
+ * `MAX_RENDER_DELAY_MS` (both from kappa-proto's constants, which the bots' held-frame figure
+ * reads too: kappa-bot `feel.rs` `render_delay_ticks`, the same formula); a spectator's `SPECTATOR_BATCH − 1` intervals more, as its snapshots come in
  * batches, the first of a batch that much late (SPEC §4.2).
  */
 export function defaultDelayTicks(role: Role, interval: number, tickMs: number): number {
-  const player = Math.min(DELAY_INTERVALS * interval, MAX_DELAY_MS / tickMs);
+  const player = Math.min(RENDER_DELAY_INTERVALS * interval, MAX_RENDER_DELAY_MS / tickMs);
   return role === 'spectator' ? player + (SPECTATOR_BATCH - 1) * interval : player;
 }
 /** Own-ship prediction steps at most this many ticks past its table (a stalled stream). */
@@ -136,6 +133,7 @@ export class NetMatchView implements MatchView {
   private readonly tracks = new Map<number, Track>();
   private own: Own | null = null;
   private delay = 6;
+  private readonly held = new HeldFrames();
   private blendTicks = 6;
 
   private lastDisplayTick = Number.NaN;
@@ -242,6 +240,7 @@ export class NetMatchView implements MatchView {
     if (Number.isNaN(server)) return 0;
     const t = server - this.delay;
     this.lastDisplayTick = t;
+    this.held.frame(nowMs, t, this.table?.tick ?? Number.NaN);
     const mySlot = this.session.slot;
     let n = 0;
     for (const track of this.tracks.values()) {
@@ -320,6 +319,11 @@ export class NetMatchView implements MatchView {
   }
 
   // ---- extras for tests and tools
+
+  /** Frames drawn and those with nothing to interpolate to (held.ts). */
+  heldFrames(): HeldCount {
+    return { frames: this.held.frames, held: this.held.held };
+  }
 
   /**
    * The drawn pose of remote entity `id` at display tick `t` (no pruning), or null. A fresh

@@ -189,7 +189,9 @@ impl WtConn {
 
 async fn open_ws(config: &BotConfig) -> Result<Conn, ConnectError> {
     use tokio_tungstenite::tungstenite::Error as WsError;
-    match tokio_tungstenite::connect_async(config.ws_url()).await {
+    // TCP_NODELAY, as a browser's WebSocket has: inputs are small writes at 60 Hz (with Nagle on,
+    // snapshots came in bursts once the round trip passed 33 ms).
+    match tokio_tungstenite::connect_async_with_config(config.ws_url(), None, true).await {
         Ok((ws, _)) => Ok(Conn::Ws(Box::new(ws))),
         Err(WsError::Http(resp)) => {
             let body = resp

@@ -80,9 +80,9 @@ pub(super) fn rss(child: Option<&ServerProcess>) -> Option<u64> {
 
 /// A created match.
 #[derive(Clone, Debug)]
-pub(super) struct Created {
-    pub(super) id: String,
-    pub(super) surface: SurfaceKind,
+pub(crate) struct Created {
+    pub(crate) id: String,
+    pub(crate) surface: SurfaceKind,
 }
 
 /// The `options` of the soak's matches (`POST /api/matches`): `--lives`, and with `--pvp` the
@@ -99,7 +99,7 @@ pub(super) fn match_options(args: &SoakArgs) -> serde_json::Value {
     o
 }
 
-pub(super) async fn create_match(
+pub(crate) async fn create_match(
     client: &reqwest::Client,
     base: &str,
     surface: SurfaceKind,
