@@ -12,17 +12,28 @@ use crate::soak::{SurfaceChoice, parse_duration};
 )]
 #[serde(rename_all = "snake_case")]
 pub enum Transport {
-    /// WebSocket over TCP (the bots' only transport in this build; WebTransport, `wt`, is
-    /// added beside it when the bots can speak it).
+    /// WebSocket over TCP.
     Ws,
+    /// WebTransport over HTTP/3 (QUIC over UDP): snapshots and inputs as datagrams.
+    Wt,
 }
 
 impl Transport {
-    /// Its short name (`ws`).
+    /// Its short name (`ws`, `wt`).
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
             Self::Ws => "ws",
+            Self::Wt => "wt",
+        }
+    }
+
+    /// The bots' connection of this transport.
+    #[must_use]
+    pub fn conn(self) -> crate::conn::Transport {
+        match self {
+            Self::Ws => crate::conn::Transport::Ws,
+            Self::Wt => crate::conn::Transport::Wt,
         }
     }
 }
@@ -45,7 +56,7 @@ pub struct LinkBenchArgs {
     #[arg(long, value_delimiter = ',', value_parser = parse_duration, default_value = "0ms,10ms")]
     pub jitter: Vec<Duration>,
     /// Transports.
-    #[arg(long, value_delimiter = ',', default_value = "ws")]
+    #[arg(long, value_delimiter = ',', default_value = "ws,wt")]
     pub transport: Vec<Transport>,
     /// Play time per cell (after the bots connected).
     #[arg(long, value_parser = parse_duration, default_value = "8s")]

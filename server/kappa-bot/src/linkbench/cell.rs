@@ -109,6 +109,7 @@ async fn bot_task(config: BotConfig, until: Instant, stop: CancellationToken) ->
 /// Runs on the runtime inside side B.
 async fn play(
     args: LinkBenchArgs,
+    transport: Transport,
     ns_a: String,
     binary: std::path::PathBuf,
     log: std::path::PathBuf,
@@ -122,6 +123,11 @@ async fn play(
         "600".into(),
         "--no-client-limits".into(),
     ];
+    if transport == Transport::Wt {
+        // A free UDP port beside the HTTP one; the bots read it from /api/transport.
+        opts.args
+            .extend(["--wt-listen".into(), format!("{ADDR_A}:0")]);
+    }
     let mut server = ServerProcess::start(opts)
         .await
         .context("kappa-server in side A")?;
@@ -148,7 +154,8 @@ async fn play(
         } else {
             Role::Spectator
         };
-        let config = BotConfig::new(&base, &created.id, role, &format!("link{i}"));
+        let config =
+            BotConfig::new(&base, &created.id, role, &format!("link{i}")).over(transport.conn());
         tasks.spawn(bot_task(config, until, stop.clone()));
     }
     let mut results = Vec::new();
@@ -167,7 +174,7 @@ async fn play(
         .find(|p| {
             p.file_name()
                 .and_then(|n| n.to_str())
-                .is_some_and(|n| n.starts_with(&format!("{}-", created.id)))
+                .is_some_and(|n| n == format!("{}.kreplay", created.id))
         })
         .context("the match's replay")?;
     let bytes = std::fs::read(&file).with_context(|| format!("read {}", file.display()))?;
@@ -233,7 +240,7 @@ pub fn run_cell(args: &LinkBenchArgs, spec: CellSpec, index: u64) -> anyhow::Res
         .context("runtime")?;
     let log = args.out.join(format!("server-{index}.log"));
     let ns_a = link.a().name().to_owned();
-    let task = play(args.clone(), ns_a, binary, log);
+    let task = play(args.clone(), spec.transport, ns_a, binary, log);
     let outcome = rt.block_on(async {
         let handle = tokio::spawn(task);
         handle.await
