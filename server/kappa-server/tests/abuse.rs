@@ -575,8 +575,11 @@ async fn the_static_client_has_its_security_and_cache_headers() {
         "{csp}"
     );
     assert!(csp.contains(&format!("ws://{}", server.addr)), "{csp}");
+    // 'wasm-unsafe-eval' lets the page compile the replay viewer's WebAssembly; JavaScript
+    // eval and inline scripts stay refused.
+    let js = csp.replace("'wasm-unsafe-eval'", "");
     assert!(
-        !csp.contains("unsafe-inline") && !csp.contains("unsafe-eval"),
+        !js.contains("unsafe-inline") && !js.contains("unsafe-eval"),
         "{csp}"
     );
     assert_eq!(h["x-content-type-options"], "nosniff");
