@@ -12,7 +12,7 @@ TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: run replay deps test lint lint-ts wasm-check test-rust test-ts conformance codegen codegen-check vectors \
         vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check \
-        node-deps client-build help fuzz fuzz-smoke wasm replay-vectors bench-replay
+        node-deps client-build help fuzz fuzz-smoke wasm replay-vectors bench-replay bench-link
 
 help:
 	@echo "make run    — build the client and start the server at http://$(BIND)/"
@@ -94,9 +94,10 @@ test-ts: node-deps wasm replay-vectors
 	$(NPM) test -s -w client
 	$(NPM) test -s -w shared-proto/ts
 
-## The browser tests: Debian's Chromium (headless, SwiftShader WebGL2) against the real server.
+## The browser tests: Debian's Chromium (headless, SwiftShader WebGL2) against the real server
+## (link.spec.mts: over the link emulator, kappa-link, which needs root and /dev/net/tun).
 e2e: client-build
-	$(CARGO) build --release -q -p kappa-server -p kappa-sim
+	$(CARGO) build --release -q -p kappa-server -p kappa-sim -p kappa-link
 	$(NPM) run -s e2e -w client
 
 ## A 60-second soak of the real server with bots (report and chart in target/soak). The CI
@@ -165,8 +166,4 @@ bench-fanout:
 	$(CARGO) bench -p kappa-server --bench fanout
 bench-fps: client-build
 	$(NPM) run -s bench:fps -w client
-## The replay engine: re-simulation ticks/s natively, in Node and in Chromium (WASM), a 10-minute
-## match from the start, seeks, the .wasm's size (tests/e2e/bench-replay.mts).
-bench-replay: wasm
-	$(CARGO) build --release -q -p kappa-sim --bin kappa-sim
-	$(NPM) run -s bench:replay -w client
+	$(CARGO) build --release -q -p kappa-server -p kappa-sim -p kappa-link
