@@ -74,6 +74,31 @@ describe('LiveLog', () => {
     expect(log.hashAt(30)).toBeUndefined();
   });
 
+  it('takes from a chunk that overlaps its end (a rejoin resends from 0) only the items past the end', () => {
+    const log = new LiveLog();
+    const key = new Uint8Array(32).fill(3);
+    log.add(chunk(0, 30, CONFIG, { records: [{ tick: 0, slot: 1, op: 'join' }], hashes: [{ tick: 30, hash: 3n }] }));
+    const resent = chunk(0, 45, CONFIG, {
+      records: [
+        { tick: 0, slot: 1, op: 'join' },
+        { tick: 30, slot: 1, op: 'buttons', buttons: 4 },
+      ],
+      keys: [{ tick: 40, kind: 'spawn', n: 1, key }],
+      hashes: [
+        { tick: 30, hash: 3n },
+        { tick: 45, hash: 4n },
+      ],
+    });
+    expect(log.add(resent)).toEqual({ kind: 'added', to: 45 });
+    expect(log.records.map((r) => [r.tick, r.op])).toEqual([
+      [0, 'join'],
+      [30, 'buttons'],
+    ]);
+    expect(log.keys.map((k) => k.tick)).toEqual([40]);
+    expect(log.hashes.map((h) => h.tick)).toEqual([30, 45]);
+    expect(log.add(chunk(45, 60, null))).toEqual({ kind: 'added', to: 60 });
+  });
+
   it('serialises to the documented bytes', () => {
     const log = new LiveLog();
     expect(() => log.toBytes()).toThrow();

@@ -68,17 +68,24 @@ export class LiveLog {
     return this.hashList.find((h) => h.tick === tick)?.hash;
   }
 
-  /** Append a chunk; chunks must join up (the server sends them in order, without gaps). */
+  /**
+   * Append a chunk; chunks must join up (the server sends them in order, without gaps). A chunk
+   * that overlaps the log's end (a rejoined spectator is sent the log from tick 0 again, in chunks
+   * that need not end where the old ones did) adds only its items past the end: a chunk holds
+   * every item of its range, so those are exactly the missing ones.
+   */
   add(m: MatchLog): AddResult {
     if (this.configValue !== null && m.to <= this.toValue) return { kind: 'old' };
     const first = this.configValue === null;
-    if (m.from !== this.toValue || (first && m.config === null)) {
+    const overlaps = !first && m.from < this.toValue;
+    if ((m.from !== this.toValue && !overlaps) || (first && m.config === null)) {
       return { kind: 'gap', expected: this.toValue, from: m.from };
     }
     if (first) this.configValue = m.config;
-    this.recordList.push(...m.records);
-    this.keyList.push(...m.keys);
-    this.hashList.push(...m.hashes);
+    const end = this.toValue;
+    this.recordList.push(...(overlaps ? m.records.filter((r) => r.tick >= end) : m.records));
+    this.keyList.push(...(overlaps ? m.keys.filter((k) => k.tick >= end) : m.keys));
+    this.hashList.push(...(overlaps ? m.hashes.filter((h) => h.tick > end) : m.hashes));
     this.toValue = m.to;
     return { kind: 'added', to: m.to };
   }
