@@ -166,4 +166,18 @@ bench-fanout:
 	$(CARGO) bench -p kappa-server --bench fanout
 bench-fps: client-build
 	$(NPM) run -s bench:fps -w client
-	$(CARGO) build --release -q -p kappa-server -p kappa-sim -p kappa-link
+## The replay engine: re-simulation ticks/s natively, in Node and in Chromium (WASM), a 10-minute
+## match from the start, seeks, the .wasm's size (tests/e2e/bench-replay.mts).
+bench-replay: wasm
+	$(CARGO) build --release -q -p kappa-sim --bin kappa-sim
+	$(NPM) run -s bench:replay -w client
+
+## The standard match over emulated links (server/kappa-link; needs root and /dev/net/tun): the
+## grid RTT 20/100/200 ms × loss 0/1/2/5 % × jitter 0/10 ms per transport (ws and wt), a short
+## cell each. Prints a table and writes target/bench-link/report.json and gap-p99.svg. Loads the
+## machine for about 10 minutes: not part of `make bench` or `make test`. LINK_FLAGS adds options
+## (`--transport ws`, `--duration 10s`, …; `kappa-bench-link --help`).
+LINK_FLAGS ?=
+bench-link:
+	$(CARGO) build --release -q -p kappa-server -p kappa-bot
+	$(TARGET_DIR)/release/kappa-bench-link --out target/bench-link $(LINK_FLAGS)
