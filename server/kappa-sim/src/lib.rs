@@ -39,6 +39,7 @@
 //!   and `collide`) and the broad phase's candidate, image-normal, class and grid tables.
 //! - `collide` (private): the broad phase (per-side ghost candidates + chart grid) and the
 //!   naive all-pairs × all-images baseline; [`CollisionMode`] picks one.
+//! - `bytes` (private): the one byte reader of the replay and live-log formats.
 //! - `chart` (private): the chart circles of geodesic disks that the broad phase culls with.
 //! - [`replay`]: the streamed binary replay format (`REPLAY.md`, v3: checksummed frames with
 //!   state hashes, parseable up to the last complete frame), [`replay::parse`] (never panics),
@@ -64,6 +65,7 @@
 
 pub mod accuracy;
 pub mod bot;
+mod bytes;
 mod chart;
 mod collide;
 pub mod config;

@@ -17,6 +17,7 @@ use core::fmt;
 
 use kappa_geom::SurfaceKind;
 
+use crate::bytes::{Reader, Truncated};
 use crate::config::{MAX_LIVES, MAX_PLAYERS, MatchConfig};
 use crate::input::{Buttons, PlayerId};
 use crate::integrate::Integrator;
@@ -153,47 +154,27 @@ pub struct LivePlayed {
     pub checks: usize,
 }
 
-struct Reader<'a> {
-    data: &'a [u8],
-    pos: usize,
-}
-
-impl<'a> Reader<'a> {
-    fn bytes(&mut self, n: usize) -> Result<&'a [u8], LiveLogError> {
-        let end = self
-            .pos
-            .checked_add(n)
-            .filter(|&e| e <= self.data.len())
-            .ok_or(LiveLogError::Truncated { offset: self.pos })?;
-        let s = &self.data[self.pos..end];
-        self.pos = end;
-        Ok(s)
-    }
-
-    fn u8(&mut self) -> Result<u8, LiveLogError> {
-        Ok(self.bytes(1)?[0])
-    }
-
-    fn u32(&mut self) -> Result<u32, LiveLogError> {
-        let b = self.bytes(4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-
-    fn u64(&mut self) -> Result<u64, LiveLogError> {
-        let mut a = [0u8; 8];
-        a.copy_from_slice(self.bytes(8)?);
-        Ok(u64::from_le_bytes(a))
-    }
-
+/// The log's counted sections, on the crate's byte reader.
+trait Counted {
     /// A count of entries of at least `min` bytes each: refused if the rest cannot hold them,
     /// so a count never makes the parser allocate more than the input's length.
+    fn count(&mut self, min: usize) -> Result<usize, LiveLogError>;
+}
+
+impl Counted for Reader<'_> {
     fn count(&mut self, min: usize) -> Result<usize, LiveLogError> {
         let at = self.pos;
         let n = self.u32()? as usize;
-        if n.saturating_mul(min) > self.data.len() - self.pos {
+        if n.saturating_mul(min) > self.remaining() {
             return Err(LiveLogError::Truncated { offset: at });
         }
         Ok(n)
+    }
+}
+
+impl From<Truncated> for LiveLogError {
+    fn from(t: Truncated) -> Self {
+        Self::Truncated { offset: t.offset }
     }
 }
 

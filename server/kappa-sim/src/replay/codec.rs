@@ -11,6 +11,7 @@ use super::{
     Action, CHECKSUM_BYTES, FORMAT_VERSION, FRAME_CHECK, FRAME_END, HEADER_BYTES, MAGIC,
     MAX_FRAME_BYTES, MAX_REPLAY_TICKS, Record, Replay,
 };
+use crate::bytes::Reader;
 use crate::config::{MAX_LIVES, MAX_PLAYERS, MatchConfig};
 use crate::input::{Buttons, PlayerId};
 use crate::integrate::Integrator;
@@ -28,47 +29,13 @@ const MIN_RECORD_BYTES: usize = 2;
 /// The length prefix of a frame.
 const LENGTH_BYTES: usize = 4;
 
-/// Little-endian and LEB128 helpers over a byte slice, with typed errors (the only place the
-/// format's byte order is read).
-struct Reader<'a> {
-    data: &'a [u8],
-    pos: usize,
+/// The format's LEB128 integers, on the crate's byte reader.
+trait Varint {
+    /// LEB128, at most 10 bytes, no bits past 64, shortest form only.
+    fn varint(&mut self) -> Result<u64, ReplayError>;
 }
 
-impl<'a> Reader<'a> {
-    fn bytes(&mut self, n: usize) -> Result<&'a [u8], ReplayError> {
-        let end = self
-            .pos
-            .checked_add(n)
-            .filter(|&e| e <= self.data.len())
-            .ok_or(ReplayError::Truncated { offset: self.pos })?;
-        let s = &self.data[self.pos..end];
-        self.pos = end;
-        Ok(s)
-    }
-
-    fn u8(&mut self) -> Result<u8, ReplayError> {
-        Ok(self.bytes(1)?[0])
-    }
-
-    fn u16(&mut self) -> Result<u16, ReplayError> {
-        let b = self.bytes(2)?;
-        Ok(u16::from_le_bytes([b[0], b[1]]))
-    }
-
-    fn u32(&mut self) -> Result<u32, ReplayError> {
-        let b = self.bytes(4)?;
-        Ok(u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    }
-
-    fn u64(&mut self) -> Result<u64, ReplayError> {
-        let b = self.bytes(8)?;
-        let mut a = [0u8; 8];
-        a.copy_from_slice(b);
-        Ok(u64::from_le_bytes(a))
-    }
-
-    /// LEB128, at most 10 bytes, no bits past 64, shortest form only.
+impl Varint for Reader<'_> {
     fn varint(&mut self) -> Result<u64, ReplayError> {
         let start = self.pos;
         let bad = ReplayError::BadField {
@@ -90,10 +57,6 @@ impl<'a> Reader<'a> {
             }
         }
         Err(bad)
-    }
-
-    fn remaining(&self) -> usize {
-        self.data.len() - self.pos
     }
 }
 

@@ -212,3 +212,9 @@ impl fmt::Display for PlayError {
 }
 
 impl std::error::Error for PlayError {}
+
+impl From<crate::bytes::Truncated> for ReplayError {
+    fn from(t: crate::bytes::Truncated) -> Self {
+        Self::Truncated { offset: t.offset }
+    }
+}
