@@ -18,8 +18,9 @@
  * the event tick, held until the display tick reaches them: `drainFeedback`.
  */
 
-import { BUTTON_THRUST, MAX_RENDER_DELAY_MS, RENDER_DELAY_INTERVALS, SHIP_FLAG_INVULNERABLE, SPECTATOR_BATCH, dequantizeSpeed } from 'kappa-proto';
-import type { Events, Role, Roster, Welcome } from 'kappa-proto';
+import { BUTTON_THRUST, SHIP_FLAG_INVULNERABLE, dequantizeSpeed } from 'kappa-proto';
+import { defaultDelayTicks } from './delay';
+import type { Events, Roster, Welcome } from 'kappa-proto';
 import { type ShipState, copyShipState, newShipState } from '../geom/integrate';
 import { advanceInto, interpolateInto, relativeTwistInto, smoothstep } from '../geom/interpolate';
 import { type Isometry, type MutIsometry, copyIsometry, newIsometry } from '../geom/isometry';
@@ -45,16 +46,6 @@ export interface MatchViewOptions {
   readonly snapDistance?: number;
 }
 
-/**
- * The default remote delay, ticks: `RENDER_DELAY_INTERVALS` snapshot intervals, at most
- * `MAX_RENDER_DELAY_MS` (both from kappa-proto's constants, which the bots' held-frame figure
- * reads too: kappa-bot `feel.rs` `render_delay_ticks`, the same formula); a spectator's `SPECTATOR_BATCH − 1` intervals more, as its snapshots come in
- * batches, the first of a batch that much late (SPEC §4.2).
- */
-export function defaultDelayTicks(role: Role, interval: number, tickMs: number): number {
-  const player = Math.min(RENDER_DELAY_INTERVALS * interval, MAX_RENDER_DELAY_MS / tickMs);
-  return role === 'spectator' ? player + (SPECTATOR_BATCH - 1) * interval : player;
-}
 /** Own-ship prediction steps at most this many ticks past its table (a stalled stream). */
 const MAX_OWN_STEPS = 600;
 /** Snapshots older than this mean the view is no longer live, ms. */

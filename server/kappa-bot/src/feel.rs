@@ -42,7 +42,7 @@ const HISTORY_TICKS: u64 = 600;
 /// The longest re-simulation, ticks (the browser's `MAX_OWN_STEPS`).
 const MAX_OWN_STEPS: u64 = 600;
 
-/// The browser's remote delay in ticks (match-view.ts `defaultDelayTicks`, the same formula
+/// The browser's remote delay in ticks (net/delay.ts `defaultDelayTicks`, the same formula
 /// over the same constants): `RENDER_DELAY_INTERVALS` snapshot intervals, at most
 /// `MAX_RENDER_DELAY_MS`, and for a spectator `SPECTATOR_BATCH − 1` intervals more.
 #[must_use]
