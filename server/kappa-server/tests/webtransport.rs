@@ -158,7 +158,11 @@ fn open_sessions(server: &TestServer, role: &'static str) -> i64 {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn a_webtransport_session_joins_plays_rejoins_and_is_kicked_on_drain() {
     let mut server = TestServer::start_with_wt(|_| {}).await;
-    let config = MatchConfig::new(SurfaceKind::Torus);
+    // No rocks: a rock that hits the ship would leave it out of the table when it is checked.
+    let config = MatchConfig {
+        waves: false,
+        ..MatchConfig::new(SurfaceKind::Torus)
+    };
     let entry = kappa_server::spawn_match(&server.state, config, 4, 7, 0).expect("match");
     let url = server.url("");
     let cfg = |role, name: &str| BotConfig::new(&url, &entry.id, role, name).over(Transport::Wt);
