@@ -1,5 +1,5 @@
 /**
- * How far behind the server a view draws remote entities by default (`NetMatchView`'s
+ * How far behind the arrival clock (`Session.arrivalTime`) a view draws remote entities by default (`NetMatchView`'s
  * `delayTicks` when none is given): the one formula, beside the constants it reads.
  */
 

@@ -125,20 +125,45 @@ describe('match view: remote entities', () => {
   }
 
   // A player's client: 3 snapshot intervals (100 ms); a spectator's: SPECTATOR_BATCH − 1 more,
-  // as its snapshots come in batches (SPEC §4.2).
+  // as its snapshots come in batches (SPEC §4.2). Behind the arrival clock, which is the server's
+  // less the path's one-way delay (30 ms here, 1.8 ticks).
   for (const [role, ticks] of [
     ['player', 6],
     ['spectator', 6 + 2 * (SPECTATOR_BATCH - 1)],
   ] as const) {
-    it(`draws remote entities at server time − ${ticks} ticks for a ${role}`, () => {
+    it(`draws remote entities at arrival time − ${ticks} ticks for a ${role}`, () => {
       const { sim, session, view } = setup('torus', role, () => 30);
       sim.server.addRock(0.1, 0.1, 0, 0.25);
       sim.advance(2000);
       const now = sim.clock.now;
       view.entities(now, []);
       expect(view.delayTicks).toBe(ticks);
-      expect(view.displayTick).toBeCloseTo(session.serverTime(now) - ticks, 9);
-      expect(Math.abs(view.displayTick - (sim.server.tick - ticks))).toBeLessThan(1.5);
+      expect(view.displayTick).toBeCloseTo(session.arrivalTime(now) - ticks, 9);
+      const oneWayTicks = 30 / (1000 / 60);
+      expect(Math.abs(view.displayTick - (sim.server.tick - oneWayTicks - ticks))).toBeLessThan(1.5);
+      // The server clock (inputs, prediction) is not moved back by the path.
+      expect(Math.abs(session.serverTime(now) - sim.server.tick)).toBeLessThan(1.5);
+    });
+  }
+
+  // The margin `delayTicks` keeps is for loss and jitter, not for the path's length: at 200 ms
+  // round trip with ±10 ms of jitter a snapshot is always there to interpolate to (drawn behind
+  // the server clock, the margin was spent on the path and every frame was held).
+  for (const oneWayMs of [10, 100, 150]) {
+    it(`holds no frame on a ${oneWayMs} ms one-way path with jitter`, () => {
+      const jitter = lcg(11);
+      const { sim, view } = setup('genus2', 'player', () => oneWayMs + 20 * (jitter() - 0.5));
+      sim.server.addRock(0.1, 0.1, 0, 0.25);
+      sim.advance(1500);
+      const before = view.heldFrames();
+      sim.onFrame = (now) => {
+        view.entities(now, []);
+      };
+      sim.advance(5000);
+      const after = view.heldFrames();
+      const frames = after.frames - before.frames;
+      expect(frames).toBeGreaterThan(250);
+      expect(after.held - before.held).toBe(0);
     });
   }
 

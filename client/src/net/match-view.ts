@@ -1,7 +1,9 @@
 /**
  * `NetMatchView`: the `MatchView` the renderer reads (view.ts), fed by a `Session`.
  *
- * - Remote entities are drawn at `displayTick = server time − delay` from their references:
+ * - Remote entities are drawn at `displayTick = arrival time − delay` (the session's arrival
+ *   clock: the tick tables arrive with now, so the path's one-way delay never eats the margin
+ *   that `delay` keeps for loss and jitter) from their references:
  *   each entity keeps the references it had, each taking over at its anchor (or when it
  *   arrived, if later); a new one is blended in over `blendMs` from the old one's prediction
  *   with `P_old(t)·exp(w·log(P_old(t)⁻¹·P_new(t)'))`, P_new lifted to the image nearest P_old
@@ -36,7 +38,7 @@ import type { Table } from './table';
 import type { EntityKindName, MatchView, ViewConnection, ViewEntity, ViewPlayer } from './view';
 
 export interface MatchViewOptions {
-  /** Remote entities are drawn this many ticks behind the server. Default: `defaultDelayTicks` (a player's 3 snapshot intervals, at most 100 ms; a spectator's 2 intervals more). */
+  /** Remote entities are drawn this many ticks behind the arrival clock (`Session.arrivalTime`). Default: `defaultDelayTicks` (a player's 3 snapshot intervals, at most 100 ms; a spectator's 2 intervals more). */
   readonly delayTicks?: number;
   /** A new reference is blended in over this long, ms. Example: 100. */
   readonly blendMs?: number;
@@ -227,9 +229,9 @@ export class NetMatchView implements MatchView {
     this.lastFrameMs = nowMs;
     const p = this.predictor;
     if (p === null) return 0;
-    const server = this.session.serverTime(nowMs);
-    if (Number.isNaN(server)) return 0;
-    const t = server - this.delay;
+    const arrival = this.session.arrivalTime(nowMs);
+    if (Number.isNaN(arrival)) return 0;
+    const t = arrival - this.delay;
     this.lastDisplayTick = t;
     this.held.frame(nowMs, t, this.table?.tick ?? Number.NaN);
     const mySlot = this.session.slot;

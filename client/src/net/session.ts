@@ -15,7 +15,7 @@
  * ## Layout
  * - here: `Session` — the connection lifecycle (dial, Join, Welcome, backoff and rejoin, final
  *   problems), the incoming messages (Welcome, Snapshot → `Assembler` → Ack, Pong → RTT and
- *   server clock), pings and the timers of `update()`.
+ *   server clock; every table → the arrival clock), pings and the timers of `update()`.
  * - `transport.ts`: `Transport`, `TransportSink`, `Dialer` (what a connection looks like to it).
  * - `problem.ts`: `SessionProblem` and the SPEC §5 code names.
  * - `inputs.ts`: `InputLead` and `InputQueue` (the lead, the unacknowledged run, the history).
@@ -134,6 +134,13 @@ export class Session {
   private latestTable: Table | null = null;
   private readonly rtt = new RttEstimator();
   private clock: ServerClock | null = null;
+  /**
+   * The arrival clock: a `ServerClock` fed only "table T arrived now" (age 0), so it reads the
+   * tick of the newest snapshot as it arrives here — the server's clock less the one-way delay
+   * of the earliest-arriving tables (its slow downward gain ignores late ones). Remote entities
+   * are drawn a delay behind it (`arrivalTime`), whatever the path's one-way delay.
+   */
+  private arrival: ServerClock | null = null;
   private readonly inputLead = new InputLead();
 
   private nextNonce = 1;
@@ -238,6 +245,15 @@ export class Session {
     return this.clock === null ? Number.NaN : this.clock.smoothed(nowMs);
   }
 
+  /**
+   * The arrival timeline now: the tick a table arrives with at this moment (fractional,
+   * smoothed and slewed like `serverTime`, NaN before the Welcome). Remote entities are drawn
+   * `delayTicks` behind it, so the path's one-way delay never eats the interpolation margin.
+   */
+  arrivalTime(nowMs: number): number {
+    return this.arrival === null ? Number.NaN : this.arrival.smoothed(nowMs);
+  }
+
   /** The tick this client's inputs are for now: server time + lead (fractional). */
   clientTime(nowMs: number): number {
     const lead = this.inputLead.value;
@@ -300,6 +316,7 @@ export class Session {
   update(): void {
     const now = this.now();
     this.clock?.advance(now);
+    this.arrival?.advance(now);
     this.inputLead.advance(now, this.rtt.srttMs, this.tickRate);
     switch (this.stateValue) {
       case 'reconnecting':
@@ -423,6 +440,7 @@ export class Session {
     this.assembler?.reset();
     this.latestTable = null;
     this.clock?.reset();
+    this.arrival?.reset();
     this.pings.clear();
     this.inputs.reset();
     this.inputLead.reset();
@@ -527,11 +545,13 @@ export class Session {
     const tickMs = 1000 / w.tickRate;
     if (this.clock === null || this.clock.tickMs !== tickMs) {
       this.clock = new ServerClock(tickMs);
+      this.arrival = new ServerClock(tickMs);
     }
     // Join → Welcome is a first round trip.
     const sample = now - this.joinSentMs;
     this.rtt.sample(sample);
     this.clock.observe(w.tick, now, sample / 2);
+    this.arrival?.observe(w.tick, now, 0);
     this.inputLead.start(this.targetLead(), now);
     this.attemptValue = 0;
     this.setState('live', null);
@@ -565,6 +585,7 @@ export class Session {
     }
     const owd = Number.isNaN(this.rtt.srttMs) ? 0 : this.rtt.srttMs / 2;
     this.clock?.observe(t.tick, now, owd);
+    this.arrival?.observe(t.tick, now, 0);
     if (this.latestTable === null || t.tick > this.latestTable.tick) {
       this.latestTable = t;
     }

@@ -495,14 +495,9 @@ impl Bot {
         drop(self);
     }
 
-    /// The mean of the recent round trips, s.
-    fn mean_rtt(&self) -> Option<f64> {
-        (!self.rtts.is_empty()).then(|| self.rtts.iter().sum::<f64>() / self.rtts.len() as f64)
-    }
-
     async fn on_tick(&mut self) {
         let now = Instant::now();
-        self.feel.on_frame(now.into_std(), self.mean_rtt());
+        self.feel.on_frame(now.into_std());
         if let Some(at) = self.last_table_at {
             let gap = now.saturating_duration_since(at);
             if gap > self.config.stall_after && !self.stalled {

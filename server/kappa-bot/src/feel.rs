@@ -5,12 +5,13 @@
 //! - **Held frames**: virtual render frames at 60 Hz (the bot's input tick) at which the newest
 //!   table is older than the tick the browser would draw remote entities at — nothing to
 //!   interpolate to, so it extrapolates or holds. The drawn tick is the client's:
-//!   server time − [`render_delay_ticks`] (kappa-proto's `RENDER_DELAY_INTERVALS` and
-//!   `MAX_RENDER_DELAY_MS`, the constants the browser's `defaultDelayTicks` uses), and server
-//!   time is what the browser's `ServerClock` converges to: the early envelope of
-//!   `snapshot tick − arrival time` (the largest over the last [`CLOCK_WINDOW`], so that it
-//!   follows a server that falls behind as the browser's slow downward gain does), plus half
-//!   the mean round trip.
+//!   arrival time − [`render_delay_ticks`] (kappa-proto's `RENDER_DELAY_INTERVALS` and
+//!   `MAX_RENDER_DELAY_MS`, the constants the browser's `defaultDelayTicks` uses), and arrival
+//!   time is what the browser's arrival clock (session.ts `arrivalTime`, a `ServerClock` fed
+//!   every table at age 0) converges to: the early envelope of `snapshot tick − arrival time`
+//!   (the largest over the last [`CLOCK_WINDOW`], so that it follows a server that falls
+//!   behind as the browser's slow downward gain does). No round-trip term: the path's one-way
+//!   delay is behind the drawn tick already, and the delay is the margin for loss and jitter.
 //! - **Own-ship correction**: the browser predicts its ship from the newest own reference by
 //!   re-simulating the inputs it sent (match-view.ts `predictOwn`); when a table brings a new
 //!   reference, the prediction for the client's time moves. Here the same re-simulation is done
@@ -33,7 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::inputs::TICK_RATE;
 
-/// The window of the server-clock envelope.
+/// The window of the arrival-clock envelope.
 pub const CLOCK_WINDOW: Duration = Duration::from_secs(2);
 /// A button change not seen in a table for this long is given up (a dead ship, a lost race).
 pub const EFFECT_TIMEOUT: Duration = Duration::from_secs(2);
@@ -172,17 +173,16 @@ impl Feel {
         t.saturating_duration_since(self.epoch).as_secs_f64() * TICK_RATE as f64
     }
 
-    /// A virtual render frame at `now`; `rtt_s` is the mean recent round trip (`None` before
-    /// the first `Pong`: no frame is counted).
-    pub fn on_frame(&mut self, now: Instant, rtt_s: Option<f64>) {
+    /// A virtual render frame at `now` (none is counted before the first table).
+    pub fn on_frame(&mut self, now: Instant) {
         let env = self.envelope.front().map(|&(_, e)| e);
-        let (Some(newest), Some(env), Some(rtt)) = (self.newest_tick, env, rtt_s) else {
+        let (Some(newest), Some(env)) = (self.newest_tick, env) else {
             return;
         };
-        let server = env + self.ticks_at(now) + rtt / 2.0 * TICK_RATE as f64;
+        let arrival = env + self.ticks_at(now);
         self.frames += 1;
         // Ticks as f64: exact for any tick count a match reaches.
-        if (newest as f64) < server - self.delay_ticks {
+        if (newest as f64) < arrival - self.delay_ticks {
             self.held += 1;
         }
     }
@@ -433,17 +433,57 @@ mod tests {
             if i % 2 == 0 {
                 f.on_table(&table(1000 + u64::from(i)), &p, None, 0, now);
             }
-            f.on_frame(now, Some(0.0));
+            f.on_frame(now);
         }
         assert_eq!(f.figures().held_frames, 0);
         // Then the stream stops: after the 6-tick delay every frame is held.
         for i in 60..120u32 {
-            f.on_frame(t0 + tick * i, Some(0.0));
+            f.on_frame(t0 + tick * i);
         }
         let fig = f.figures();
         assert_eq!(fig.frames, 120);
         assert!((53..=55).contains(&fig.held_frames), "{fig:?}");
         let gap = fig.gap_p50_ms.unwrap_or(0.0);
         assert!((gap - 33.33).abs() < 0.1, "{gap}");
+    }
+
+    #[test]
+    fn a_long_path_holds_no_frame_but_a_gap_longer_than_the_delay_does() {
+        // Tables every 2 ticks, each arriving 9 ticks (150 ms) after its tick plus 0–1 tick of
+        // jitter: drawn behind the arrival clock, every frame has a table to interpolate to.
+        let p = Predictor::new(kappa_geom::SurfaceKind::Torus, 2);
+        let mut f = Feel::new(false, 2);
+        let t0 = f.epoch;
+        let tick = Duration::from_nanos(1_000_000_000 / TICK_RATE);
+        let mut arrivals: Vec<(u32, u64)> = (0..300u32)
+            .step_by(2)
+            .map(|i| (i + 9 + (i * 7919) % 2, 1000 + u64::from(i)))
+            .collect();
+        arrivals.sort_unstable();
+        let mut next = arrivals.iter().peekable();
+        for i in 0..300u32 {
+            let now = t0 + tick * i;
+            while let Some(&&(at, t)) = next.peek()
+                && at <= i
+            {
+                f.on_table(&table(t), &p, None, 0, now);
+                next.next();
+            }
+            f.on_frame(now);
+        }
+        let fig = f.figures();
+        assert!(fig.frames > 280, "{fig:?}");
+        assert_eq!(fig.held_frames, 0, "{fig:?}");
+        // A 10-tick hole (5 tables lost) is longer than the 6-tick delay: some frames are held.
+        let mut g = Feel::new(false, 2);
+        for i in 0..120u32 {
+            let now = t0 + tick * i;
+            if i % 2 == 0 && !(60..70).contains(&i) {
+                g.on_table(&table(1000 + u64::from(i)), &p, None, 0, now);
+            }
+            g.on_frame(now);
+        }
+        let held = g.figures().held_frames;
+        assert!((3..=6).contains(&held), "{held}");
     }
 }
