@@ -17,7 +17,7 @@
  * - `inputs`     — `InputLead`, `InputQueue`: the input lead and the unacknowledged input run.
  * - `session`    — `Session`: the protocol state machine (connect, join, rejoin, messages, pings).
  * - `match-view` — `NetMatchView`: remote entities delayed and blended, own ship predicted.
- * - `delay`      — `defaultDelayTicks`: how far behind the server remote entities are drawn.
+ * - `delay`      — `defaultDelayTicks`: how far behind the arrival clock remote entities are drawn.
  * - `ws`         — the WebSocket transport and `connect` (the only DOM-dependent module).
  *
  * The cross-language proof is `shared-proto/vectors/net.json` (written by `kappa-net-vectors`),

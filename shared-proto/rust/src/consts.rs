@@ -181,12 +181,15 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     /// batches of this many, one TCP write per batch (a player gets each one at once). Each is
     /// still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1`
     /// intervals later than a player's, and a spectator's client draws that much further
-    /// behind the server. A third of the writes (and of the kernel's TCP work per spectator)
-    /// against a snapshot per write, for at most 67 ms more delay to someone who watches.
+    /// behind the arrival of snapshots. A third of the writes (and of the kernel's TCP work
+    /// per spectator) against a snapshot per write, for at most 67 ms more delay to someone
+    /// who watches.
     pub const SPECTATOR_BATCH: usize = 3;
-    /// A client draws remote entities this many snapshot intervals behind its estimate of the
-    /// server's tick (at most [`MAX_RENDER_DELAY_MS`]; a spectator `SPECTATOR_BATCH − 1`
-    /// intervals more), so that a snapshot to interpolate to has usually arrived. The browser's
+    /// A client draws remote entities this many snapshot intervals behind the arrival of
+    /// snapshots (the tick they arrive with, filtered toward the earliest: the server's tick
+    /// less the path's one-way delay; at most [`MAX_RENDER_DELAY_MS`]; a spectator
+    /// `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually
+    /// arrived, on a path of any length. The browser's
     /// `defaultDelayTicks` and the bots' held-frame figure read it from here.
     pub const RENDER_DELAY_INTERVALS: u32 = 3;
     /// The longest a player's remote delay may be, ms.

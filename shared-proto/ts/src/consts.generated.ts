@@ -97,9 +97,9 @@ export const ACK_INTERVAL_SNAPSHOTS = 30;
 export const DATAGRAM_ACK_INTERVAL_SNAPSHOTS = 1;
 /** Bytes of the length prefix of a frame on the WebTransport control stream (SPEC §1.1): a `u16`, little-endian. */
 export const STREAM_FRAME_HEADER_BYTES = 2;
-/** Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in batches of this many, one TCP write per batch (a player gets each one at once). Each is still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1` intervals later than a player's, and a spectator's client draws that much further behind the server. A third of the writes (and of the kernel's TCP work per spectator) against a snapshot per write, for at most 67 ms more delay to someone who watches. */
+/** Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in batches of this many, one TCP write per batch (a player gets each one at once). Each is still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1` intervals later than a player's, and a spectator's client draws that much further behind the arrival of snapshots. A third of the writes (and of the kernel's TCP work per spectator) against a snapshot per write, for at most 67 ms more delay to someone who watches. */
 export const SPECTATOR_BATCH = 3;
-/** A client draws remote entities this many snapshot intervals behind its estimate of the server's tick (at most `MAX_RENDER_DELAY_MS`; a spectator `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually arrived. The browser's `defaultDelayTicks` and the bots' held-frame figure read it from here. */
+/** A client draws remote entities this many snapshot intervals behind the arrival of snapshots (the tick they arrive with, filtered toward the earliest: the server's tick less the path's one-way delay; at most `MAX_RENDER_DELAY_MS`; a spectator `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually arrived, on a path of any length. The browser's `defaultDelayTicks` and the bots' held-frame figure read it from here. */
 export const RENDER_DELAY_INTERVALS = 3;
 /** The longest a player's remote delay may be, ms. */
 export const MAX_RENDER_DELAY_MS = 100;
