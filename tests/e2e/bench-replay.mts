@@ -1,6 +1,8 @@
 /**
- * `make bench-replay`: the replay engine's figures (printed, never asserted). A 10-minute bot
- * match per surface, recorded by the native `kappa-sim`, re-simulated from the start
+ * `make bench-replay`: the replay engine's figures (printed, never asserted). Two 10-minute bot
+ * matches per surface — 4 bots co-op, and 8 bots PvP in 1-minute rounds with 7 lives (ships
+ * fight and respawn all along: the busy case) — recorded by the native `kappa-sim`, each
+ * re-simulated from the start
  * (1) natively (`kappa-sim replay`, the process's wall time), (2) by the WASM module in Node and
  * (3) by the same module in headless Chromium, in the same run; then the time of seeks to
  * random ticks (from the 5 s checkpoints) in Node and Chromium, the stepping speed with the
@@ -24,6 +26,13 @@ const WASM = path.join(ROOT, 'client/public/kappa-replay.wasm');
 const MINUTES = Number(process.env['BENCH_MINUTES'] ?? 10);
 const SEEKS = Number(process.env['BENCH_SEEKS'] ?? 50);
 const TICKS = Math.round(MINUTES * 60 * 60);
+
+const SURFACES = ['torus', 'elliptic', 'genus2'] as const;
+/** The matches recorded per surface (kappa-sim run flags). */
+const KINDS = [
+  { name: 'coop', label: '4 bots co-op', args: ['--bots', '4'] },
+  { name: 'pvp', label: '8 bots PvP, 1-min rounds, 7 lives', args: ['--bots', '8', '--pvp', '--lives', '7', '--round-ticks', '3600'] },
+] as const;
 
 function pseudoRandomTicks(n: number, max: number): number[] {
   let x = 12345;
@@ -98,14 +107,14 @@ async function main(): Promise<void> {
   const wasm = readFileSync(WASM);
   await loadEngine(wasm); // the module has the exports the wrapper expects
   console.log(`kappa-replay.wasm: ${wasm.length} bytes, ${gzipSync(wasm, { level: 9 }).length} gzipped`);
-  console.log(`${MINUTES}-minute bot matches (4 bots), ${TICKS} ticks; ${SEEKS} seeks to random ticks`);
+  console.log(`${MINUTES}-minute bot matches, ${TICKS} ticks; ${SEEKS} seeks to random ticks`);
   const dir = mkdtempSync(path.join(tmpdir(), 'kappa-bench-replay-'));
   const browser = await launch();
   const page = await browser.newPage();
   try {
-    for (const surface of ['torus', 'elliptic', 'genus2']) {
-      const file = path.join(dir, `${surface}.kreplay`);
-      execFileSync(SIM, ['run', '--surface', surface, '--seed', '1', '--ticks', String(TICKS), '--bots', '4', '--record', file]);
+    for (const [surface, kind] of SURFACES.flatMap((s) => KINDS.map((k) => [s, k] as const))) {
+      const file = path.join(dir, `${surface}-${kind.name}.kreplay`);
+      execFileSync(SIM, ['run', '--surface', surface, '--seed', '1', '--ticks', String(TICKS), ...kind.args, '--record', file]);
       const bytes = readFileSync(file);
       let t0 = performance.now();
       const out = execFileSync(SIM, ['replay', file], { encoding: 'utf8' });
@@ -122,7 +131,7 @@ async function main(): Promise<void> {
         [src, [...wasm], [...bytes], seeks] as const,
       );
       t0 = performance.now();
-      console.log(`${surface} (${bytes.length} bytes):`);
+      console.log(`${surface}, ${kind.label} (${bytes.length} bytes):`);
       console.log(`  native    re-simulate from the start ${nativeMs.toFixed(0).padStart(5)} ms (${Math.round(TICKS / (nativeMs / 1000)).toLocaleString('en')} ticks/s, process wall time) · hash ${nativeHash}`);
       console.log(line('node', node, TICKS));
       console.log(line('chromium', chromium, TICKS));
