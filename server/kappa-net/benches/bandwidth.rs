@@ -10,8 +10,17 @@
 //! over TCP a snapshot handed to the transport arrives before the next one, so it is a baseline
 //! without waiting for the client's Ack. The last column models a client whose baseline is its
 //! acknowledgement over a 100 ms round trip instead (3 snapshots old): what a client that falls
-//! behind costs.
+//! behind costs, and what every WebTransport client costs (its baseline is always an
+//! acknowledged snapshot, SPEC §4.2).
+//!
+//! Then, per surface, both columns split by round phase (the match is PvP: rounds end and a
+//! results phase, in which the field drifts on, follows), and for each phase and column the
+//! breakdown of `breakdown/mod.rs`: bits per delta by section, mode, new or re-issued entity and
+//! field — where the bits go.
 
+mod breakdown;
+
+use breakdown::Breakdown;
 use kappa_geom::SurfaceKind;
 use kappa_geom::{Isometry, Parity, c};
 use kappa_net::Publisher;
@@ -136,6 +145,11 @@ fn main() {
         let mut max_parts = 0;
         let mut max_delta = 0usize;
         let mut lagged_bytes = 0u64;
+        // By round phase: 0 playing, 1 results.
+        let mut fresh: [Breakdown; 2] = Default::default();
+        let mut lagged: [Breakdown; 2] = Default::default();
+        // Bytes and deltas by round phase (0 playing, 1 results), for each column.
+        let mut by_phase = [[(0u64, 0u64); 2]; 2];
         for _ in 0..SECONDS * 60 {
             let inputs = standard_inputs(&world);
             let mut buttons = [Buttons::NONE; 16];
@@ -149,11 +163,18 @@ fn main() {
                 continue;
             }
             publisher.publish(tick, &world, &buttons);
+            let phase = usize::from(world.round().phase.code());
             let n = world.entities().count() as u64;
             if acked.len() >= ACK_LAG {
                 let base = acked[acked.len() - ACK_LAG];
                 let parts = publisher.encode(Some(base), None, 0).expect("encodes");
                 lagged_bytes += parts.iter().map(Vec::len).sum::<usize>() as u64;
+                lagged[phase].add(&parts, publisher.table_at(base).expect("held"));
+                let b = &mut by_phase[1][phase];
+                *b = (
+                    b.0 + parts.iter().map(Vec::len).sum::<usize>() as u64,
+                    b.1 + 1,
+                );
             }
             if acked.is_empty() {
                 let parts = publisher.encode(None, None, 0).expect("encodes");
@@ -164,9 +185,12 @@ fn main() {
                 let base = acked[acked.len() - 1];
                 let parts = publisher.encode(Some(base), None, 0).expect("encodes");
                 max_parts = max_parts.max(parts.len());
+                fresh[phase].add(&parts, publisher.table_at(base).expect("held"));
                 let b: usize = parts.iter().map(Vec::len).sum();
                 max_delta = max_delta.max(b);
                 delta_bytes += b as u64;
+                let f = &mut by_phase[0][phase];
+                *f = (f.0 + b as u64, f.1 + 1);
                 deltas += 1;
                 entity_snapshots += n;
             }
@@ -213,6 +237,26 @@ fn main() {
             parts.len(),
             publisher.reissued as f64 / SECONDS as f64
         );
+        let kbit =
+            |(bytes, n): (u64, u64)| bytes as f64 * 8.0 / n.max(1) as f64 * per_second / 1000.0;
+        println!(
+            "  results phase: {:.0}% of the deltas; kbit/s playing / results: previous snapshot {:.1} / {:.1}, 100 ms acknowledgement {:.1} / {:.1}",
+            100.0 * by_phase[0][1].1 as f64 / deltas as f64,
+            kbit(by_phase[0][0]),
+            kbit(by_phase[0][1]),
+            kbit(by_phase[1][0]),
+            kbit(by_phase[1][1]),
+        );
+        for (phase, name) in ["playing", "results"].into_iter().enumerate() {
+            fresh[phase].print(
+                &format!("{name}: delta against the previous snapshot"),
+                per_second,
+            );
+            lagged[phase].print(
+                &format!("{name}: delta against the 100 ms acknowledgement (3 snapshots old)"),
+                per_second,
+            );
+        }
     }
     for n in lag_notes {
         println!("{n}");

@@ -10,7 +10,7 @@ use kappa_proto::consts::{KEYFRAME_BASELINE, MAX_REF_AGE_SNAPSHOTS, REF_TOLERANC
 use kappa_proto::error::EncodeError;
 use kappa_proto::quant::quantize_speed;
 use kappa_proto::snapshot::{PlayerRecord, RockSize, SnapshotHeader};
-use kappa_sim::{Buttons, EntityKind, World};
+use kappa_sim::{Buttons, EntityKind, RoundPhase, World};
 
 use crate::predict::{Predicted, Predictor};
 use crate::quant::quantize_ship_velocity;
@@ -81,6 +81,13 @@ impl Publisher {
         let mut next = BTreeMap::new();
         let mut predictions = BTreeMap::new();
         let mut reissued = 0;
+        // A results phase ignores every input (the field drifts on): the ships hold no buttons.
+        let none = [Buttons::NONE; 16];
+        let buttons = if world.round().phase == RoundPhase::Playing {
+            buttons
+        } else {
+            &none
+        };
         for e in world.entities() {
             let id = e.id.0;
             let truth = self.truth(&e, buttons, tick);
