@@ -24,9 +24,10 @@ use breakdown::Breakdown;
 use kappa_geom::SurfaceKind;
 use kappa_geom::{Isometry, Parity, c};
 use kappa_net::Publisher;
+use kappa_sim::bot::Bot;
 use kappa_sim::config::{BULLET_SPEED, ROCK_SPEED};
 use kappa_sim::scenario::{STANDARD_BULLETS, STANDARD_ROCKS, standard_inputs, standard_match};
-use kappa_sim::{Buttons, EntityKind, PlayerId, RockSize, World};
+use kappa_sim::{Buttons, EntityKind, MatchConfig, PlayerId, RockSize, World};
 
 const SECONDS: u64 = 20;
 const INTERVAL: u64 = 2; // 30 Hz
@@ -117,6 +118,14 @@ fn keep_standard(world: &mut World, seed: &mut u64) {
     }
 }
 
+fn kind_index(kind: EntityKind) -> usize {
+    match kind {
+        EntityKind::Ship => 0,
+        EntityKind::Rock(_) => 1,
+        EntityKind::Bullet => 2,
+    }
+}
+
 fn main() {
     println!(
         "{:<9} {:>9} {:>9} {:>10} {:>11} | {:>10} {:>11} | {:>10} {:>11} | {:>7} {:>7} {:>6}",
@@ -150,14 +159,29 @@ fn main() {
         let mut lagged: [Breakdown; 2] = Default::default();
         // Bytes and deltas by round phase (0 playing, 1 results), for each column.
         let mut by_phase = [[(0u64, 0u64); 2]; 2];
+        // By phase: ships, rocks, bullets born in the game's step, then topped up by the bench.
+        let mut births = [[0u64; 6]; 2];
+        let mut phase_ticks = [0u64; 2];
         for _ in 0..SECONDS * 60 {
             let inputs = standard_inputs(&world);
             let mut buttons = [Buttons::NONE; 16];
             for i in &inputs {
                 buttons[i.player.index()] = i.buttons;
             }
+            let step_phase = usize::from(world.round().phase.code());
+            let first_new = world.entities().map(|e| e.id.0 + 1).max().unwrap_or(0);
             world.step(&inputs);
+            // New entities of the game (fired bullets, split rocks, respawned ships), then the
+            // bench's own top-ups at random places.
+            for e in world.entities().filter(|e| e.id.0 >= first_new) {
+                births[step_phase][kind_index(e.kind)] += 1;
+            }
+            let first_top_up = world.entities().map(|e| e.id.0 + 1).max().unwrap_or(0);
             keep_standard(&mut world, &mut seed);
+            for e in world.entities().filter(|e| e.id.0 >= first_top_up) {
+                births[step_phase][3 + kind_index(e.kind)] += 1;
+            }
+            phase_ticks[step_phase] += 1;
             let tick = world.tick();
             if !tick.is_multiple_of(INTERVAL) {
                 continue;
@@ -248,6 +272,16 @@ fn main() {
             kbit(by_phase[1][1]),
         );
         for (phase, name) in ["playing", "results"].into_iter().enumerate() {
+            let per_s = |n: u64| n as f64 * 60.0 / phase_ticks[phase].max(1) as f64;
+            let b = births[phase];
+            println!(
+                "  {name}: new entities per second — the game's: ships {:.1}, rocks (splits) {:.1}, bullets (fired) {:.1}; the bench's top-ups at random places: rocks {:.1}, bullets {:.1}",
+                per_s(b[0]),
+                per_s(b[1]),
+                per_s(b[2]),
+                per_s(b[4]),
+                per_s(b[5]),
+            );
             fresh[phase].print(
                 &format!("{name}: delta against the previous snapshot"),
                 per_second,
@@ -261,7 +295,92 @@ fn main() {
     for n in lag_notes {
         println!("{n}");
     }
+    println!();
+    println!(
+        "A match as the game plays it: 8 bots (kappa-sim's Bot, as the server runs them), PvP with friendly fire, no top-ups, {BOT_SECONDS} s:"
+    );
+    for kind in SurfaceKind::ALL {
+        bot_match(kind);
+    }
     println!(
         "b/e = bits per entity; delta b/e is averaged over every entity present, moving or not (all move here)."
+    );
+}
+
+const BOT_SECONDS: u64 = 60;
+
+/// The same two columns for a bot match: kbit/s per client, by round phase, with the breakdown
+/// of the 100 ms-acknowledgement column in play.
+fn bot_match(kind: SurfaceKind) {
+    let config = MatchConfig {
+        pvp: true,
+        friendly_fire: true,
+        ..MatchConfig::new(kind)
+    };
+    let mut world = World::new(config, 7);
+    let mut bots = Vec::new();
+    for p in 0..8 {
+        let id = PlayerId::new(p).expect("slot");
+        world.join(id).expect("free slot");
+        bots.push(Bot::new(id));
+    }
+    let mut publisher = Publisher::new(kind, INTERVAL);
+    let mut acked: Vec<u64> = Vec::new();
+    let mut by_phase = [[(0u64, 0u64); 2]; 2];
+    let mut lagged_playing = Breakdown::default();
+    let mut entities = 0u64;
+    for _ in 0..BOT_SECONDS * 60 {
+        let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(&world)).collect();
+        let mut buttons = [Buttons::NONE; 16];
+        for i in &inputs {
+            buttons[i.player.index()] = i.buttons;
+        }
+        world.step(&inputs);
+        let tick = world.tick();
+        if !tick.is_multiple_of(INTERVAL) {
+            continue;
+        }
+        publisher.publish(tick, &world, &buttons);
+        let phase = usize::from(world.round().phase.code());
+        for (column, lag) in [1, ACK_LAG].into_iter().enumerate() {
+            if acked.len() < lag {
+                continue;
+            }
+            let base = acked[acked.len() - lag];
+            let parts = publisher.encode(Some(base), None, 0).expect("encodes");
+            let b = &mut by_phase[column][phase];
+            *b = (
+                b.0 + parts.iter().map(Vec::len).sum::<usize>() as u64,
+                b.1 + 1,
+            );
+            if column == 1 && phase == 0 {
+                lagged_playing.add(&parts, publisher.table_at(base).expect("held"));
+            }
+        }
+        entities += world.entities().count() as u64;
+        acked.push(tick);
+    }
+    let per_second = 60.0 / INTERVAL as f64;
+    let kbit = |(bytes, n): (u64, u64)| bytes as f64 * 8.0 / n.max(1) as f64 * per_second / 1000.0;
+    let all = |c: usize| {
+        let [a, b] = by_phase[c];
+        kbit((a.0 + b.0, a.1 + b.1))
+    };
+    let snapshots = by_phase[0][0].1 + by_phase[0][1].1;
+    println!(
+        "{:<9} {:.1} entities; kbit/s per client: previous snapshot {:.1} (playing {:.1}, results {:.1}), 100 ms acknowledgement {:.1} (playing {:.1}, results {:.1}); results phase {:.0}% of the deltas",
+        kind.as_str(),
+        entities as f64 / snapshots.max(1) as f64,
+        all(0),
+        kbit(by_phase[0][0]),
+        kbit(by_phase[0][1]),
+        all(1),
+        kbit(by_phase[1][0]),
+        kbit(by_phase[1][1]),
+        100.0 * by_phase[0][1].1 as f64 / snapshots.max(1) as f64,
+    );
+    lagged_playing.print(
+        "bots, playing: delta against the 100 ms acknowledgement",
+        per_second,
     );
 }
