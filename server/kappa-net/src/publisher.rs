@@ -74,7 +74,8 @@ impl Publisher {
     }
 
     /// Bring the table to `tick` from `world` (after its step for that tick); `buttons[slot]` are
-    /// the buttons each player's ship holds from this tick on.
+    /// the buttons each player's ship holds from this tick on while a round is played (a results
+    /// phase ignores every input: its references hold none, SPEC §4.3).
     pub fn publish(&mut self, tick: u64, world: &World, buttons: &[Buttons; 16]) -> Arc<Table> {
         let p = &self.predictor;
         let max_age = u64::from(MAX_REF_AGE_SNAPSHOTS) * p.interval();
