@@ -10,7 +10,7 @@ use kappa_proto::consts::{KEYFRAME_BASELINE, MAX_REF_AGE_SNAPSHOTS, REF_TOLERANC
 use kappa_proto::error::EncodeError;
 use kappa_proto::quant::quantize_speed;
 use kappa_proto::snapshot::{PlayerRecord, RockSize, SnapshotHeader};
-use kappa_sim::{Buttons, EntityKind, World};
+use kappa_sim::{Buttons, EntityKind, RoundPhase, World};
 
 use crate::predict::{Predicted, Predictor};
 use crate::quant::quantize_ship_velocity;
@@ -74,13 +74,21 @@ impl Publisher {
     }
 
     /// Bring the table to `tick` from `world` (after its step for that tick); `buttons[slot]` are
-    /// the buttons each player's ship holds from this tick on.
+    /// the buttons each player's ship holds from this tick on while a round is played (a results
+    /// phase ignores every input: its references hold none, SPEC §4.3).
     pub fn publish(&mut self, tick: u64, world: &World, buttons: &[Buttons; 16]) -> Arc<Table> {
         let p = &self.predictor;
         let max_age = u64::from(MAX_REF_AGE_SNAPSHOTS) * p.interval();
         let mut next = BTreeMap::new();
         let mut predictions = BTreeMap::new();
         let mut reissued = 0;
+        // A results phase ignores every input (the field drifts on): the ships hold no buttons.
+        let none = [Buttons::NONE; 16];
+        let buttons = if world.round().phase == RoundPhase::Playing {
+            buttons
+        } else {
+            &none
+        };
         for e in world.entities() {
             let id = e.id.0;
             let truth = self.truth(&e, buttons, tick);
