@@ -18,6 +18,8 @@
  * - `session`    — `Session`: the protocol state machine (connect, join, rejoin, messages, pings).
  * - `match-view` — `NetMatchView`: remote entities delayed and blended, own ship predicted.
  * - `delay`      — `defaultDelayTicks`: how far behind the server remote entities are drawn.
+ * - `held`       — `HeldFrames`: frames with no snapshot to interpolate to (the debug hook's).
+ * - `gaps`       — `SnapshotGaps`: time between complete tables arriving (p50/p99/max).
  * - `ws`         — the WebSocket transport and `connect` (the only DOM-dependent module).
  *
  * The cross-language proof is `shared-proto/vectors/net.json` (written by `kappa-net-vectors`),
@@ -37,6 +39,8 @@ export type { SessionProblem } from './problem';
 export { DEFAULT_RTT_MS, INPUT_HISTORY_TICKS, INPUT_MARGIN_TICKS, InputLead, InputQueue, LEAD_MAX_SLEW, targetLead } from './inputs';
 export type { PendingInput } from './inputs';
 export { Session } from './session';
+export { MAX_GAPS, SnapshotGaps, quantile } from './gaps';
+export type { GapSummary } from './gaps';
 export type { BackoffOptions, SessionListener, SessionOptions, SessionState, SessionStatus } from './session';
 export { NetMatchView } from './match-view';
 export { FEEDBACK_CAPACITY, FeedbackQueue, copyFeedbackEvent, newFeedbackEvent } from './feedback';

@@ -1,7 +1,7 @@
 /**
  * The browser edge of the network layer: a WebSocket `Transport` (binary frames as
  * ArrayBuffers) and `connect`, which wires a `Session` and a `NetMatchView` to it and drives the
- * session's timers. Every rule lives in the pure modules; this file only moves bytes and time.
+ * session's timers (and feeds the snapshot-gap counter, gaps.ts). Every rule lives in the pure modules; this file only moves bytes and time.
  */
 
 import { fromHex } from 'kappa-proto';
@@ -9,6 +9,7 @@ import type { Role } from 'kappa-proto';
 import { NetMatchView } from './match-view';
 import type { MatchViewOptions } from './match-view';
 import { describeProblem } from './problem';
+import { SnapshotGaps } from './gaps';
 import { Session } from './session';
 import type { SessionOptions } from './session';
 import type { Dialer, Transport, TransportSink } from './transport';
@@ -100,6 +101,8 @@ export function chooseDialer(choice: TransportChoice, url: string, socketUrl: st
 export interface NetClient {
   readonly session: Session;
   readonly view: NetMatchView;
+  /** The gaps between complete snapshot tables arriving (gaps.ts), for the debug hook. */
+  readonly gaps: SnapshotGaps;
   /** Resolves at the first Welcome; rejects if the session closes before one. */
   readonly ready: Promise<MatchView>;
   /** The buttons held from now on (bits: 0 left, 1 right, 2 thrust, 3 fire). */
@@ -139,6 +142,8 @@ export function connect(
     ...options.session,
   });
   const view = new NetMatchView(session, options.view);
+  const gaps = new SnapshotGaps();
+  session.subscribe({ table: (_t, nowMs) => gaps.arrived(nowMs) });
   let timer: ReturnType<typeof setInterval> | null = null;
   const stop = (): void => {
     if (timer !== null) clearInterval(timer);
@@ -166,6 +171,7 @@ export function connect(
   return {
     session,
     view,
+    gaps,
     ready,
     setButtons: (bits) => session.setButtons(bits),
     press: (bits) => session.press(bits),

@@ -4,13 +4,15 @@
  * to what is drawn (the fps bench's live explosions; no game state changes). Two test hooks touch the
  * renderer only: `loseContext()` and `injectShaderModule()` exercise the recovery and the
  * compile-error paths in a real browser. The sound: the engine's state, and any sound rendered
- * offline through the game's own synth graph (its loudness), for the audio browser test.
+ * offline through the game's own synth graph (its loudness), for the audio browser test. The
+ * network: held frames, snapshot gaps, transport and RTT (browser tests, the link bench).
  */
 
 import { type Loudness, type OfflineOptions, renderOffline } from '../audio/offline';
 import { SOUND_NAMES, type SoundName } from '../audio/sounds';
 import { SURFACE_KAPPA } from '../content.generated';
 import type { App } from './app';
+import type { GapSummary } from '../net/gaps';
 import { ShaderError } from '../render/gl';
 import type { DebugEntity } from '../render/scene';
 import type { ExplosionInfo } from './hud';
@@ -104,6 +106,13 @@ export interface KappaDebug {
    * interpolate to (net/held.ts); null for a view without snapshots (the demo).
    */
   readonly heldFrames: { frames: number; held: number } | null;
+  /** The transport the view's session uses (`ws`, `wt`; `''`: none, e.g. the demo) and its smoothed RTT, ms (NaN before a sample). */
+  readonly net: { transport: string; rttMs: number };
+  /**
+   * The gaps between complete snapshot tables arriving (net/gaps.ts) after the first `from`
+   * (a `count` read earlier; default 0): count, p50, p99, max ms; null without a connection.
+   */
+  snapshotGaps(from?: number): GapSummary | null;
 }
 
 function isSoundName(name: string): name is SoundName {
@@ -248,6 +257,10 @@ export function installDebugHook(app: App): void {
     get heldFrames() {
       return app.view.heldFrames?.() ?? null;
     },
+    get net() {
+      return { transport: app.view.transport ?? '', rttMs: app.view.rttMs };
+    },
+    snapshotGaps: (from) => app.connection?.gaps?.summary(from) ?? null,
   };
   Object.defineProperty(window, '__kappa', { value: Object.freeze(hook), configurable: true });
 }

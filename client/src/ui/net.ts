@@ -8,6 +8,7 @@
  */
 
 import type { MatchLog } from 'kappa-proto';
+import { SnapshotGaps } from '../net/gaps';
 import type { MatchView } from '../net/view';
 import { LiveLog } from '../replay/live-log';
 import type { Role } from './url';
@@ -22,6 +23,8 @@ export interface Connection {
   token(): string | null;
   /** A spectator's input log of the match so far (null: a player, who gets none). */
   readonly liveLog: LiveLog | null;
+  /** The gaps between snapshot tables arriving (null if the network layer keeps none). */
+  readonly gaps: SnapshotGaps | null;
 }
 
 /** Collect the session's MatchLog chunks (subscribed before the socket opens, so none is missed). */
@@ -85,9 +88,11 @@ export async function openConnection(url: string, role: Role, name: string, toke
   const send = method(r, ['setButtons', 'sendButtons', 'buttons', 'input', 'send']);
   const close = method(r, ['close', 'disconnect', 'dispose']);
   const session = (r as { session?: { tokenHex?: unknown } }).session;
+  const gaps = (r as { gaps?: unknown }).gaps;
   return {
     view,
     liveLog,
+    gaps: gaps instanceof SnapshotGaps ? gaps : null,
     token: () => (typeof session?.tokenHex === 'string' ? session.tokenHex : null),
     setButtons: (bits) => {
       send?.(bits);
