@@ -1,5 +1,6 @@
 //! The link bench's command line: [`LinkBenchArgs`] (`kappa-bench-link --help`), the grid's
-//! axes as comma-separated lists, and [`Transport`].
+//! axes as comma-separated lists (each also a filter: `--rtt 100ms --loss 0.02`), [`Transport`]
+//! and [`BrowserMode`].
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -36,6 +37,15 @@ impl Transport {
             Self::Wt => crate::conn::Transport::Wt,
         }
     }
+}
+
+/// Whether each cell has a headless Chromium player too.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum BrowserMode {
+    /// Bots only (a quick grid).
+    Off,
+    /// One Chromium player per cell (tests/e2e/link-player.mts; costs about a core).
+    On,
 }
 
 /// `kappa-bench-link` options.
@@ -76,6 +86,15 @@ pub struct LinkBenchArgs {
     /// The `kappa-server` binary (default: next to this one).
     #[arg(long)]
     pub server_bin: Option<PathBuf>,
+    /// One headless Chromium player per cell besides the bots (on SwiftShader: about a core).
+    #[arg(long, value_enum, default_value_t = BrowserMode::On)]
+    pub browser: BrowserMode,
+    /// The browser player's script (relative paths: from the current directory).
+    #[arg(long, default_value = "tests/e2e/link-player.mts")]
+    pub browser_script: PathBuf,
+    /// The built client the server serves to the browser player.
+    #[arg(long, default_value = "client/dist")]
+    pub static_dir: PathBuf,
     /// Where report.json, gap-p99.svg and the server logs go.
     #[arg(long, default_value = "target/bench-link")]
     pub out: PathBuf,

@@ -1,6 +1,7 @@
 //! One cell of the grid: a fresh [`Link`] with the cell's shape, `kappa-server` inside side A
 //! (10.77.0.1), and the bots on a tokio runtime whose every thread has entered side B — so
-//! every byte between them crosses the emulated link. The match is played for the cell's
+//! every byte between them crosses the emulated link. With `--browser on` a headless Chromium
+//! player joins from side B too ([`super::browser`]). The match is played for the cell's
 //! duration, the server is sent SIGTERM (it drains and writes the replay), the replay is re-run
 //! against the hashes the bots saw, and the figures are returned as a [`CellFigures`].
 
@@ -17,7 +18,8 @@ use serde::{Deserialize, Serialize};
 use tokio::time::Instant;
 use tokio_util::sync::CancellationToken;
 
-use super::args::{LinkBenchArgs, Transport};
+use super::args::{BrowserMode, LinkBenchArgs, Transport};
+use super::browser::{self, BrowserCell, BrowserSpec};
 use crate::client::{Bot, BotConfig, End};
 use crate::feel::{Feel, FeelFigures};
 use crate::process::{ServerOptions, ServerProcess, list_replays};
@@ -26,6 +28,10 @@ use crate::verify::{SeenHashes, verify};
 
 /// How long the drained server may take to exit.
 const EXIT_TIMEOUT: Duration = Duration::from_secs(20);
+
+/// With the browser on, the bots play this much longer: Chromium's start and its join over the
+/// link come before its play window, which the bots' match must still cover.
+const BROWSER_START: Duration = Duration::from_secs(15);
 
 /// One cell's settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -65,6 +71,9 @@ pub struct CellFigures {
     pub measured_loss_down: f64,
     /// Loss the link applied, clients → server.
     pub measured_loss_up: f64,
+    /// The Chromium player (absent with `--browser off`).
+    #[serde(default)]
+    pub browser: Option<BrowserCell>,
 }
 
 struct BotResult {
@@ -111,9 +120,11 @@ async fn play(
     args: LinkBenchArgs,
     transport: Transport,
     ns_a: String,
+    ns_b: String,
     binary: std::path::PathBuf,
     log: std::path::PathBuf,
-) -> anyhow::Result<(Vec<BotResult>, u64, u64, f64)> {
+) -> anyhow::Result<(Vec<BotResult>, u64, u64, f64, Option<BrowserCell>)> {
+    let with_browser = args.browser == BrowserMode::On;
     let mut opts = ServerOptions::new(binary);
     opts.netns = Some(ns_a);
     opts.ip = ADDR_A.into();
@@ -128,6 +139,16 @@ async fn play(
         opts.args
             .extend(["--wt-listen".into(), format!("{ADDR_A}:0")]);
     }
+    if with_browser {
+        let dir = std::fs::canonicalize(&args.static_dir)
+            .with_context(|| format!("the built client {}", args.static_dir.display()))?;
+        opts.args
+            .extend(["--static".into(), dir.to_string_lossy().into_owned()]);
+        // The page's WebTransport session goes to another port than the page's origin, which
+        // the server only accepts by default from localhost pages: inside the bench's closed
+        // namespaces any origin may connect (its HTTP port is picked per start).
+        opts.args.extend(["--allowed-origin".into(), "*".into()]);
+    }
     let mut server = ServerProcess::start(opts)
         .await
         .context("kappa-server in side A")?;
@@ -138,7 +159,8 @@ async fn play(
         &http,
         &base,
         surface,
-        args.players.max(1),
+        // The browser player's slot beside the bots'.
+        args.players.max(1) + u32::from(with_browser),
         &serde_json::json!({ "lives": 9 }),
     )
     .await?;
@@ -147,7 +169,28 @@ async fn play(
     let t0 = Instant::now();
     // Connecting takes a few round trips each (over a lossy link, retransmissions): the play
     // time is counted from when the last one had its chance.
-    let until = t0 + Duration::from_secs(3) + args.duration;
+    let until = t0
+        + Duration::from_secs(3)
+        + args.duration
+        + if with_browser {
+            BROWSER_START
+        } else {
+            Duration::ZERO
+        };
+    let player = if with_browser {
+        let spec = BrowserSpec {
+            netns: ns_b,
+            base: base.clone(),
+            match_id: created.id.clone(),
+            transport,
+            play: args.duration,
+            script: args.browser_script.clone(),
+            root: std::env::current_dir().context("the current directory")?,
+        };
+        Some(browser::spawn(&spec).context("start the browser player (node)"))
+    } else {
+        None
+    };
     for i in 0..args.players + args.spectators {
         let role = if i < args.players {
             Role::Player
@@ -163,6 +206,14 @@ async fn play(
         results.push(r.context("bot task")?);
     }
     let played = t0.elapsed().as_secs_f64();
+    let browser_cell = match player {
+        None => None,
+        Some(Err(e)) => Some(BrowserCell {
+            report: None,
+            problem: Some(format!("{e:#}")),
+        }),
+        Some(Ok(p)) => Some(p.finish().await),
+    };
     server.terminate()?;
     server.wait(EXIT_TIMEOUT).await?;
     let mut seen = SeenHashes::default();
@@ -180,7 +231,7 @@ async fn play(
     let bytes = std::fs::read(&file).with_context(|| format!("read {}", file.display()))?;
     let replay = Replay::from_bytes(&bytes).map_err(|e| anyhow::anyhow!("replay: {e:?}"))?;
     let v = tokio::task::spawn_blocking(move || verify(&replay, &seen)).await?;
-    Ok((results, v.checked, v.desyncs, played))
+    Ok((results, v.checked, v.desyncs, played, browser_cell))
 }
 
 fn loss_of(d: kappa_link::DirectionStats) -> f64 {
@@ -240,7 +291,8 @@ pub fn run_cell(args: &LinkBenchArgs, spec: CellSpec, index: u64) -> anyhow::Res
         .context("runtime")?;
     let log = args.out.join(format!("server-{index}.log"));
     let ns_a = link.a().name().to_owned();
-    let task = play(args.clone(), spec.transport, ns_a, binary, log);
+    let ns_b = link.b().name().to_owned();
+    let task = play(args.clone(), spec.transport, ns_a, ns_b, binary, log);
     let outcome = rt.block_on(async {
         let handle = tokio::spawn(task);
         handle.await
@@ -249,7 +301,7 @@ pub fn run_cell(args: &LinkBenchArgs, spec: CellSpec, index: u64) -> anyhow::Res
     if failed.load(Ordering::SeqCst) {
         bail!("a runtime thread could not enter side B's namespace");
     }
-    let (results, checked, desyncs, played) = outcome.context("cell task")??;
+    let (results, checked, desyncs, played, browser) = outcome.context("cell task")??;
     let stats: LinkStats = link.stats();
     drop(link);
     let pooled = |role: Role| {
@@ -272,5 +324,6 @@ pub fn run_cell(args: &LinkBenchArgs, spec: CellSpec, index: u64) -> anyhow::Res
         apply_errors: results.iter().map(|r| r.apply_errors).sum(),
         measured_loss_down: loss_of(stats.a_to_b),
         measured_loss_up: loss_of(stats.b_to_a),
+        browser,
     })
 }

@@ -6,19 +6,22 @@
 //!
 //! `anyhow` is used here: this is the edge where a failure ends the run and is shown to a person.
 //!
-//! - [`args`]: [`LinkBenchArgs`] and [`Transport`].
+//! - [`args`]: [`LinkBenchArgs`], [`Transport`] and [`BrowserMode`].
+//! - [`browser`]: the cell's headless Chromium player (tests/e2e/link-player.mts in side B) and
+//!   its [`browser::BrowserCell`]: held frames, gap p50/p99/max, transport used, RTT, fps.
 //! - [`cell`]: [`cell::run_cell`] — the link, the server in side A, the bots in side B, the
 //!   replay check; [`CellFigures`].
 //! - [`table`]: the printed table and the chart's panels.
 //! - this file: [`run`], the grid in order and its outputs.
 
 pub mod args;
+pub mod browser;
 pub mod cell;
 pub mod table;
 
 use anyhow::Context;
 
-pub use args::{LinkBenchArgs, Transport};
+pub use args::{BrowserMode, LinkBenchArgs, Transport};
 pub use cell::{CellFigures, CellSpec};
 
 /// Run every cell, print the table, write `report.json` and `gap-p99.svg` to `--out`.
@@ -27,6 +30,9 @@ pub use cell::{CellFigures, CellSpec};
 /// The emulator cannot run here (not root, no TUN), or a cell could not be carried out.
 pub fn run(args: &LinkBenchArgs) -> anyhow::Result<Vec<CellFigures>> {
     kappa_link::check_supported().map_err(|e| anyhow::anyhow!("{e}"))?;
+    if args.browser == BrowserMode::On {
+        browser::check(&args.browser_script, &args.static_dir)?;
+    }
     std::fs::create_dir_all(&args.out).with_context(|| format!("create {}", args.out.display()))?;
     let mut cells = Vec::new();
     let mut index = 0u64;
@@ -44,7 +50,7 @@ pub fn run(args: &LinkBenchArgs) -> anyhow::Result<Vec<CellFigures>> {
                     let c = cell::run_cell(args, spec, index)
                         .with_context(|| format!("cell {spec:?}"))?;
                     eprintln!(
-                        "cell {index}: {} RTT {:.0} ms loss {:.0} % jitter {:.0} ms: gap p99 {:?} ms, held {:?}, desyncs {} ({:.1} s)",
+                        "cell {index}: {} RTT {:.0} ms loss {:.0} % jitter {:.0} ms: gap p99 {:?} ms, held {:?}, desyncs {}{} ({:.1} s)",
                         transport.as_str(),
                         spec.rtt_ms,
                         loss * 100.0,
@@ -52,6 +58,7 @@ pub fn run(args: &LinkBenchArgs) -> anyhow::Result<Vec<CellFigures>> {
                         c.players.gap_p99_ms,
                         c.players.held_fraction,
                         c.desyncs,
+                        table::browser_note(c.browser.as_ref()),
                         started.elapsed().as_secs_f64()
                     );
                     cells.push(c);
