@@ -174,9 +174,12 @@ bench-replay: wasm
 
 ## The standard match over emulated links (server/kappa-link; needs root and /dev/net/tun): the
 ## grid RTT 20/100/200 ms × loss 0/1/2/5 % × jitter 0/10 ms per transport (ws and wt), a short
-## cell each. Prints a table and writes target/bench-link/report.json and gap-p99.svg. Loads the
-## machine for about 10 minutes: not part of `make bench` or `make test`. LINK_FLAGS adds options
-## (`--transport ws`, `--duration 10s`, …; `kappa-bench-link --help`).
+## cell each, bots and one headless Chromium player per cell (tests/e2e/link-player.mts; needs
+## the built client: `make client-build`). Chromium renders on SwiftShader and costs about a
+## core: the server and the bots run under that load. Prints a table and writes
+## target/bench-link/report.json and gap-p99.svg. Loads the machine for about 25 minutes: not part of `make bench` or `make test`.
+## LINK_FLAGS adds options and restricts the grid (`--rtt 100ms`, `--loss 0.02`, `--transport ws`,
+## `--browser off` for a quick bots-only grid, `--duration 10s`, …; `kappa-bench-link --help`).
 LINK_FLAGS ?=
 bench-link:
 	$(CARGO) build --release -q -p kappa-server -p kappa-bot

@@ -288,8 +288,19 @@ impl Bot {
             Transport::Ws => kappa_proto::consts::ACK_INTERVAL_SNAPSHOTS,
             Transport::Wt => kappa_proto::consts::DATAGRAM_ACK_INTERVAL_SNAPSHOTS,
         };
-        let Some(msg) = conn.next().await else {
-            return Err(ConnectError::Transport("closed before Welcome".into()));
+        let msg = loop {
+            let Some(msg) = conn.next().await else {
+                return Err(ConnectError::Transport("closed before Welcome".into()));
+            };
+            // Over WebTransport a snapshot datagram can overtake the Welcome on the stream (a
+            // lost stream packet waits for its retransmission, a datagram does not): it belongs
+            // to the session about to start and is skipped, as the browser's session does.
+            if config.transport == Transport::Wt
+                && msg.first() == Some(&kappa_proto::consts::MSG_SNAPSHOT)
+            {
+                continue;
+            }
+            break msg;
         };
         match ServerMsg::decode(&msg) {
             Ok(ServerMsg::Welcome(w)) => {
