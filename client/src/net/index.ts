@@ -17,13 +17,9 @@
  * - `inputs`     — `InputLead`, `InputQueue`: the input lead and the unacknowledged input run.
  * - `session`    — `Session`: the protocol state machine (connect, join, rejoin, messages, pings).
  * - `match-view` — `NetMatchView`: remote entities delayed and blended, own ship predicted.
-<<<<<<< HEAD
  * - `delay`      — `defaultDelayTicks`: how far behind the arrival clock remote entities are drawn.
-=======
- * - `delay`      — `defaultDelayTicks`: how far behind the server remote entities are drawn.
  * - `held`       — `HeldFrames`: frames with no snapshot to interpolate to (the debug hook's).
  * - `gaps`       — `SnapshotGaps`: time between complete tables arriving (p50/p99/max).
->>>>>>> chromium
  * - `ws`         — the WebSocket transport and `connect` (the only DOM-dependent module).
  *
  * The cross-language proof is `shared-proto/vectors/net.json` (written by `kappa-net-vectors`),
