@@ -318,15 +318,7 @@ pub(crate) fn host_match(
     hosting: Hosting,
 ) -> Result<Arc<MatchEntry>, InsertRefused> {
     let seed = u64::from_le_bytes(random_bytes::<8>());
-    spawn_hosted_match(
-        state,
-        Some(client),
-        hosting.config,
-        hosting.max_players,
-        seed,
-        hosting.bots,
-        hosting.private,
-    )
+    spawn_hosted_match(state, Some(client), hosting, seed)
 }
 
 /// The answer to a host whose match the registry refused.
@@ -355,26 +347,43 @@ pub fn spawn_match(
     seed: u64,
     bots: u8,
 ) -> Option<Arc<MatchEntry>> {
-    spawn_hosted_match(state, None, config, max_players, seed, bots, false).ok()
+    let hosting = Hosting {
+        config,
+        max_players,
+        bots,
+        private: false,
+        spectator_delay_seconds: 0,
+    };
+    spawn_hosted_match(state, None, hosting, seed).ok()
 }
 
 /// As [`spawn_match`], for the client `host` (its per-client key): refused when it already
 /// hosts `--max-open-matches-per-client` matches nobody else opened a session on; ended after
-/// `--unjoined-match-timeout` if nobody at all has by then. A `private` match is unlisted.
+/// `--unjoined-match-timeout` if nobody at all has by then. A `private` match is unlisted; a
+/// spectator delay gives its spectators the lagged mirror of the match (`game/mirror.rs`).
 ///
 /// # Errors
 /// [`InsertRefused`]: the server is full, or the host is at its cap.
 pub fn spawn_hosted_match(
     state: &AppState,
     host: Option<IpAddr>,
-    config: MatchConfig,
-    max_players: u8,
+    hosting: Hosting,
     seed: u64,
-    bots: u8,
-    private: bool,
 ) -> Result<Arc<MatchEntry>, InsertRefused> {
+    let Hosting {
+        config,
+        max_players,
+        bots,
+        private,
+        spectator_delay_seconds,
+    } = hosting;
     let (tx, rx) = mpsc::channel(MATCH_COMMAND_QUEUE);
-    let occupancy = Arc::new(Mutex::new(Occupancy::default()));
+    // Until the task publishes: a delayed match starts for its spectators after the delay.
+    let occupancy = Arc::new(Mutex::new(Occupancy {
+        spectator_wait_ticks: u64::from(hosting.spectator_delay_seconds)
+            * u64::from(kappa_sim::config::TICKS_PER_SECOND),
+        ..Occupancy::default()
+    }));
     let cap = state.config.edge.max_open_matches_per_client;
     let entry = state
         .registry
@@ -390,6 +399,7 @@ pub fn spawn_hosted_match(
             claimed: false.into(),
             touched: false.into(),
             private,
+            spectator_delay_seconds,
             closing: false.into(),
             handed_out: Mutex::new(Vec::new()),
         })?;
@@ -402,6 +412,7 @@ pub fn spawn_hosted_match(
         data_dir: state.config.data_dir.clone(),
         seed,
         bots,
+        spectator_delay_seconds,
     };
     let st = state.clone();
     let id = entry.id.clone();

@@ -224,6 +224,7 @@ mod tests {
             data_dir: dir.to_owned(),
             seed: 11,
             bots: 0,
+            spectator_delay_seconds: 0,
         }
     }
 

@@ -72,6 +72,9 @@ pub struct Metrics {
     pub protocol_errors: Family<ErrorLabel, Counter>,
     /// Inputs that arrived for a tick already simulated.
     pub inputs_late: Counter,
+    /// Hashed ticks where a delayed match's spectator mirror differed from the live world (a
+    /// determinism bug; 0 expected).
+    pub mirror_hash_mismatches: Counter,
     /// Replays written to the data directory.
     pub replays_written: Counter,
     /// Replay files given up because the disk did not keep up (they stay interrupted).
@@ -98,6 +101,7 @@ impl Metrics {
             snapshots_written: Family::default(),
             protocol_errors: Family::default(),
             inputs_late: Counter::default(),
+            mirror_hash_mismatches: Counter::default(),
             replays_written: Counter::default(),
             replays_abandoned: Counter::default(),
             connections_refused: Counter::default(),
@@ -158,6 +162,11 @@ impl Metrics {
             "kappa_inputs_late",
             "Inputs that arrived for a tick already simulated",
             m.inputs_late.clone(),
+        );
+        registry.register(
+            "kappa_mirror_hash_mismatches",
+            "Hashed ticks where a delayed match's spectator mirror differed from the live world",
+            m.mirror_hash_mismatches.clone(),
         );
         registry.register(
             "kappa_replays_written",

@@ -15,6 +15,8 @@ pub const MAX_ROUND_SECONDS: u32 = 3600;
 pub const MAX_SCORE_LIMIT: u32 = 1_000_000;
 /// Player slots of a match when the request names none (and of every quick-play match).
 pub const DEFAULT_MAX_PLAYERS: u8 = 8;
+/// The longest spectator delay a host may pick, seconds.
+pub const MAX_SPECTATOR_DELAY_SECONDS: u32 = 120;
 
 /// `POST /api/matches` body.
 #[derive(Debug, Deserialize)]
@@ -60,6 +62,10 @@ pub struct MatchOptions {
     /// ([`DEFAULT_SCORE_LIMIT`]). Ignored in co-op.
     #[serde(default)]
     pub score_limit: Option<u32>,
+    /// Spectators watch the match this many seconds late, `0..=MAX_SPECTATOR_DELAY_SECONDS`
+    /// (default 0: live), so that in PvP a spectator cannot help a player (SPEC §4.7).
+    #[serde(default)]
+    pub spectator_delay_seconds: u32,
 }
 
 /// `POST /api/quickplay` body (optional as a whole).
@@ -82,6 +88,8 @@ pub struct Hosting {
     pub bots: u8,
     /// Unlisted.
     pub private: bool,
+    /// Spectators watch this many seconds late (0: live).
+    pub spectator_delay_seconds: u32,
 }
 
 impl Hosting {
@@ -93,6 +101,7 @@ impl Hosting {
             max_players: DEFAULT_MAX_PLAYERS,
             bots: 0,
             private: false,
+            spectator_delay_seconds: 0,
         }
     }
 }
@@ -150,11 +159,17 @@ impl CreateMatch {
         if o.bots > max_players {
             return Err("bots must be 0..=max_players".to_owned());
         }
+        if o.spectator_delay_seconds > MAX_SPECTATOR_DELAY_SECONDS {
+            return Err(format!(
+                "spectator_delay_seconds must be 0..={MAX_SPECTATOR_DELAY_SECONDS} (0: live)"
+            ));
+        }
         Ok(Hosting {
             config,
             max_players,
             bots: o.bots,
             private: o.private,
+            spectator_delay_seconds: o.spectator_delay_seconds,
         })
     }
 }
@@ -235,5 +250,23 @@ mod tests {
         assert!(e.contains("score_limit"), "{e}");
         let e = req(serde_json::json!({"lives": 0})).expect_err("no lives");
         assert!(e.contains("lives"), "{e}");
+        let e = req(serde_json::json!({"spectator_delay_seconds": 121})).expect_err("too late");
+        assert!(
+            e.contains("spectator_delay_seconds") && e.contains("0..=120"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_spectator_delay_reaches_the_hosting() {
+        let h =
+            req(serde_json::json!({"pvp": true, "spectator_delay_seconds": 120})).expect("valid");
+        assert_eq!(h.spectator_delay_seconds, 120);
+        assert_eq!(
+            req(serde_json::json!({}))
+                .expect("valid")
+                .spectator_delay_seconds,
+            0
+        );
     }
 }

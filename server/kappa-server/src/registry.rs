@@ -50,6 +50,8 @@ pub struct MatchEntry {
     pub touched: AtomicBool,
     /// Unlisted: not in [`Registry::list`], never chosen by [`Registry::fullest_open`].
     pub private: bool,
+    /// How far behind the live match its spectators watch, seconds (0: live).
+    pub spectator_delay_seconds: u32,
     /// Set once the match is told to end (nobody joined it): quick play passes it by.
     pub closing: AtomicBool,
     /// When quick play sent players here who have not opened a session yet (oldest first).
@@ -93,8 +95,13 @@ pub struct MatchSummary {
     /// PvP round score limit, points (0: none).
     pub score_limit: u32,
     /// The round's best scores, best first: at most [`crate::game::LEADERS`] players with a
-    /// score above 0 (`{"name", "score"}`).
+    /// score above 0 (`{"name", "score"}`). With a spectator delay, the scores as the
+    /// spectators see them (that many seconds ago), never the live ones.
     pub leaders: Vec<Leader>,
+    /// How far behind the live match spectators watch it, seconds (0: live).
+    pub spectator_delay_seconds: u32,
+    /// Seconds until a delayed match starts for its spectators (0 once it has).
+    pub spectator_starts_in_seconds: u32,
     /// The round's best score (0 while nobody has scored).
     pub top_score: u32,
 }
@@ -124,6 +131,12 @@ impl MatchEntry {
             score_limit: self.config.score_limit,
             top_score: occ.leaders.first().map_or(0, |l| l.score),
             leaders: occ.leaders.to_vec(),
+            spectator_delay_seconds: self.spectator_delay_seconds,
+            spectator_starts_in_seconds: u32::try_from(
+                occ.spectator_wait_ticks
+                    .div_ceil(u64::from(kappa_sim::config::TICKS_PER_SECOND)),
+            )
+            .unwrap_or(u32::MAX),
         }
     }
 

@@ -334,11 +334,13 @@ async fn read_loop<I: Inbound>(
                 continue;
             }
             Ok(Action::Ping { nonce }) => {
-                let tick = entry
-                    .occupancy
-                    .lock()
-                    .map(|o| o.tick)
-                    .unwrap_or_else(|e| e.into_inner().tick);
+                // A spectator's Pong carries the tick it watches (behind the live one with a
+                // spectator delay).
+                let spectator = machine.role() == Some(Role::Spectator);
+                let tick = {
+                    let o = entry.occupancy.lock().unwrap_or_else(|e| e.into_inner());
+                    if spectator { o.spectator_tick } else { o.tick }
+                };
                 let pong = ServerMsg::Pong {
                     nonce,
                     tick: u32::try_from(tick).unwrap_or(u32::MAX),

@@ -248,6 +248,10 @@ async fn round_limits_reach_the_match_and_bad_options_are_400() {
         (json!({"round_seconds": -1}), "round_seconds"),
         (json!({"score_limit": 2_000_000}), "score_limit"),
         (json!({"private": "yes"}), "private"),
+        (
+            json!({"spectator_delay_seconds": 121}),
+            "spectator_delay_seconds",
+        ),
     ] {
         let (status, e) =
             post_matches(&server, json!({"surface": "torus", "options": options})).await;
@@ -276,6 +280,37 @@ async fn round_limits_reach_the_match_and_bad_options_are_400() {
         2,
         "no refused request made a match"
     );
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_hosted_spectator_delay_is_shown_in_the_lobby_row() {
+    let server = TestServer::start(|c| c.edge = c.edge.clone().without_client_limits()).await;
+    let (status, m) = post_matches(
+        &server,
+        json!({"surface": "torus", "options": {"pvp": true, "spectator_delay_seconds": 30}}),
+    )
+    .await;
+    assert_eq!(status, 201, "{m}");
+    let (_, live) = post_matches(&server, json!({"surface": "torus"})).await;
+    let rows = lobby(&server).await;
+    let row = |id: &Value| {
+        rows.iter()
+            .find(|r| r["id"] == *id)
+            .expect("listed")
+            .clone()
+    };
+    let delayed = row(&m["id"]);
+    assert_eq!(delayed["spectator_delay_seconds"].as_u64(), Some(30));
+    let wait = delayed["spectator_starts_in_seconds"]
+        .as_u64()
+        .expect("a wait");
+    assert!(
+        (25..=30).contains(&wait),
+        "starts for spectators in {wait} s"
+    );
+    let undelayed = row(&live["id"]);
+    assert_eq!(undelayed["spectator_delay_seconds"].as_u64(), Some(0));
+    assert_eq!(undelayed["spectator_starts_in_seconds"].as_u64(), Some(0));
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

@@ -128,6 +128,7 @@ mod tests {
             data_dir: "replays".into(),
             seed: 11,
             bots: 3,
+            spectator_delay_seconds: 0,
         };
         let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());
         let t0 = std::time::Instant::now();

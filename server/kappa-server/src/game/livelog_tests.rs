@@ -16,7 +16,7 @@ use super::{Game, MatchSettings};
 use crate::mailbox::{ClientLink, Closer, Outbox, Pending};
 use crate::metrics::Metrics;
 
-fn link(role: Role) -> ClientLink {
+pub(super) fn link(role: Role) -> ClientLink {
     let batch = if role == Role::Player {
         1
     } else {
@@ -30,22 +30,27 @@ fn link(role: Role) -> ClientLink {
 
 /// What one client has received of the log.
 #[derive(Default)]
-struct Received {
-    chunks: usize,
-    config: Option<kappa_proto::LogConfig>,
-    to: u32,
-    records: Vec<LogRecord>,
-    keys: Vec<LogKey>,
-    hashes: Vec<LogHash>,
+pub(super) struct Received {
+    pub(super) chunks: usize,
+    pub(super) config: Option<kappa_proto::LogConfig>,
+    pub(super) to: u32,
+    pub(super) records: Vec<LogRecord>,
+    pub(super) keys: Vec<LogKey>,
+    pub(super) hashes: Vec<LogHash>,
 }
 
 /// Drain what the writer could take now, appending the MatchLog chunks (which must join up).
-fn drain(l: &ClientLink, r: &mut Received) {
+pub(super) fn drain(l: &ClientLink, r: &mut Received) {
     let mut p = Pending::default();
     if l.outbox.take(&mut p).now_or_never().is_none() {
         return;
     }
-    for m in &p.control {
+    absorb(&p.control, r);
+}
+
+/// Append the MatchLog chunks among `control` (which must join up) to `r`.
+pub(super) fn absorb<'a>(control: impl IntoIterator<Item = &'a bytes::Bytes>, r: &mut Received) {
+    for m in control {
         if let ServerMsg::MatchLog(m) = ServerMsg::decode(m).expect("server messages decode") {
             assert_eq!(m.from, r.to, "chunks join up");
             assert_eq!(
@@ -65,7 +70,7 @@ fn drain(l: &ClientLink, r: &mut Received) {
 
 /// Re-run the received log in a revealed-key world, revealing each key only before its tick.
 /// Returns how many hashes were checked.
-fn resimulate(config: MatchConfig, r: &Received) -> usize {
+pub(super) fn resimulate(config: MatchConfig, r: &Received) -> usize {
     let c = r.config.expect("the log has its config");
     let surface = SurfaceKind::from_code(c.surface.get()).expect("a surface code");
     let config_back = MatchConfig {
@@ -148,6 +153,7 @@ fn spectators_get_a_log_that_resimulates_to_the_servers_hashes_and_players_none(
         data_dir: "replays".into(),
         seed: 99,
         bots: 3,
+        spectator_delay_seconds: 0,
     };
     let config = settings.config;
     let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());
@@ -213,6 +219,7 @@ fn the_log_of_an_eight_bot_match_costs_a_spectator_little() {
             data_dir: "replays".into(),
             seed: 5,
             bots: 8,
+            spectator_delay_seconds: 0,
         };
         let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());
         let mut g = Game::new(settings, metrics, t0);
@@ -257,6 +264,7 @@ fn a_stalled_spectator_resumes_its_log_without_a_gap() {
         data_dir: "replays".into(),
         seed: 3,
         bots: 6,
+        spectator_delay_seconds: 0,
     };
     let config = settings.config;
     let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());

@@ -16,12 +16,17 @@
 //! - `leaders.rs`: the lobby's leaderboard of the match (top round scores and names).
 //! - `livelog.rs`: the spectators' input log with the draw keys and hashes (MatchLog, SPEC
 //!   §4.6), so that a browser can re-simulate the live match.
+//! - `mirror.rs`: the host's spectator delay: the lagged copy of the world that delayed
+//!   spectators watch (SPEC §4.7), and its tick ([`Game::step_mirror`]).
 
 mod fanout;
 mod leaders;
 mod livelog;
 #[cfg(test)]
 mod livelog_tests;
+mod mirror;
+#[cfg(test)]
+mod mirror_tests;
 mod players;
 #[cfg(test)]
 mod tests;
@@ -63,6 +68,9 @@ pub struct MatchSettings {
     /// House bots (kappa-sim's built-in players) that take the first slots: practice opponents,
     /// and load for benchmarks. Their inputs are recorded like anyone's.
     pub bots: u8,
+    /// How far behind the live match spectators watch it, seconds (0: live; the host's
+    /// option, at most [`crate::options::MAX_SPECTATOR_DELAY_SECONDS`]).
+    pub spectator_delay_seconds: u32,
 }
 
 /// One connected client as the match knows it.
@@ -132,6 +140,11 @@ pub struct Occupancy {
     pub spectators: u32,
     /// The match's current tick.
     pub tick: u64,
+    /// The tick spectators watch (`tick` less the spectator delay; `tick` without one): their
+    /// Pong's.
+    pub spectator_tick: u64,
+    /// Ticks until a delayed match starts for its spectators (0 once it has, or undelayed).
+    pub spectator_wait_ticks: u64,
     /// The round's best scores, best first (at most [`LEADERS`]; scores above 0 only).
     pub leaders: Arc<[Leader]>,
 }
@@ -184,8 +197,10 @@ pub struct Game {
     board: leaders::Board,
     /// Its lines as last built.
     leaders: Arc<[Leader]>,
-    /// The spectators' input log.
+    /// The spectators' input log (of the mirror's world in a delayed match).
     live_log: livelog::LiveLog,
+    /// The world delayed spectators watch (`None`: no spectator delay).
+    mirror: Option<mirror::Mirror>,
 }
 
 impl Game {
@@ -199,6 +214,9 @@ impl Game {
         let recorder = Recorder::start(&world).expect("a fresh world can be recorded");
         let interval =
             u64::from(TICKS_PER_SECOND / u32::from(settings.snapshot_rate.max(1))).max(1);
+        let delay = mirror::delay_ticks(settings.spectator_delay_seconds);
+        let mirror = (delay > 0)
+            .then(|| mirror::Mirror::new(settings.config, settings.seed, delay, interval));
         let mut game = Self {
             publisher: Publisher::new(settings.config.surface, interval),
             interval,
@@ -218,6 +236,7 @@ impl Game {
             board: leaders::Board::default(),
             leaders: Arc::from([]),
             live_log: livelog::LiveLog::new(&settings_config),
+            mirror,
         };
         game.add_bots();
         game
@@ -272,20 +291,21 @@ impl Game {
         }
         self.recorder.step(&mut self.world, &inputs);
         let events = self.world.events();
-        self.live_log
-            .note_step(tick, events, &inputs, self.world.drawn_keys());
+        let delayed = self.mirror.is_some();
+        if !delayed {
+            self.live_log
+                .note_step(tick, events, &inputs, self.world.drawn_keys());
+        }
         for e in events.iter().filter_map(wire::wire_event) {
             wire::note_results(&mut self.results, &e);
             self.pending_events.push(e);
         }
-        self.update_leaders();
         let now_tick = self.world.tick();
         let mut hashed = None;
-        // Spectators' writes put off to this tick of the interval.
-        if let Some(due) = self.deferred.get_mut((now_tick % self.interval) as usize) {
-            for o in due.drain(..) {
-                o.release();
-            }
+        if !delayed {
+            // A delayed match's board comes from the mirror (the lobby shows no live score).
+            self.update_leaders();
+            self.release_deferred(now_tick);
         }
         if now_tick.is_multiple_of(self.interval) {
             // Events go out once per snapshot interval, just before the snapshot: one message
@@ -298,6 +318,9 @@ impl Game {
             if self.roster_dirty {
                 self.roster_dirty = false;
                 before.extend(self.roster());
+                if let Some(m) = self.mirror.as_mut() {
+                    m.roster_dirty = true;
+                }
             }
             self.publisher.publish(now_tick, &self.world, &held);
             let hash = now_tick
@@ -305,14 +328,34 @@ impl Game {
                 .then(|| self.world.state_hash());
             if let Some(h) = hash {
                 hashed = Some((now_tick, h));
-                self.live_log.note_hash(now_tick, h);
+                match self.mirror.as_mut() {
+                    Some(m) => m.note_live_hash(now_tick, h),
+                    None => self.live_log.note_hash(now_tick, h),
+                }
             }
-            self.send_snapshots(hash, &before);
+            let audience = if delayed {
+                fanout::Audience::Players
+            } else {
+                fanout::Audience::All
+            };
+            self.send_snapshots(audience, hash, &before);
         }
-        if now_tick.is_multiple_of(livelog::LOG_INTERVAL_TICKS) && self.spectators > 0 {
+        if delayed {
+            self.step_mirror(&inputs);
+        } else if now_tick.is_multiple_of(livelog::LOG_INTERVAL_TICKS) && self.spectators > 0 {
             self.send_match_log();
         }
         hashed
+    }
+
+    /// Release the spectators' writes put off to this tick (`tick`, the tick they watch) of
+    /// the interval.
+    fn release_deferred(&mut self, tick: u64) {
+        if let Some(due) = self.deferred.get_mut((tick % self.interval) as usize) {
+            for o in due.drain(..) {
+                o.release();
+            }
+        }
     }
 
     /// The replay's bytes made since the last call (the header, then a frame a second): the
@@ -355,6 +398,8 @@ impl Game {
             players: u32::try_from(players).unwrap_or(u32::MAX),
             spectators: u32::try_from(self.spectators).unwrap_or(u32::MAX),
             tick: self.world.tick(),
+            spectator_tick: self.mirror.as_ref().map_or(self.world.tick(), |m| m.tick()),
+            spectator_wait_ticks: self.mirror.as_ref().map_or(0, |m| m.ticks_to_start()),
             leaders: self.leaders.clone(),
         }
     }

@@ -13,6 +13,7 @@ use kappa_proto::msg::{Role, Token};
 use kappa_sim::{Buttons, PlayerId};
 use tracing::{debug, info, warn};
 
+use super::mirror::SlotOp;
 use super::{Client, Game, Slot};
 use crate::command::{ConnId, Joined, Refusal};
 use crate::config::MAX_INPUT_LEAD_TICKS;
@@ -27,6 +28,7 @@ impl Game {
             // i < max_players ≤ 16 = MAX_PLAYERS.
             let pid = PlayerId::new(i).expect("bot slot below MAX_PLAYERS");
             if self.recorder.join(&mut self.world, pid).is_ok() {
+                self.note_slot(SlotOp::Join(pid));
                 self.slots[usize::from(i)] = Some(Slot::new(
                     random_bytes::<TOKEN_BYTES>(),
                     format!("bot {}", i + 1),
@@ -65,7 +67,7 @@ impl Game {
             phase = self.next_phase;
             self.next_phase = (self.next_phase + 1) % (SPECTATOR_BATCH as u64 * self.interval);
         }
-        let catch_up = self.results_catch_up();
+        let catch_up = self.results_catch_up(role);
         self.clients.insert(
             conn,
             Client {
@@ -141,9 +143,17 @@ impl Game {
                 text: "no free player slot".into(),
             });
         }
+        self.note_slot(SlotOp::Join(pid));
         let token = random_bytes::<TOKEN_BYTES>();
         self.slots[i] = Some(Slot::new(token, name.to_owned(), Some(conn), None));
         Ok((Some(i as u8), token))
+    }
+
+    /// A join or leave was made on the live world: the mirror, if any, makes it at its tick.
+    fn note_slot(&mut self, op: SlotOp) {
+        if let Some(m) = self.mirror.as_mut() {
+            m.note(op);
+        }
     }
 
     /// Connection `conn`'s buttons for ticks `tick − buttons.len() + 1 ..= tick`, oldest first.
@@ -218,8 +228,11 @@ impl Game {
                 self.slots[i] = None;
                 // i < 16.
                 let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
-                if let Err(e) = self.recorder.leave(&mut self.world, pid) {
-                    warn!(match_id = %self.settings.id, slot = i, error = %e, "leave failed");
+                match self.recorder.leave(&mut self.world, pid) {
+                    Ok(()) => self.note_slot(SlotOp::Leave(pid)),
+                    Err(e) => {
+                        warn!(match_id = %self.settings.id, slot = i, error = %e, "leave failed");
+                    }
                 }
                 self.roster_dirty = true;
                 info!(match_id = %self.settings.id, slot = i, "slot freed after the rejoin grace");

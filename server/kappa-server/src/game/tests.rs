@@ -37,6 +37,7 @@ fn settings(max_players: u8, bots: u8) -> MatchSettings {
         data_dir: "replays".into(),
         seed: 7,
         bots,
+        spectator_delay_seconds: 0,
     }
 }
 

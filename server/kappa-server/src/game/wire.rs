@@ -19,7 +19,7 @@ impl Game {
             role,
             slot,
             token,
-            tick: self.world.tick(),
+            tick: self.watched(role).tick(),
             snapshot_rate: self.settings.snapshot_rate,
             max_players: self.settings.max_players,
         };
@@ -34,14 +34,18 @@ impl Game {
 
     /// For a client joining now: the results of the round that ended, with the time left until
     /// the next round, when the match is in its results phase (else nothing).
-    pub(super) fn results_catch_up(&self) -> Vec<Bytes> {
-        let round = self.world.round();
+    pub(super) fn results_catch_up(&self, role: Role) -> Vec<Bytes> {
+        let world = self.watched(role);
+        let results = match (&self.mirror, role) {
+            (Some(m), Role::Spectator) => &m.results,
+            _ => &self.results,
+        };
+        let round = world.round();
         if round.phase != RoundPhase::Results {
             return Vec::new();
         }
         let left = u16::try_from(round.timer).unwrap_or(u16::MAX);
-        let events: Vec<kappa_proto::msg::Event> = self
-            .results
+        let events: Vec<kappa_proto::msg::Event> = results
             .iter()
             .map(|e| match *e {
                 kappa_proto::msg::Event::RoundEnded {
@@ -58,7 +62,16 @@ impl Game {
                 other => other,
             })
             .collect();
-        events_messages(&events, self.world.tick())
+        events_messages(&events, world.tick())
+    }
+
+    /// The world a client of `role` watches: the mirror for a delayed match's spectators, else
+    /// the live one.
+    pub(super) fn watched(&self, role: Role) -> &kappa_sim::World {
+        match (&self.mirror, role) {
+            (Some(m), Role::Spectator) => &m.world,
+            _ => &self.world,
+        }
     }
 
     /// The encoded `Roster`.
@@ -109,7 +122,7 @@ pub(super) fn note_results(
 }
 
 /// `events` in `Events` messages of at most `MAX_SERVER_MESSAGE_BYTES` each, in order.
-fn events_messages(events: &[kappa_proto::msg::Event], tick: u64) -> Vec<Bytes> {
+pub(super) fn events_messages(events: &[kappa_proto::msg::Event], tick: u64) -> Vec<Bytes> {
     match kappa_net::messages::events_messages(events, tick) {
         Ok(parts) => parts.into_iter().map(Bytes::from).collect(),
         Err(e) => {
