@@ -99,6 +99,10 @@ async function start(): Promise<void> {
       sessionStorage.setItem(tokenKey, token);
     }
     app.setView(conn.view, conn, initialView(url, app.store.value, summary.surface), true);
+    if (url.role === 'spectator') {
+      // a delayed match: the badge, and the wait until the match reaches its spectators
+      app.setSpectatorDelay(summary.spectator_delay_seconds ?? 0, summary.spectator_starts_in_seconds ?? 0);
+    }
     if (conn.liveLog !== null) {
       // a spectator: the instant replay (players get no log)
       new Rewind(app, conn.view, conn.liveLog, document.body);

@@ -25,6 +25,13 @@ export interface MatchSummary {
   readonly leaders?: readonly Leader[];
   /** The round's best score (0 while nobody has scored). */
   readonly top_score?: number;
+  /**
+   * Spectators watch this many seconds late (0: live). The leaders and top score of a delayed
+   * match are the spectators' (that many seconds ago), never the live ones.
+   */
+  readonly spectator_delay_seconds?: number;
+  /** Seconds until a delayed match starts for its spectators (0 once it has). */
+  readonly spectator_starts_in_seconds?: number;
 }
 
 /** One line of a match's leaderboard in the lobby. */
@@ -44,6 +51,8 @@ export interface MatchOptions {
   readonly round_seconds?: number;
   /** PvP round score limit, points (0: none); absent: the server's default. */
   readonly score_limit?: number;
+  /** Spectators watch this many seconds late, 0..=120; absent: 0 (live). */
+  readonly spectator_delay_seconds?: number;
 }
 
 export interface HostOptions {

@@ -20,6 +20,7 @@ import { SoundEngine } from '../audio/engine';
 import { HelpOverlay, typing } from './help';
 import { EventSounds } from './event-sounds';
 import { playerStatus } from './feed';
+import { delayBadge, spectatorWaitText } from './host-form';
 import { Hud } from './hud';
 import { InputState, WATCH_KEY } from './input';
 import type { Connection } from './net';
@@ -82,6 +83,10 @@ export class App {
   private readonly hudGeo: HTMLElement;
   private readonly hudPlayers: HTMLElement;
   private readonly hudNet: HTMLElement;
+  /** A delayed match's spectator badge (`#hud-delay`, "delayed 30 s"). */
+  private readonly hudDelay: HTMLElement;
+  /** The spectator delay, s, and when (performance.now()) the match starts for spectators. */
+  private spectatorDelay: { readonly seconds: number; readonly startsAtMs: number } | null = null;
   private readonly chirality: HTMLElement;
   private readonly status: HTMLElement;
   private readonly teach: HTMLElement;
@@ -117,9 +122,11 @@ export class App {
     this.hudGeo.id = 'hud-geo';
     this.hudPlayers = el('div', 'hud-players');
     this.hudNet = el('div', 'hud-net');
+    this.hudDelay = el('div', 'hud-delay hidden');
+    this.hudDelay.id = 'hud-delay';
     this.chirality = el('div', 'chirality hidden', '⟲ mirrored: your ship crossed the rim and came back reflected');
     this.chirality.id = 'chirality';
-    this.hud.append(this.hudGeo, this.hudNet, this.hudPlayers, this.chirality);
+    this.hud.append(this.hudGeo, this.hudNet, this.hudDelay, this.hudPlayers, this.chirality);
     this.status = el('div', 'status hidden');
     this.status.id = 'status';
     this.teach = el('div', 'teach hidden');
@@ -164,6 +171,12 @@ export class App {
       this.showStatus(null);
       return;
     }
+    const d = this.spectatorDelay;
+    if (d !== null && !this.wasLive && state === 'live') {
+      // welcomed, and the delayed match has not reached its spectators yet
+      this.showStatus(spectatorWaitText(d.seconds, (d.startsAtMs - performance.now()) / 1000));
+      return;
+    }
     const why = c !== undefined && c.problem !== null ? ` (${c.problem.text || c.problem.name})` : '';
     const attempt = c !== undefined && c.attempt > 0 ? `, attempt ${c.attempt}` : '';
     if (state === 'closed') {
@@ -198,6 +211,16 @@ export class App {
   showStatus(text: string | null): void {
     this.status.textContent = text ?? '';
     this.status.classList.toggle('hidden', text === null);
+  }
+
+  /**
+   * This spectator watches a match `seconds` late, which starts for it in `startsInSeconds`
+   * (the lobby's figures): the HUD badge, and the wait on the status line until then.
+   */
+  setSpectatorDelay(seconds: number, startsInSeconds: number): void {
+    this.spectatorDelay = seconds > 0 ? { seconds, startsAtMs: performance.now() + startsInSeconds * 1000 } : null;
+    this.hudDelay.textContent = delayBadge(seconds);
+    this.hudDelay.classList.toggle('hidden', seconds <= 0);
   }
 
   /** Show a match (live or demo). */

@@ -1,6 +1,18 @@
 import { afterEach, describe, expect, it, vi } from 'vitest';
 import { quickPlay } from './api';
-import { type HostForm, hostRequest, privateShareText, quickPlaySurface, roundLimitsText, shareLink } from './host-form';
+import {
+  type HostForm,
+  SPECTATOR_DELAY_CHOICES,
+  delayBadge,
+  delayChoiceText,
+  hostRequest,
+  privateShareText,
+  quickPlaySurface,
+  roundLimitsText,
+  shareLink,
+  spectatorDelayText,
+  spectatorWaitText,
+} from './host-form';
 
 const form: HostForm = {
   surface: 'genus2',
@@ -50,6 +62,29 @@ describe('the host form', () => {
     expect(roundLimitsText({ round_seconds: 90, score_limit: 0 })).toBe(' (90 s, no score limit)');
     expect(roundLimitsText({ round_seconds: 0, score_limit: 1500 })).toBe(' (no time limit, to 1500)');
     expect(roundLimitsText({})).toBe('');
+  });
+});
+
+describe("the host's spectator delay", () => {
+  it('is sent when chosen, clamped to 120 s, and left out when none', () => {
+    expect(SPECTATOR_DELAY_CHOICES).toEqual([0, 10, 30, 60, 120]);
+    expect(hostRequest({ ...form, spectatorDelaySeconds: 0 }).options).not.toHaveProperty('spectator_delay_seconds');
+    expect(hostRequest({ ...form, pvp: true, spectatorDelaySeconds: 30 }).options.spectator_delay_seconds).toBe(30);
+    expect(hostRequest({ ...form, spectatorDelaySeconds: 10 }).options.spectator_delay_seconds).toBe(10);
+    expect(hostRequest({ ...form, spectatorDelaySeconds: 500 }).options.spectator_delay_seconds).toBe(120);
+    expect(hostRequest({ ...form, spectatorDelaySeconds: Number.NaN }).options).not.toHaveProperty('spectator_delay_seconds');
+  });
+
+  it('reads in the form, the lobby row and the HUD', () => {
+    expect(delayChoiceText(0)).toBe('spectators watch live');
+    expect(delayChoiceText(60)).toBe('spectators 60 s behind');
+    expect(spectatorDelayText({ spectator_delay_seconds: 30 })).toBe(' · spectators 30 s behind');
+    expect(spectatorDelayText({ spectator_delay_seconds: 0 })).toBe('');
+    expect(spectatorDelayText({})).toBe('');
+    expect(delayBadge(30)).toBe('delayed 30 s');
+    expect(delayBadge(0)).toBe('');
+    expect(spectatorWaitText(30, 12.2)).toBe('Spectators watch 30 s behind: the match starts in 13 s…');
+    expect(spectatorWaitText(30, -1)).toBe('Spectators watch 30 s behind: starting…');
   });
 });
 

@@ -1,7 +1,9 @@
 /**
  * The lobby's forms as pure functions: the host form's values → a `POST /api/matches` body
- * (clamped to what the server accepts), the quick-play surface choice, and the share text of a
- * private match. No DOM here (lobby.ts reads the inputs and calls these).
+ * (clamped to what the server accepts), the quick-play surface choice, the share text of a
+ * private match, and the words of the host's spectator delay (the lobby row's, the spectator's
+ * HUD badge and its wait before a delayed match starts). No DOM here (lobby.ts reads the inputs
+ * and calls these).
  */
 
 import { isSurfaceName, type SurfaceName } from '../geom/surface';
@@ -14,6 +16,10 @@ export const MAX_SCORE_LIMIT = 1_000_000;
 /** The form's initial round limits: the simulation's defaults (3 min, ten kills). */
 export const DEFAULT_ROUND_MINUTES = 3;
 export const DEFAULT_SCORE_LIMIT = 5000;
+/** The longest spectator delay the server accepts, s (server `MAX_SPECTATOR_DELAY_SECONDS`). */
+export const MAX_SPECTATOR_DELAY_SECONDS = 120;
+/** The host form's spectator delay choices, s (0: none). */
+export const SPECTATOR_DELAY_CHOICES: readonly number[] = [0, 10, 30, 60, 120];
 
 /** What the host form holds, as the inputs give it (numbers may be NaN). */
 export interface HostForm {
@@ -28,6 +34,8 @@ export interface HostForm {
   readonly roundMinutes: number;
   /** PvP round score limit (0: none). */
   readonly scoreLimit: number;
+  /** Spectators watch this many seconds late (0: live); absent: 0. */
+  readonly spectatorDelaySeconds?: number;
 }
 
 function clampInt(x: number, lo: number, hi: number, fallback: number): number {
@@ -46,13 +54,15 @@ export function hostRequest(form: HostForm): HostOptions {
     rocks: form.rocks,
     private: form.private,
   };
+  const delay = clampInt(form.spectatorDelaySeconds ?? 0, 0, MAX_SPECTATOR_DELAY_SECONDS, 0);
+  const withDelay = delay > 0 ? { ...base, spectator_delay_seconds: delay } : base;
   const options = form.pvp
     ? {
-        ...base,
+        ...withDelay,
         round_seconds: clampInt(form.roundMinutes * 60, 0, MAX_ROUND_SECONDS, DEFAULT_ROUND_MINUTES * 60),
         score_limit: clampInt(form.scoreLimit, 0, MAX_SCORE_LIMIT, DEFAULT_SCORE_LIMIT),
       }
-    : base;
+    : withDelay;
   return { surface: form.surface, max_players: clampInt(form.maxPlayers, 1, 16, 8), options };
 }
 
@@ -79,4 +89,26 @@ export function roundLimitsText(m: { readonly round_seconds?: number; readonly s
   const time = m.round_seconds === 0 ? 'no time limit' : m.round_seconds % 60 === 0 ? `${m.round_seconds / 60} min` : `${m.round_seconds} s`;
   const score = m.score_limit === 0 ? 'no score limit' : `to ${m.score_limit}`;
   return ` (${time}, ${score})`;
+}
+
+/** The host form's label of a spectator delay choice. */
+export function delayChoiceText(seconds: number): string {
+  return seconds === 0 ? 'spectators watch live' : `spectators ${seconds} s behind`;
+}
+
+/** The lobby row's note on a match's spectator delay (`''` when live or the server did not say). */
+export function spectatorDelayText(m: { readonly spectator_delay_seconds?: number }): string {
+  const d = m.spectator_delay_seconds ?? 0;
+  return d > 0 ? ` · spectators ${d} s behind` : '';
+}
+
+/** The spectator HUD's badge of a delayed match (`''` when live). */
+export function delayBadge(seconds: number): string {
+  return seconds > 0 ? `delayed ${seconds} s` : '';
+}
+
+/** The status line of a delayed match's spectator before the match has reached it. */
+export function spectatorWaitText(delaySeconds: number, startsInSeconds: number): string {
+  const n = Math.max(0, Math.ceil(startsInSeconds));
+  return n > 0 ? `Spectators watch ${delaySeconds} s behind: the match starts in ${n} s…` : `Spectators watch ${delaySeconds} s behind: starting…`;
 }

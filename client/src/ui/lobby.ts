@@ -1,7 +1,7 @@
 /**
  * The lobby: name entry, "Play now" (quick play), the live list of matches (polled; each row
  * with its round's leaders, leaderboard.ts), host a
- * match (public or private, PvP round limits), join by link or code. Joining navigates to the
+ * match (public or private, PvP round limits, a spectator delay), join by link or code. Joining navigates to the
  * match's shareable URL, which opens the match screen; hosting a private match first shows its
  * code and link to share. The form → request logic is pure, in host-form.ts. The recent replays
  * next to the live matches are their own section, replay-list.ts.
@@ -9,7 +9,19 @@
 
 import { SURFACE_NAMES, type SurfaceName } from '../geom/surface';
 import { type Created, type MatchSummary, getMatch, hostMatch, listMatches, quickPlay } from './api';
-import { DEFAULT_ROUND_MINUTES, DEFAULT_SCORE_LIMIT, type HostForm, hostRequest, privateShareText, quickPlaySurface, roundLimitsText, shareLink } from './host-form';
+import {
+  DEFAULT_ROUND_MINUTES,
+  DEFAULT_SCORE_LIMIT,
+  type HostForm,
+  SPECTATOR_DELAY_CHOICES,
+  delayChoiceText,
+  hostRequest,
+  privateShareText,
+  quickPlaySurface,
+  roundLimitsText,
+  shareLink,
+  spectatorDelayText,
+} from './host-form';
 import { leadersText, leadersTitle } from './leaderboard';
 import { formatUrl, parseJoinInput, type Role } from './url';
 import { el as h } from './dom';
@@ -66,6 +78,7 @@ export class Lobby {
     const roundMinutes = h('input', { id: 'host-round-minutes', type: 'number', min: '0', max: '60', value: String(DEFAULT_ROUND_MINUTES) });
     const scoreLimit = h('input', { id: 'host-score-limit', type: 'number', min: '0', step: '500', value: String(DEFAULT_SCORE_LIMIT), class: 'wide' });
     const limits = h('div', { class: 'row', id: 'host-limits' }, 'PvP round ends after ', h('label', {}, roundMinutes, ' min'), ' or at ', h('label', {}, scoreLimit, ' points'), ' (0: no limit)');
+    const delay = h('select', { id: 'host-delay', 'aria-label': 'spectator delay' }, ...SPECTATOR_DELAY_CHOICES.map((d) => h('option', { value: String(d) }, delayChoiceText(d))));
     const showLimits = (): void => {
       limits.hidden = !pvp.checked;
     };
@@ -83,6 +96,7 @@ export class Lobby {
         private: priv.checked,
         roundMinutes: Number(roundMinutes.value),
         scoreLimit: Number(scoreLimit.value),
+        spectatorDelaySeconds: Number(delay.value),
       });
     });
     this.share = h('div', { id: 'host-share', class: 'share' });
@@ -117,6 +131,7 @@ export class Lobby {
         h('div', { class: 'row' }, surface),
         h('div', { class: 'row' }, h('label', {}, 'players ', maxPlayers), h('label', {}, 'lives ', lives), h('label', {}, pvp, ' PvP'), h('label', {}, ff, ' friendly fire'), h('label', {}, rocks, ' rocks'), h('label', {}, priv, ' private (unlisted)')),
         limits,
+        h('div', { class: 'row' }, delay, h('span', { class: 'hint' }, 'so that spectators cannot help a player')),
         h('div', { class: 'row' }, host),
         this.share,
       ),
@@ -164,7 +179,7 @@ export class Lobby {
           { class: 'match', 'data-id': m.id },
           h('span', { class: 'surface' }, m.surface),
           h('span', { class: 'code' }, m.code),
-          h('span', {}, `${m.players}/${m.max_players} players · ${m.spectators} watching · ${m.age_seconds}s${m.pvp ? ` · PvP${roundLimitsText(m)}` : ''}`),
+          h('span', {}, `${m.players}/${m.max_players} players · ${m.spectators} watching · ${m.age_seconds}s${m.pvp ? ` · PvP${roundLimitsText(m)}` : ''}${spectatorDelayText(m)}`),
           h('span', { class: 'leaders', title: leadersTitle(m.leaders), 'aria-label': leadersTitle(m.leaders) }, leadersText(m.leaders)),
           join,
           watch,
