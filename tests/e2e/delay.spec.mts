@@ -38,7 +38,7 @@ async function displayTick(page: Page): Promise<number> {
   return page.evaluate(() => (window as unknown as { __kappa: { displayTick: number } }).__kappa.displayTick);
 }
 
-test('a match hosted with a 10-s spectator delay: the spectator watches it 600 ticks late', async () => {
+test('a match hosted with a 10-s spectator delay: the spectator watches it 600 ticks late', async (t) => {
   // --- host from the lobby: PvP, spectators 10 s behind
   const alice = await newPage(browser, errors, 'alice');
   await alice.goto(`${server.base}/`);
@@ -74,6 +74,7 @@ test('a match hosted with a 10-s spectator delay: the spectator watches it 600 t
   await eve.waitForTimeout(1000);
   const [a, e] = await Promise.all([displayTick(alice), displayTick(eve)]);
   const behind = a - e;
+  t.diagnostic(`display ticks: player ${a}, spectator ${e}: ${behind} behind`);
   assert.ok(behind >= 570 && behind <= 720, `the spectator is ≈ 600 ticks behind: player ${a}, spectator ${e} (${behind})`);
   assert.equal(await eve.textContent('#hud-delay'), 'delayed 10 s');
   await eve.screenshot({ path: artifact('e2e-delay-watching.png') });

@@ -7,8 +7,9 @@
 //! ```text
 //! cargo bench -p kappa-server --bench delay
 //! ```
-//! Method: each sample builds a fresh match (same seed) and steps it 700 ticks untimed (past the
-//! delay, so the mirror steps too), then times `iters` consecutive ticks.
+//! Method: a sample of `iters` ticks is made of runs of at most [`WINDOW`] consecutive ticks,
+//! each of a fresh match (same seed) first stepped [`WARM_TICKS`] untimed (past the delay, so
+//! the mirror steps too): both variants time the same stretch of the same match.
 
 use std::time::{Duration, Instant};
 
@@ -18,8 +19,10 @@ use kappa_server::game::{Game, MatchSettings};
 use kappa_server::metrics::Metrics;
 use kappa_sim::MatchConfig;
 
-/// Untimed ticks before a sample: past the 10-s delay (600 ticks).
+/// Untimed ticks before a run: past the 10-s delay (600 ticks).
 const WARM_TICKS: u64 = 700;
+/// Timed ticks of one run (ticks 700..1300 of the match).
+const WINDOW: u64 = 600;
 
 fn game(delay_seconds: u32) -> Game {
     let settings = MatchSettings {
@@ -42,15 +45,22 @@ fn game(delay_seconds: u32) -> Game {
     g
 }
 
-/// `iters` ticks of a fresh warmed match with `delay_seconds`.
+/// `iters` ticks with `delay_seconds`, in runs of at most [`WINDOW`] of fresh warmed matches.
 fn timed(delay_seconds: u32, iters: u64) -> Duration {
-    let mut g = game(delay_seconds);
-    let now = Instant::now();
-    let t0 = Instant::now();
-    for _ in 0..iters {
-        std::hint::black_box(g.step(now));
+    let mut total = Duration::ZERO;
+    let mut left = iters;
+    while left > 0 {
+        let run = left.min(WINDOW);
+        left -= run;
+        let mut g = game(delay_seconds);
+        let now = Instant::now();
+        let t0 = Instant::now();
+        for _ in 0..run {
+            std::hint::black_box(g.step(now));
+        }
+        total += t0.elapsed();
     }
-    t0.elapsed()
+    total
 }
 
 fn main() {
