@@ -145,6 +145,8 @@ pub struct Client {
     pub ended: Option<Ended>,
     pub input_ack: u32,
     pub events: usize,
+    /// The `tick` of each Pong received.
+    pub pongs: Vec<u32>,
 }
 
 pub async fn raw(addr: SocketAddr, path: &str) -> Ws {
@@ -228,6 +230,7 @@ impl Client {
                 ended: None,
                 input_ack: 0,
                 events: 0,
+                pongs: Vec::new(),
             }),
             ServerMsg::Error { code, text } => Err(Ended::Error(code, text.to_owned())),
             other => panic!("unexpected first message {other:?}"),
@@ -291,6 +294,7 @@ impl Client {
             }
             ServerMsg::Kick { code, text } => self.ended = Some(Ended::Kick(code, text.to_owned())),
             ServerMsg::Events { .. } => self.events += 1,
+            ServerMsg::Pong { tick, .. } => self.pongs.push(tick),
             _ => {}
         }
     }
