@@ -2,7 +2,8 @@
 //! a MatchLog of the mirror's ticks only (never past the live tick less the delay), the
 //! mirror's hashes equal the live world's through bots, joins, leaves and ended rounds, a late
 //! spectator gets the mirror's keyframe and its log from tick 0, the lobby's board and the
-//! spectators' Pong tick come from the mirror, and a match without a delay has no mirror.
+//! spectators' Pong tick come from the mirror, and a match without a delay has no mirror; a
+//! property test drives random delays, seeds, bots, joins, leaves and buttons.
 
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
@@ -298,4 +299,68 @@ fn a_mirror_hash_unlike_the_live_one_is_a_mismatch() {
     m.note_live_hash(120, 0xdef);
     assert!(m.check_hash(60, 0xabc));
     assert!(!m.check_hash(120, 0x123));
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 6, ..Default::default() })]
+
+    /// Any delay, bots, and players joining, pressing buttons and leaving (slots freed after the
+    /// grace, which the instants passed in run through 3× faster than the ticks) in a PvP match of
+    /// 10-s rounds: the mirror's hash at each of its hashed ticks is the live one.
+    #[test]
+    fn the_mirror_follows_any_joins_leaves_and_buttons(
+        delay in 1u32..=3,
+        bots in 0u8..=3,
+        seed in 0u64..1000,
+        plan in proptest::collection::vec((0u64..1200, 0u8..3, 0u8..16), 1..12),
+    ) {
+        let t0 = Instant::now();
+        let config = MatchConfig {
+            pvp: true,
+            lives: 2,
+            round_ticks: 600,
+            ..MatchConfig::new(SurfaceKind::Torus)
+        };
+        let mut s = settings(config, bots, delay);
+        s.seed = seed;
+        let metrics = Metrics::register(&mut prometheus_client::registry::Registry::default());
+        let mut g = Game::new(s, metrics.clone(), t0);
+        let d = u64::from(delay) * 60;
+        let mut live_hashes = BTreeMap::new();
+        let mut conns: Vec<u64> = Vec::new();
+        let mut next_conn = 1;
+        for t in 0..(1200 + d) {
+            let now = t0 + Duration::from_millis(t * 50);
+            for &(at, what, b) in &plan {
+                if at != t {
+                    continue;
+                }
+                match what {
+                    0 => {
+                        if g.join(next_conn, Role::Player, "pia", None, link(Role::Player)).is_ok() {
+                            conns.push(next_conn);
+                        }
+                        next_conn += 1;
+                    }
+                    1 => {
+                        if let Some(c) = conns.pop() {
+                            g.leave(now, c);
+                        }
+                    }
+                    _ => {
+                        for &c in &conns {
+                            g.input(c, (t + 1) as u32, &[b]);
+                        }
+                    }
+                }
+            }
+            if let Some((tick, h)) = g.step(now) {
+                live_hashes.insert(tick, h);
+            }
+        }
+        let m = g.mirror.as_ref().expect("a mirror");
+        proptest::prop_assert_eq!(m.tick(), 1200);
+        proptest::prop_assert_eq!(Some(&m.world.state_hash()), live_hashes.get(&1200));
+        proptest::prop_assert_eq!(metrics.mirror_hash_mismatches.get(), 0);
+    }
 }
