@@ -252,6 +252,10 @@ async fn round_limits_reach_the_match_and_bad_options_are_400() {
             json!({"spectator_delay_seconds": 121}),
             "spectator_delay_seconds",
         ),
+        (
+            json!({"spectator_delay_seconds": -1}),
+            "spectator_delay_seconds",
+        ),
     ] {
         let (status, e) =
             post_matches(&server, json!({"surface": "torus", "options": options})).await;
