@@ -30,7 +30,11 @@ async fn a_delayed_spectator_watches_and_is_ponged_two_seconds_late() {
         s.pump(Duration::from_millis(50)).await;
     }
     s.send(ClientMsg::Ping { nonce: 7 }).await;
-    s.pump(Duration::from_millis(300)).await;
+    // Both read up to the same moment, so the player's newest table is about live.
+    for _ in 0..6 {
+        s.pump(Duration::from_millis(25)).await;
+        p.pump(Duration::from_millis(25)).await;
+    }
     let live = server
         .state
         .registry
