@@ -22,7 +22,10 @@ use crate::config::{MAX_LIVES, MAX_PLAYERS, MatchConfig};
 use crate::input::{Buttons, PlayerId};
 use crate::integrate::Integrator;
 use crate::playback::Playback;
-use crate::replay::{Action, MAX_REPLAY_TICKS, Record, Replay};
+use crate::replay::{
+    Action, FLAG_FRIENDLY_FIRE, FLAG_PVP, FLAG_WAVES, MAX_REPLAY_TICKS, OP_BUTTONS, OP_JOIN,
+    OP_LEAVE, Record, Replay,
+};
 use crate::rng::{KeyId, KeyKind, NeedsKey, RevealedKey};
 use crate::world::{ConfigError, World};
 
@@ -33,12 +36,6 @@ pub const VERSION: u16 = 1;
 /// Magic, version, config (12 bytes) and `to`.
 const HEADER_BYTES: usize = 8 + 2 + 12 + 4;
 
-const FLAG_PVP: u8 = 1;
-const FLAG_FRIENDLY_FIRE: u8 = 2;
-const FLAG_WAVES: u8 = 4;
-const OP_JOIN: u8 = 0;
-const OP_LEAVE: u8 = 1;
-const OP_BUTTONS: u8 = 2;
 /// The smallest record, key and hash entry.
 const MIN_RECORD: usize = 5;
 const KEY_BYTES: usize = 41;
@@ -384,6 +381,7 @@ impl LiveLog {
             records: self.records.clone(),
             hashes: self.hashes.clone(),
             complete: false,
+            names: Vec::new(),
         }
     }
 

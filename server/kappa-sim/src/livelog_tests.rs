@@ -118,6 +118,7 @@ fn a_replay_gives_the_log_its_spectators_would_hold() {
         }],
         hashes: Vec::new(),
         complete: false,
+        names: Vec::new(),
     };
     replay.rehash().expect("a valid config");
     let log = LiveLog::of_replay(&replay).expect("a valid config");

@@ -5,7 +5,7 @@
 use kappa_geom::SurfaceKind;
 use kappa_sim::replay::{
     Action, CHECKSUM_BYTES, FORMAT_VERSION, FRAME_CHECK, FRAME_END, Field, HEADER_BYTES,
-    Inconsistency, MAGIC, Record, parse, parse_prefix,
+    Inconsistency, MAGIC, PlayerName, Record, parse, parse_prefix,
 };
 use kappa_sim::{Buttons, MatchConfig, PlayerId, Replay, ReplayError};
 use proptest::prelude::*;
@@ -39,6 +39,16 @@ fn sample() -> Replay {
         ],
         hashes: vec![(60, 1), (1000, 2), (1060, 3), (5000, 4), (6000, 5)],
         complete: true,
+        names: vec![name(0, 1, 0, "Ann"), name(0, 2, 7, "Bob")],
+    }
+}
+
+fn name(tick: u64, at: usize, player: u8, name: &str) -> PlayerName {
+    PlayerName {
+        tick,
+        at,
+        player: pid(player),
+        name: name.into(),
     }
 }
 
@@ -66,13 +76,16 @@ fn round_trip_and_layout() {
     let bytes = r.to_bytes();
     assert_eq!(&bytes[..8], &MAGIC);
     assert_eq!(u16::from_le_bytes([bytes[8], bytes[9]]), FORMAT_VERSION);
-    // The first frame: length, kind, tick 60 (1 byte), hash, 3 records (2+2+3 bytes).
+    // The first frame: length, kind, tick 60 (1 byte), hash, 5 records (a join and its name
+    // twice, a buttons change: 2+6+2+6+3 bytes).
     let first = u32::from_le_bytes(bytes[HEADER_BYTES..HEADER_BYTES + 4].try_into().unwrap());
-    assert_eq!(first, 1 + 1 + 8 + 1 + 7);
+    assert_eq!(first, 1 + 1 + 8 + 1 + 19);
+    let names_at = HEADER_BYTES + 4 + 1 + 1 + 8 + 1;
+    assert_eq!(&bytes[names_at..names_at + 8], b"\x00\x00\x00\xc0\x03Ann");
     assert_eq!(bytes[HEADER_BYTES + 4], FRAME_CHECK);
     assert_eq!(parse(&bytes), Ok(r.clone()));
     // The frames: 5, each length + checksum + kind + hash + count + tick.
-    let records = 2 + 2 + 3 + 4 + 3 + 4 + 3;
+    let records = 2 + 6 + 2 + 6 + 3 + 4 + 3 + 4 + 3;
     let ticks = 1 + 2 + 2 + 2 + 2;
     assert_eq!(
         bytes.len(),
@@ -94,14 +107,14 @@ fn typed_errors() {
     assert_eq!(parse(b""), Err(ReplayError::Truncated { offset: 0 }));
     assert_eq!(parse(b"PK\x03\x04zipfile"), Err(ReplayError::NotAReplay));
     assert_eq!(parse(b"{\"json\": true}"), Err(ReplayError::NotAReplay));
-    for v in [2u16, 4] {
+    for v in [2u16, 5] {
         let mut other = bytes.clone();
         other[8..10].copy_from_slice(&v.to_le_bytes());
         assert_eq!(parse(&other), Err(ReplayError::UnsupportedVersion(v)));
     }
     let msg = ReplayError::UnsupportedVersion(2).to_string();
     assert!(
-        msg.contains("version 2") && msg.contains("reads version 3"),
+        msg.contains("version 2") && msg.contains("reads versions 3–4"),
         "{msg}"
     );
     let mut bad_surface = bytes.clone();
@@ -261,6 +274,7 @@ fn every_truncation_is_a_prefix() {
         assert!(covered <= n && covered >= HEADER_BYTES);
         assert!(full.hashes.starts_with(&r.hashes), "prefix {n}");
         assert!(full.records.starts_with(&r.records), "prefix {n}");
+        assert!(full.names.starts_with(&r.names), "prefix {n}");
         assert_eq!(r.ticks, r.hashes.last().map_or(0, |h| h.0));
         assert_eq!(r.to_bytes(), &bytes[..covered], "prefix {n}");
     }
@@ -379,17 +393,23 @@ proptest! {
     fn valid_replays_round_trip(
         seed in any::<u64>(),
         ops in proptest::collection::vec((0u64..300, 0u8..16, 0u8..16), 0..64),
+        named in proptest::collection::vec(".{1,12}", 0..64),
         every in 1u64..400,
         complete in any::<bool>(),
     ) {
         let mut present = [false; 16];
         let mut tick = 0;
         let mut records = Vec::new();
-        for (dt, p, b) in ops {
+        let mut names = Vec::new();
+        for (i, (dt, p, b)) in ops.into_iter().enumerate() {
             tick += dt;
             let player = pid(p);
             let action = if !present[usize::from(p)] {
                 present[usize::from(p)] = true;
+                // A join, and its name (if the generated one is a valid name).
+                if let Some(n) = named.get(i).and_then(|n| kappa_sim::replay::clean_name(n)) {
+                    names.push(PlayerName { tick, at: records.len() + 1, player, name: n });
+                }
                 Action::Join(player)
             } else if b == 15 {
                 present[usize::from(p)] = false;
@@ -406,6 +426,7 @@ proptest! {
         } else {
             let last = hashes.last().map_or(0, |h| h.0);
             records.retain(|r| r.tick < last);
+            names.retain(|n| n.tick < last);
         }
         let r = Replay {
             config: MatchConfig::new(SurfaceKind::Torus),
@@ -414,6 +435,7 @@ proptest! {
             records,
             hashes,
             complete,
+            names,
         };
         prop_assert_eq!(parse(&r.to_bytes()), Ok(r));
     }

@@ -1,11 +1,12 @@
-//! The recorder's stream (format 3): the bytes it yields as the match runs are the file, at
+//! The recorder's stream (format 4): the bytes it yields as the match runs are the file, at
 //! every moment a valid interrupted replay; re-running any prefix reproduces every recorded
-//! state hash; a hash that differs is reported at its tick.
+//! state hash, and the prefix keeps the name of everyone who joined in it; a hash that differs
+//! is reported at its tick.
 
 use kappa_geom::SurfaceKind;
 use kappa_sim::bot::Bot;
 use kappa_sim::replay::{
-    FRAME_TICKS, HEADER_BYTES, PlayError, Recorder, Replay, parse, parse_prefix,
+    Action, FRAME_TICKS, HEADER_BYTES, PlayError, Recorder, Replay, parse, parse_prefix,
 };
 use kappa_sim::{Input, MatchConfig, PlayerId, World};
 use proptest::prelude::*;
@@ -25,7 +26,8 @@ fn streamed(
     let mut players = Vec::new();
     for p in 0..bots {
         let id = PlayerId::new(p).expect("< 16");
-        rec.join(&mut world, id).expect("free");
+        rec.join_named(&mut world, id, &format!("bot {p}"))
+            .expect("free");
         players.push(Bot::new(id));
     }
     let p0 = PlayerId::new(0).expect("0");
@@ -36,7 +38,8 @@ fn streamed(
             rec.leave(&mut world, p0).expect("present");
         }
         if t == ticks / 2 + 7 {
-            rec.join(&mut world, p0).expect("free again");
+            rec.join_named(&mut world, p0, "Zoë returns")
+                .expect("free again");
         }
         inputs.clear();
         for b in &mut players {
@@ -138,7 +141,7 @@ proptest! {
         ticks in 0u64..300,
         cut in any::<usize>(),
     ) {
-        let (file, live, _, _) = streamed(kind, seed, bots, ticks);
+        let (file, live, _, full) = streamed(kind, seed, bots, ticks);
         let n = HEADER_BYTES + cut % (file.len() - HEADER_BYTES + 1);
         let (r, covered) = parse_prefix(&file[..n]).expect("a cut after the header parses");
         prop_assert!(covered <= n);
@@ -147,6 +150,18 @@ proptest! {
             prop_assert!(live.starts_with(&r.hashes));
         }
         prop_assert_eq!(&file[..covered], &r.to_bytes()[..]);
+        // Every join in the kept frames kept its name.
+        prop_assert!(full.names.starts_with(&r.names));
+        let joins = r.records.iter().filter(|x| matches!(x.action, Action::Join(_))).count();
+        prop_assert_eq!(r.names.len(), joins);
+        for (p, name) in r.roster() {
+            let want = if p.get() == 0 && r.ticks > ticks / 2 + 7 {
+                "Zoë returns".to_owned()
+            } else {
+                format!("bot {}", p.get())
+            };
+            prop_assert_eq!(name, Some(want.as_str()));
+        }
         let w = r.play().map_err(|e| TestCaseError::fail(e.to_string()))?;
         prop_assert_eq!(w.tick(), r.ticks);
     }

@@ -1,5 +1,6 @@
 //! `kappa-sim`: run a bot match (optionally recording it) or re-run a replay; both print a
-//! summary (the field, the rounds ended so far, each player's round stats) and
+//! summary (the field, the rounds ended so far, each player's round stats and recorded name:
+//! `bot N` for a run's bots, none for a version 3 file) and
 //! `hash <hex>` (the final [`World::state_hash`]) as their last line. `replay` checks every
 //! state hash the file recorded and fails at the first tick that differs; it re-runs an
 //! interrupted file (a crash's) up to its last complete frame and says so on stderr.
@@ -75,7 +76,7 @@ enum Command {
     },
 }
 
-fn summary(world: &World) {
+fn summary(world: &World, replay: &Replay) {
     let (ships, rocks, bullets) = world.counts();
     println!(
         "surface {} tick {} wave {} ships {ships} rocks {rocks} bullets {bullets}",
@@ -95,8 +96,12 @@ fn summary(world: &World) {
     );
     for p in world.players() {
         let s = p.stats;
+        // Debug quoting: a name is printed escaped, on its line.
+        let name = replay
+            .name_at(p.id, world.tick())
+            .map_or_else(String::new, |n| format!(" name {n:?}"));
         println!(
-            "{} score {} lives {} kills {} deaths {} shots {} hits {} rocks {}/{}/{} alive {} crossings {} mirrored {}",
+            "{} score {} lives {} kills {} deaths {} shots {} hits {} rocks {}/{}/{} alive {} crossings {} mirrored {}{name}",
             p.id,
             p.score,
             p.lives,
@@ -151,7 +156,7 @@ fn main() -> ExitCode {
             for i in 0..bots {
                 let id = PlayerId::new(i).expect("clap limits --bots to MAX_PLAYERS");
                 // Slots 0..bots of a fresh world are free.
-                rec.join(&mut world, id)
+                rec.join_named(&mut world, id, &format!("bot {}", i + 1))
                     .expect("slot is free in a fresh world");
                 players.push(Bot::new(id));
             }
@@ -163,13 +168,14 @@ fn main() -> ExitCode {
                 }
                 rec.step(&mut world, &inputs);
             }
+            let replay = rec.finish(&world);
             if let Some(path) = record
-                && let Err(e) = std::fs::write(&path, rec.finish(&world).to_bytes())
+                && let Err(e) = std::fs::write(&path, replay.to_bytes())
             {
                 eprintln!("kappa-sim: cannot write {}: {e}", path.display());
                 return ExitCode::FAILURE;
             }
-            summary(&world);
+            summary(&world, &replay);
             ExitCode::SUCCESS
         }
         Command::Replay { file } => {
@@ -201,7 +207,7 @@ fn main() -> ExitCode {
                         replay.ticks,
                         replay.hashes.len()
                     );
-                    summary(&world);
+                    summary(&world, &replay);
                     ExitCode::SUCCESS
                 }
                 Err(e) => {

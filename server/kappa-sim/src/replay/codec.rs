@@ -1,28 +1,39 @@
-//! The byte format of `REPLAY.md` (version 3): the header, the frames (check and end) and the
-//! records in them. [`FrameWriter`] encodes (for [`super::Recorder`]'s stream and
-//! [`super::Replay::to_bytes`] alike, so both give the same bytes); [`parse_prefix`] decodes,
-//! never panicking, stopping at a torn last frame.
+//! The byte format of `REPLAY.md` (version 4; version 3 read too): the header, the frames
+//! (check and end) and the records in them (inputs and names). [`FrameWriter`] encodes (for
+//! [`super::Recorder`]'s stream and [`super::Replay::to_bytes`] alike, so both give the same
+//! bytes); [`parse_prefix`] decodes, never panicking, stopping at a torn last frame. The flag
+//! and op codes are shared with the live log (`crate::livelog`).
 
 use kappa_geom::SurfaceKind;
 use xxhash_rust::xxh3::xxh3_64;
 
 use super::error::{Field, Inconsistency, ReplayError};
+use super::names::valid_name;
 use super::{
     Action, CHECKSUM_BYTES, FORMAT_VERSION, FRAME_CHECK, FRAME_END, HEADER_BYTES, MAGIC,
-    MAX_FRAME_BYTES, MAX_REPLAY_TICKS, Record, Replay,
+    MAX_FRAME_BYTES, MAX_NAME_BYTES, MAX_REPLAY_TICKS, OLDEST_READ_VERSION, PlayerName, Record,
+    Replay,
 };
 use crate::bytes::Reader;
 use crate::config::{MAX_LIVES, MAX_PLAYERS, MatchConfig};
 use crate::input::{Buttons, PlayerId};
 use crate::integrate::Integrator;
 
-const FLAG_PVP: u8 = 1;
-const FLAG_FRIENDLY_FIRE: u8 = 2;
-const FLAG_WAVES: u8 = 4;
+/// Header flag: PvP (here and in the live log's header).
+pub(crate) const FLAG_PVP: u8 = 1;
+/// Header flag: friendly fire.
+pub(crate) const FLAG_FRIENDLY_FIRE: u8 = 2;
+/// Header flag: waves.
+pub(crate) const FLAG_WAVES: u8 = 4;
 
-const OP_JOIN: u8 = 0;
-const OP_LEAVE: u8 = 1;
-const OP_BUTTONS: u8 = 2;
+/// Record kind (an op byte's bits 6–7): a join (here and in the live log).
+pub(crate) const OP_JOIN: u8 = 0;
+/// Record kind: a leave.
+pub(crate) const OP_LEAVE: u8 = 1;
+/// Record kind: a buttons change.
+pub(crate) const OP_BUTTONS: u8 = 2;
+/// Record kind: a display name (version 4; the replay only).
+const OP_NAME: u8 = 3;
 
 /// The smallest record: one tick-delta byte and one op byte.
 const MIN_RECORD_BYTES: usize = 2;
@@ -101,7 +112,10 @@ pub(super) struct FrameWriter {
 }
 
 impl FrameWriter {
-    /// Append one frame of `kind` (check or end) at `tick` with `hash` and `records`.
+    /// Append one frame of `kind` (check or end) at `tick` with `hash`, the input records
+    /// `records` (whose first is number `first` of the replay) and the name records `names`
+    /// (each before the input record its `at` says; the ones at or after the end: last).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn frame(
         &mut self,
         out: &mut Vec<u8>,
@@ -109,16 +123,21 @@ impl FrameWriter {
         tick: u64,
         hash: u64,
         records: &[Record],
+        first: usize,
+        names: &[PlayerName],
     ) {
         let start = out.len();
         out.extend_from_slice(&[0; LENGTH_BYTES]);
         out.push(kind);
         put_varint(out, tick);
         out.extend_from_slice(&hash.to_le_bytes());
-        put_varint(out, records.len() as u64);
-        for rec in records {
-            put_varint(out, rec.tick.saturating_sub(self.last_record_tick));
-            self.last_record_tick = rec.tick;
+        put_varint(out, (records.len() + names.len()) as u64);
+        let mut names = names.iter().peekable();
+        for (i, rec) in records.iter().enumerate() {
+            while let Some(n) = names.next_if(|n| n.at <= first + i) {
+                self.name(out, n);
+            }
+            self.delta(out, rec.tick);
             match rec.action {
                 Action::Join(p) => out.push(OP_JOIN << 6 | p.get()),
                 Action::Leave(p) => out.push(OP_LEAVE << 6 | p.get()),
@@ -128,12 +147,30 @@ impl FrameWriter {
                 }
             }
         }
+        for n in names {
+            self.name(out, n);
+        }
         // A frame is a few kB at most (one second of at most 16 players); a hand-built replay
         // with a longer one is refused by the reader as a bad frame length.
         let len = u32::try_from(out.len() - start - LENGTH_BYTES).unwrap_or(u32::MAX);
         out[start..start + LENGTH_BYTES].copy_from_slice(&len.to_le_bytes());
         let sum = xxh3_64(&out[start..]);
         out.extend_from_slice(&sum.to_le_bytes());
+    }
+
+    fn delta(&mut self, out: &mut Vec<u8>, tick: u64) {
+        put_varint(out, tick.saturating_sub(self.last_record_tick));
+        self.last_record_tick = tick;
+    }
+
+    /// A name record: the delta, the op, the length byte and the UTF-8 bytes (a hand-built
+    /// name over [`MAX_NAME_BYTES`] is cut to it, at a byte: the reader then refuses it).
+    fn name(&mut self, out: &mut Vec<u8>, n: &PlayerName) {
+        self.delta(out, n.tick);
+        out.push(OP_NAME << 6 | n.player.get());
+        let bytes = &n.name.as_bytes()[..n.name.len().min(MAX_NAME_BYTES)];
+        out.push(bytes.len() as u8);
+        out.extend_from_slice(bytes);
     }
 }
 
@@ -147,17 +184,21 @@ pub(super) fn encode(replay: &Replay) -> Vec<u8> {
         (false, _) => (&replay.hashes[..], None),
     };
     let mut w = FrameWriter::default();
-    let mut next = 0;
+    let (mut next, mut next_name) = (0, 0);
     for &(tick, hash) in checks {
         let n = replay.records[next..].partition_point(|r| r.tick < tick);
+        let m = replay.names[next_name..].partition_point(|r| r.tick < tick);
         w.frame(
             &mut out,
             FRAME_CHECK,
             tick,
             hash,
             &replay.records[next..next + n],
+            next,
+            &replay.names[next_name..next_name + m],
         );
         next += n;
+        next_name += m;
     }
     if let Some(hash) = end {
         w.frame(
@@ -166,6 +207,8 @@ pub(super) fn encode(replay: &Replay) -> Vec<u8> {
             replay.ticks,
             hash,
             &replay.records[next..],
+            next,
+            &replay.names[next_name..],
         );
     }
     out
@@ -173,7 +216,12 @@ pub(super) fn encode(replay: &Replay) -> Vec<u8> {
 
 /// What [`parse_frames`] carries from frame to frame.
 struct Frames {
+    /// The file's format version (3 has no name records).
+    version: u16,
     records: Vec<Record>,
+    names: Vec<PlayerName>,
+    /// Records of every kind so far (what errors count).
+    count: usize,
     hashes: Vec<(u64, u64)>,
     present: [bool; MAX_PLAYERS as usize],
     /// The last record's tick (record ticks are deltas from it).
@@ -197,7 +245,7 @@ pub fn parse_prefix(data: &[u8]) -> Result<(Replay, usize), ReplayError> {
     let mut r = Reader { data, pos: 0 };
     r.bytes(MAGIC.len())?;
     let version = r.u16()?;
-    if version != FORMAT_VERSION {
+    if !(OLDEST_READ_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(ReplayError::UnsupportedVersion(version));
     }
     let (config, seed) = header_fields(&mut r)?;
@@ -211,7 +259,10 @@ pub fn parse_prefix(data: &[u8]) -> Result<(Replay, usize), ReplayError> {
         });
     }
     let mut st = Frames {
+        version,
         records: Vec::new(),
+        names: Vec::new(),
+        count: 0,
         hashes: Vec::new(),
         present: [false; MAX_PLAYERS as usize],
         record_tick: 0,
@@ -289,6 +340,7 @@ pub fn parse_prefix(data: &[u8]) -> Result<(Replay, usize), ReplayError> {
             records: st.records,
             hashes: st.hashes,
             complete: st.complete,
+            names: st.names,
         },
         covered,
     ))
@@ -340,7 +392,7 @@ fn parse_frame(r: &mut Reader<'_>, start: usize, st: &mut Frames) -> Result<(), 
     if tick > MAX_REPLAY_TICKS {
         return Err(bad(at, Field::Ticks));
     }
-    let first = st.records.len();
+    let first = st.count;
     let in_order = if kind == FRAME_CHECK {
         tick > st.frame_tick
     } else {
@@ -356,8 +408,10 @@ fn parse_frame(r: &mut Reader<'_>, start: usize, st: &mut Frames) -> Result<(), 
     let hash = r.u64()?;
     let at = r.pos;
     let count = r.varint()?;
-    // At most a join, a leave and a buttons change per player and tick of the span.
-    let most = (tick - st.frame_tick + 1) * 3 * u64::from(MAX_PLAYERS);
+    // At most a join, a leave and a buttons change per player and tick of the span (and, from
+    // version 4, a name).
+    let kinds = if st.version >= 4 { 4 } else { 3 };
+    let most = (tick - st.frame_tick + 1) * kinds * u64::from(MAX_PLAYERS);
     if count > most {
         return Err(bad(at, Field::RecordCount));
     }
@@ -367,6 +421,7 @@ fn parse_frame(r: &mut Reader<'_>, start: usize, st: &mut Frames) -> Result<(), 
         .filter(|&c| c <= r.remaining() / MIN_RECORD_BYTES)
         .ok_or(ReplayError::Truncated { offset: at })?;
     st.records.reserve(count);
+    st.count += count;
     // Records of a check frame apply before the steps of its span, so they precede its tick;
     // an end frame also holds those after the last step (its tick).
     let last = if kind == FRAME_CHECK { tick - 1 } else { tick };
@@ -410,6 +465,24 @@ fn parse_frame(r: &mut Reader<'_>, start: usize, st: &mut Frames) -> Result<(), 
                     return Err(inconsistent(Inconsistency::AbsentPlayer));
                 }
                 Action::Buttons(player, b)
+            }
+            OP_NAME if st.version >= 4 => {
+                let at = r.pos;
+                let len = usize::from(r.u8()?);
+                let name = core::str::from_utf8(r.bytes(len)?)
+                    .ok()
+                    .filter(|n| valid_name(n))
+                    .ok_or(bad(at, Field::Name))?;
+                if !*here {
+                    return Err(inconsistent(Inconsistency::AbsentPlayer));
+                }
+                st.names.push(PlayerName {
+                    tick: t,
+                    at: st.records.len(),
+                    player,
+                    name: name.to_owned(),
+                });
+                continue;
             }
             _ => return Err(bad(at, Field::Op)),
         };

@@ -3,7 +3,7 @@
 
 use core::fmt;
 
-use super::FORMAT_VERSION;
+use super::{FORMAT_VERSION, OLDEST_READ_VERSION};
 use crate::world::ConfigError;
 
 /// A header field or record part, for [`ReplayError::BadField`].
@@ -33,6 +33,9 @@ pub enum Field {
     FrameKind,
     /// A frame's length (over [`super::MAX_FRAME_BYTES`], or not the length of its content).
     FrameLength,
+    /// A name record's name (empty, over [`super::MAX_NAME_BYTES`], not UTF-8, or with a
+    /// control character).
+    Name,
 }
 
 impl fmt::Display for Field {
@@ -50,6 +53,7 @@ impl fmt::Display for Field {
             Self::Buttons => "buttons",
             Self::FrameKind => "frame kind",
             Self::FrameLength => "frame length",
+            Self::Name => "player name",
         })
     }
 }
@@ -99,7 +103,8 @@ pub enum ReplayError {
         /// Which field.
         field: Field,
     },
-    /// Record number `index` (counted over the whole file), or the frame holding it, does not
+    /// Record number `index` (counted over the whole file, name records too), or the frame
+    /// holding it, does not
     /// fit the match.
     Inconsistent {
         /// Where the record or frame starts.
@@ -133,17 +138,19 @@ impl fmt::Display for ReplayError {
             Self::UnsupportedVersion(1) => write!(
                 f,
                 "replay format version 1 was recorded under older game rules (before rounds) \
-                 and cannot be re-run identically by this build (it reads version {FORMAT_VERSION})"
+                 and cannot be re-run identically by this build (it reads versions \
+                 {OLDEST_READ_VERSION}–{FORMAT_VERSION})"
             ),
             Self::UnsupportedVersion(2) => write!(
                 f,
                 "replay format version 2 (one block written when the match ended) is no longer \
-                 read: this build reads version {FORMAT_VERSION} (streamed frames with state \
-                 hashes); re-record the match"
+                 read: this build reads versions {OLDEST_READ_VERSION}–{FORMAT_VERSION} \
+                 (streamed frames with state hashes); re-record the match"
             ),
             Self::UnsupportedVersion(v) => write!(
                 f,
-                "unsupported replay format version {v} (this build reads {FORMAT_VERSION})"
+                "unsupported replay format version {v} (this build reads \
+                 {OLDEST_READ_VERSION}–{FORMAT_VERSION})"
             ),
             Self::Truncated { offset } => {
                 write!(f, "replay truncated inside its header at byte {offset}")

@@ -1,8 +1,8 @@
 //! Replays: the match config, the seed, every player's per-tick inputs (with joins and leaves)
 //! and a state hash about once a second, in the append-only binary format of `REPLAY.md`
-//! (version 3: a header, then frames, each checksummed, the last one an end frame when the
-//! match ended normally). A file cut anywhere parses up to its last complete frame, as an
-//! interrupted replay.
+//! (version 4: a header, then frames, each checksummed, the last one an end frame when the
+//! match ended normally; the players' display names ride with their joins). A file cut
+//! anywhere parses up to its last complete frame, as an interrupted replay, names and all.
 //!
 //! ## Layout
 //! - this file: the constants, [`Action`], [`Record`], [`Replay`] and its re-run
@@ -12,13 +12,18 @@
 //!   the frame encoder shared by [`Replay::to_bytes`] and the [`Recorder`]'s stream.
 //! - `recorder`: [`Recorder`], which drives a world, records it and yields the bytes to append
 //!   to the file as the match runs ([`Recorder::take_bytes`]).
+//! - `names`: [`PlayerName`] (a name record), [`MAX_NAME_BYTES`], the name rule and who was
+//!   called what when ([`Replay::name_at`], [`Replay::roster`]).
 
 mod codec;
 mod error;
+mod names;
 mod recorder;
 
 pub use codec::parse_prefix;
+pub(crate) use codec::{FLAG_FRIENDLY_FIRE, FLAG_PVP, FLAG_WAVES, OP_BUTTONS, OP_JOIN, OP_LEAVE};
 pub use error::{Field, Inconsistency, PlayError, ReplayError};
+pub use names::{MAX_NAME_BYTES, PlayerName, clean_name};
 pub use recorder::Recorder;
 
 use crate::config::MatchConfig;
@@ -28,11 +33,14 @@ use crate::world::{ConfigError, World};
 
 /// The file's first 8 bytes.
 pub const MAGIC: [u8; 8] = *b"KSREPLAY";
-/// The format version this code writes and reads. Version 3 (this one) streams frames with
-/// state hashes, so that a crash loses at most a frame; version 2 (one block written at the
+/// The format version this code writes. Version 4 (this one) adds name records to version 3's
+/// frames with state hashes (a crash loses at most a frame); version 3 files (no names, same
+/// rules) are still read ([`OLDEST_READ_VERSION`]); version 2 (one block written at the
 /// match's end, same rules) and version 1 (before rounds) are refused
 /// ([`ReplayError::UnsupportedVersion`]).
-pub const FORMAT_VERSION: u16 = 3;
+pub const FORMAT_VERSION: u16 = 4;
+/// The oldest format version this code reads: 3 (frames without name records).
+pub const OLDEST_READ_VERSION: u16 = 3;
 /// The longest replay accepted, in ticks (24 h at 60 Hz): a bound on the work a file can ask
 /// for.
 pub const MAX_REPLAY_TICKS: u64 = 24 * 60 * 60 * 60;
@@ -88,6 +96,9 @@ pub struct Replay {
     pub hashes: Vec<(u64, u64)>,
     /// The match ended normally (the file has its end frame); `false`: interrupted.
     pub complete: bool,
+    /// The players' display names, in file order (each from its tick on; the recorder writes
+    /// one with every join). Empty for a version 3 file.
+    pub names: Vec<PlayerName>,
 }
 
 /// Parse a replay file, complete or interrupted (up to its last complete frame; a torn last
@@ -130,6 +141,7 @@ impl Replay {
             hashes: Vec::new(),
             complete: false,
             records: core::mem::take(&mut self.records),
+            names: Vec::new(),
             ..*self
         };
         let mut hashes = Vec::new();

@@ -1,10 +1,11 @@
 //! [`Recorder`]: drives a world (call its `join`, `leave` and `step` instead of the world's),
-//! records every input change, closes a check frame (the records since the last one and the
+//! records every input change and the players' names ([`Recorder::join_named`],
+//! [`Recorder::rename`]), closes a check frame (the records since the last one and the
 //! state hash) every [`FRAME_TICKS`], and yields the file's bytes as they are made
 //! ([`Recorder::take_bytes`]), so the file can be appended to as the match runs.
 
 use super::codec::{FrameWriter, put_header};
-use super::{Action, FRAME_CHECK, FRAME_END, FRAME_TICKS, Record, Replay};
+use super::{Action, FRAME_CHECK, FRAME_END, FRAME_TICKS, PlayerName, Record, Replay, clean_name};
 use crate::config::MAX_PLAYERS;
 use crate::entity::EntityId;
 use crate::event::Event;
@@ -23,6 +24,8 @@ pub struct Recorder {
     writer: FrameWriter,
     /// Records already in a frame.
     framed: usize,
+    /// Names already in a frame.
+    names_framed: usize,
     /// Bytes made and not yet taken: the header, then whole frames.
     out: Vec<u8>,
 }
@@ -46,10 +49,12 @@ impl Recorder {
                     records: Vec::new(),
                     hashes: Vec::new(),
                     complete: false,
+                    names: Vec::new(),
                 },
                 held: [None; MAX_PLAYERS as usize],
                 writer: FrameWriter::default(),
                 framed: 0,
+                names_framed: 0,
                 out,
             }
         })
@@ -68,6 +73,48 @@ impl Recorder {
         self.held[player.index()] = Some(Buttons::NONE);
         self.push(world.tick(), Action::Join(player));
         Ok(id)
+    }
+
+    /// [`World::join`], recorded with the player's display name (cleaned by [`clean_name`]; a
+    /// name with nothing left is not recorded), in the same frame as the join, so a file cut
+    /// later keeps it.
+    ///
+    /// # Errors
+    /// As [`World::join`] (nothing is recorded then).
+    pub fn join_named(
+        &mut self,
+        world: &mut World,
+        player: PlayerId,
+        name: &str,
+    ) -> Result<Option<EntityId>, PlayerError> {
+        let id = self.join(world, player)?;
+        self.rename(world, player, name)?;
+        Ok(id)
+    }
+
+    /// Record that present `player` is called `name` from this tick on (a rejoin under
+    /// another name); cleaned as by [`Recorder::join_named`].
+    ///
+    /// # Errors
+    /// [`PlayerError::NotJoined`] for an absent player (nothing is recorded).
+    pub fn rename(
+        &mut self,
+        world: &World,
+        player: PlayerId,
+        name: &str,
+    ) -> Result<(), PlayerError> {
+        if self.held[player.index()].is_none() {
+            return Err(PlayerError::NotJoined(player));
+        }
+        if let Some(name) = clean_name(name) {
+            self.replay.names.push(PlayerName {
+                tick: world.tick(),
+                at: self.replay.records.len(),
+                player,
+                name,
+            });
+        }
+        Ok(())
     }
 
     /// [`World::leave`], recorded.
@@ -124,8 +171,11 @@ impl Recorder {
             ticks,
             hash,
             &self.replay.records[self.framed..],
+            self.framed,
+            &self.replay.names[self.names_framed..],
         );
         self.framed = self.replay.records.len();
+        self.names_framed = self.replay.names.len();
         self.replay.hashes.push((ticks, hash));
     }
 
