@@ -113,12 +113,24 @@ async fn sigkill_leaves_interrupted_replays_that_lose_at_most_a_second() {
         .expect("JSON");
     let listed = page["replays"].as_array().expect("replays");
     assert_eq!(listed.len(), ids.len(), "{page}");
-    for (id, bytes) in ids.iter().zip(&before) {
+    for (m, (id, bytes)) in ids.iter().zip(&before).enumerate() {
         let e = listed
             .iter()
             .find(|e| e["id"] == id.as_str())
             .unwrap_or_else(|| panic!("{id} listed"));
         assert_eq!(e["status"], "interrupted");
+        // The names come from the file (recorded with the joins), the scores and rounds from
+        // a re-run to its last frame.
+        let players = e["players"].as_array().expect("players");
+        let mut names: Vec<&str> = players
+            .iter()
+            .map(|p| p["name"].as_str().expect("a name"))
+            .collect();
+        names.sort_unstable();
+        let (p0, p1) = (format!("m{m}p0"), format!("m{m}p1"));
+        assert_eq!(names, ["bot 1", p0.as_str(), p1.as_str()], "{e}");
+        assert!(players.iter().all(|p| p["score"].is_u64()), "{e}");
+        assert!(e["rounds"].is_u64(), "{e}");
         let r = parse(bytes).expect("parses");
         assert_eq!(e["ticks"], r.ticks);
         assert_eq!(

@@ -58,12 +58,18 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
-/// A complete replay file `<id>.kreplay` in `dir` of `ticks` ticks, last modified `age` ago.
-fn seed_file(dir: &Path, id: &str, ticks: u64, age: Duration) -> u64 {
+/// A complete replay file `<id>.kreplay` in `dir` of `ticks` ticks, last modified `age` ago,
+/// without a sidecar; its one player is called `name` (none: a join without a name, as in a
+/// version 3 file).
+fn seed_file(dir: &Path, id: &str, ticks: u64, age: Duration, name: Option<&str>) -> u64 {
     let mut world = World::new(MatchConfig::new(SurfaceKind::Elliptic), 3);
     let mut rec = Recorder::start(&world).expect("fresh");
-    rec.join(&mut world, PlayerId::new(0).expect("0"))
-        .expect("free");
+    let p0 = PlayerId::new(0).expect("0");
+    match name {
+        Some(n) => rec.join_named(&mut world, p0, n),
+        None => rec.join(&mut world, p0),
+    }
+    .expect("free");
     for _ in 0..ticks {
         rec.step(&mut world, &[]);
     }
@@ -91,6 +97,12 @@ async fn a_match_is_listed_when_it_ends_and_served_as_an_attachment() {
     let partial = std::fs::read(&path).expect("the file is written as the match runs");
     let open = kappa_sim::replay::parse(&partial).expect("a valid prefix");
     assert!(!open.complete && open.ticks >= 60, "{open:?}");
+    let p = |i| PlayerId::new(i).expect("a slot");
+    assert_eq!(
+        open.roster(),
+        [(p(0), Some("bot 1")), (p(1), Some("bot 2"))],
+        "the names are in the file from the first frame"
+    );
     assert!(
         ids(&list(&server, "").await).is_empty(),
         "listed while written"
@@ -130,6 +142,10 @@ async fn a_match_is_listed_when_it_ends_and_served_as_an_attachment() {
     assert_eq!(bytes.len() as u64, entry["size"].as_u64().expect("size"));
     let replay = kappa_sim::replay::parse(&bytes).expect("parses");
     assert!(replay.complete);
+    // The sidecar's names are the file's.
+    let in_file: Vec<Option<&str>> = replay.roster().into_iter().map(|(_, n)| n).collect();
+    let listed_names: Vec<Option<&str>> = players.iter().map(|p| p["name"].as_str()).collect();
+    assert_eq!(in_file, listed_names);
     assert_eq!(replay.ticks, ticks);
     let world = replay.play().expect("re-runs to every recorded hash");
     assert_eq!(entry["hash"], format!("{:016x}", world.state_hash()));
@@ -139,7 +155,7 @@ async fn a_match_is_listed_when_it_ends_and_served_as_an_attachment() {
 #[tokio::test]
 async fn bad_ids_and_traversal_attempts_are_404() {
     let dir = temp_dir("bad-ids");
-    seed_file(&dir, "known", 10, Duration::from_secs(5));
+    seed_file(&dir, "known", 10, Duration::from_secs(5), None);
     std::fs::write(dir.join("secret.txt"), "no").expect("write");
     std::fs::write(dir.join("foreign.kreplay"), "not a replay").expect("write");
     let d = dir.clone();
@@ -193,10 +209,16 @@ async fn paged_newest_first_and_retention_on_start() {
     let mut size = 0;
     for (i, id) in ["r0", "r1", "r2", "r3", "r4"].into_iter().enumerate() {
         // r0 is the oldest.
-        size = seed_file(&dir, id, 30, Duration::from_secs(600 - 100 * i as u64));
+        size = seed_file(
+            &dir,
+            id,
+            30,
+            Duration::from_secs(600 - 100 * i as u64),
+            None,
+        );
     }
     // An interrupted one, newest: cut inside its end frame.
-    seed_file(&dir, "cut", 130, Duration::from_secs(10));
+    seed_file(&dir, "cut", 130, Duration::from_secs(10), Some("Ann"));
     let cut = dir.join("cut.kreplay");
     let b = std::fs::read(&cut).expect("read");
     std::fs::write(&cut, &b[..b.len() - 3]).expect("write");
@@ -214,8 +236,20 @@ async fn paged_newest_first_and_retention_on_start() {
         page["replays"][0]["ticks"], 120,
         "up to its last complete frame"
     );
-    assert_eq!(page["replays"][0]["players"][0]["name"], "player 1");
-    assert!(page["replays"][0]["players"][0]["score"].is_null());
+    // Its player's name from the file, the score and rounds from a re-run to its last frame.
+    let cut_world = kappa_sim::replay::parse(&b[..b.len() - 3])
+        .expect("parses")
+        .play()
+        .expect("re-runs");
+    let p0 = cut_world
+        .player(PlayerId::new(0).expect("0"))
+        .expect("present");
+    assert_eq!(page["replays"][0]["players"][0]["name"], "Ann");
+    assert_eq!(page["replays"][0]["players"][0]["score"], p0.score);
+    assert_eq!(page["replays"][0]["rounds"], 1);
+    // A complete file without its sidecar, whose join has no name: `player N`, re-run scores.
+    assert_eq!(page["replays"][1]["players"][0]["name"], "player 1");
+    assert!(page["replays"][1]["players"][0]["score"].is_u64());
     assert_eq!(ids(&list(&server, "?limit=2&page=1").await), ["r3", "r2"]);
     assert!(ids(&list(&server, "?limit=2&page=2").await).is_empty());
     assert!(!dir.join("r0.kreplay").exists() && !dir.join("r1.kreplay").exists());

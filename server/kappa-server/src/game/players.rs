@@ -26,10 +26,15 @@ impl Game {
         for i in 0..n {
             // i < max_players ≤ 16 = MAX_PLAYERS.
             let pid = PlayerId::new(i).expect("bot slot below MAX_PLAYERS");
-            if self.recorder.join(&mut self.world, pid).is_ok() {
+            let name = format!("bot {}", i + 1);
+            if self
+                .recorder
+                .join_named(&mut self.world, pid, &name)
+                .is_ok()
+            {
                 self.slots[usize::from(i)] = Some(Slot::new(
                     random_bytes::<TOKEN_BYTES>(),
-                    format!("bot {}", i + 1),
+                    name,
                     None,
                     Some(kappa_sim::bot::Bot::new(pid)),
                 ));
@@ -121,7 +126,14 @@ impl Game {
                 );
             }
             slot.dropped_at = None;
-            slot.name = name.to_owned();
+            if slot.name != name {
+                // The replay follows the new name (the world still holds the slot's player).
+                let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
+                if let Err(e) = self.recorder.rename(&self.world, pid, name) {
+                    debug!(match_id = %self.settings.id, slot = i, error = %e, "rename not recorded");
+                }
+                slot.name = name.to_owned();
+            }
             let token = slot.token;
             return Ok((Some(i as u8), token));
         }
@@ -134,7 +146,7 @@ impl Game {
         };
         // i < max_players ≤ 16 = MAX_PLAYERS.
         let pid = PlayerId::new(i as u8).expect("slot index below MAX_PLAYERS");
-        if let Err(e) = self.recorder.join(&mut self.world, pid) {
+        if let Err(e) = self.recorder.join_named(&mut self.world, pid, name) {
             warn!(match_id = %self.settings.id, slot = i, error = %e, "world refused a free slot");
             return Err(Refusal {
                 code: ERR_MATCH_FULL,

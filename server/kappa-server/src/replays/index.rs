@@ -8,13 +8,18 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
+use kappa_sim::World;
 use kappa_sim::config::TICKS_PER_SECOND;
-use kappa_sim::replay::parse_prefix;
+use kappa_sim::replay::{Replay, parse_prefix};
 use tracing::{info, warn};
 
 use super::{
     PlayerResult, ReplayMeta, Status, meta_path, replay_path, rfc3339, unix_seconds, valid_id,
 };
+
+/// The longest file without a sidecar (an interrupted one) whose scores the listing takes
+/// from a re-run: 30 minutes of match (a 10-minute match re-runs in about RERUN_MS ms).
+pub const MAX_RESCORE_TICKS: u64 = 30 * 60 * TICKS_PER_SECOND as u64;
 
 /// Default of `--replay-keep`.
 pub const DEFAULT_REPLAY_KEEP: usize = 200;
@@ -133,12 +138,15 @@ impl ReplayIndex {
         let ended_at = std::fs::metadata(&path)
             .and_then(|m| m.modified())
             .map_or(0, unix_seconds);
-        let mut slots = BTreeSet::new();
-        for r in &replay.records {
-            if let kappa_sim::replay::Action::Join(p) = r.action {
-                slots.insert(p.get());
-            }
-        }
+        let rerun = rescore(&replay, &path);
+        let players = replay
+            .roster()
+            .into_iter()
+            .map(|(p, name)| PlayerResult {
+                name: name.map_or_else(|| format!("player {}", p.get() + 1), str::to_owned),
+                score: rerun.as_ref().and_then(|w| w.player(p)).map(|v| v.score),
+            })
+            .collect();
         Some(ReplayMeta {
             id: id.to_owned(),
             surface: replay.config.surface.to_string(),
@@ -148,16 +156,10 @@ impl ReplayIndex {
             } else {
                 Status::Interrupted
             },
-            players: slots
-                .into_iter()
-                .map(|s| PlayerResult {
-                    name: format!("player {}", u32::from(s) + 1),
-                    score: None,
-                })
-                .collect(),
+            players,
             ticks: replay.ticks,
             duration_s: replay.ticks as f64 / f64::from(TICKS_PER_SECOND),
-            rounds: None,
+            rounds: rerun.as_ref().map(|w| w.round().number),
             hash: format!("{:016x}", replay.hashes.last().map_or(0, |h| h.1)),
             size,
             ended_at,
@@ -267,4 +269,19 @@ impl ReplayIndex {
     pub fn is_writing(&self, id: &str) -> bool {
         self.lock().writing.contains(id)
     }
+}
+
+/// The world at the end of `replay`'s re-run, for the scores and rounds of a file without a
+/// sidecar; `None` (no scores) past [`MAX_RESCORE_TICKS`] or if it does not re-run to its
+/// recorded hashes (logged).
+fn rescore(replay: &Replay, path: &Path) -> Option<World> {
+    if replay.ticks > MAX_RESCORE_TICKS {
+        return None;
+    }
+    replay
+        .play()
+        .inspect_err(
+            |e| warn!(path = %path.display(), error = %e, "replay does not re-run: no scores"),
+        )
+        .ok()
 }

@@ -1,4 +1,4 @@
-//! Replays on disk: every match's `.kreplay` (format v3, `kappa-sim/REPLAY.md`) is appended to
+//! Replays on disk: every match's `.kreplay` (format v4, `kappa-sim/REPLAY.md`) is appended to
 //! as the match runs, so a crash loses at most about a second of it, and the finished and
 //! interrupted ones are listed and served by the HTTP API.
 //!
@@ -9,10 +9,12 @@
 //!   `fsync` off the game task's thread).
 //! - `api.rs`: `GET /api/replays` and `GET /api/replays/{id}`.
 //!
-//! Metadata comes from a small sidecar, `<id>.meta.json`, written when a match ends (player
-//! names and scores are not in the replay); an interrupted file has none, so its entry is
-//! derived from the file itself (surface, ticks, last hash, player slots, its modification
-//! time), without names or scores.
+//! A complete file's entry comes from a small sidecar, `<id>.meta.json`, written when its
+//! match ends: the final scores and rounds, which the file holds only implicitly (a re-run),
+//! so that a start need not re-run every kept replay. An interrupted file (or one without its
+//! sidecar) gets its entry from the file itself: surface, ticks, last hash, the players' names
+//! (recorded with their joins), its modification time, and the scores and rounds of a re-run
+//! to its last frame (up to `MAX_RESCORE_TICKS`).
 
 pub mod api;
 mod index;
@@ -23,7 +25,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use serde::{Deserialize, Serialize};
 
-pub use index::{DEFAULT_REPLAY_KEEP, DEFAULT_REPLAY_MAX_BYTES, ReplayIndex, Retention};
+pub use index::{
+    DEFAULT_REPLAY_KEEP, DEFAULT_REPLAY_MAX_BYTES, MAX_RESCORE_TICKS, ReplayIndex, Retention,
+};
 pub use writer::{MAX_PENDING_BYTES, QUEUE_CHUNKS, ReplaySink, SinkError};
 
 /// Whether a replay has its end frame.
@@ -39,9 +43,10 @@ pub enum Status {
 /// One player of a replay's listing entry.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct PlayerResult {
-    /// The display name (`player N` for an interrupted file, which has no names).
+    /// The display name (`player N` for a version 3 file, which has no names).
     pub name: String,
-    /// The final score; `None` for an interrupted file (not re-run for the listing).
+    /// The final score (of an interrupted file: at its last frame, by a re-run); `None` for a
+    /// player who had left, or a file too long to re-run for the listing.
     pub score: Option<u32>,
 }
 
@@ -62,7 +67,7 @@ pub struct ReplayMeta {
     pub ticks: u64,
     /// `ticks` in seconds.
     pub duration_s: f64,
-    /// Rounds played (started); `None` for an interrupted file.
+    /// Rounds played (started); `None` for a file too long to re-run for the listing.
     pub rounds: Option<u32>,
     /// The final (or last recorded) state hash, 16 hex digits.
     pub hash: String,
