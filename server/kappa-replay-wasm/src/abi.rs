@@ -12,7 +12,7 @@
 use std::cell::RefCell;
 
 use crate::engine::{Engine, OpenError};
-use crate::info::info_json;
+use crate::info::{info_json, names_json};
 
 #[derive(Default)]
 struct State {
@@ -203,6 +203,19 @@ pub extern "C" fn kr_messages(h: i32) -> i32 {
 #[unsafe(no_mangle)]
 pub extern "C" fn kr_info(h: i32) -> i32 {
     let Some(json) = engine(h, |e| info_json(e)) else {
+        return -1;
+    };
+    with(|s| {
+        s.output = json.into_bytes();
+        i32::try_from(s.output.len()).unwrap_or(-1)
+    })
+}
+
+/// The players' recorded names (`info::names_json`: `[[tick,slot,"name"],…]`) into the output
+/// buffer; returns the length (−1: no such engine).
+#[unsafe(no_mangle)]
+pub extern "C" fn kr_names(h: i32) -> i32 {
+    let Some(json) = engine(h, |e| names_json(e)) else {
         return -1;
     };
     with(|s| {

@@ -296,14 +296,21 @@ impl Engine {
         self.baseline = Some(tick);
     }
 
-    /// The `Roster` of the players in the world now ("player N": replays hold no names), every
-    /// one connected, no spectators.
+    /// The `Roster` of the players in the world now, every one connected, no spectators: each
+    /// under the name the replay recorded for them ("player N" without one, as in a version 3
+    /// file or a live log, or for a name the wire's rules refuse).
     fn roster(&self) -> Option<Vec<u8>> {
-        let names: Vec<(u8, String)> = self
-            .playback
-            .world()
+        let world = self.playback.world();
+        let names: Vec<(u8, String)> = world
             .players()
-            .map(|p| (p.id.get(), format!("player {}", p.id.get() + 1)))
+            .map(|p| {
+                let name = self
+                    .replay
+                    .name_at(p.id, world.tick())
+                    .filter(|n| msg::check_name(n).is_ok())
+                    .map_or_else(|| format!("player {}", p.id.get() + 1), str::to_owned);
+                (p.id.get(), name)
+            })
             .collect();
         let entries: Vec<RosterEntry<'_>> = names
             .iter()
@@ -326,12 +333,19 @@ impl Engine {
     pub fn step(&mut self, n: u64) -> u64 {
         let mut done = 0;
         while done < n {
+            let tick = self.playback.world().tick();
             let Some(events) = self.playback.step_keyed(&self.replay, &self.keys) else {
                 break;
             };
-            let joins = events
-                .iter()
-                .any(|e| matches!(e, Event::PlayerJoined { .. } | Event::PlayerLeft { .. }));
+            // A join, a leave or a new name (applied before this step) changes the roster.
+            let names = &self.replay.names;
+            let renamed = names
+                .get(names.partition_point(|x| x.tick < tick))
+                .is_some_and(|x| x.tick == tick);
+            let joins = renamed
+                || events
+                    .iter()
+                    .any(|e| matches!(e, Event::PlayerJoined { .. } | Event::PlayerLeft { .. }));
             let wire: Vec<msg::Event> = events.iter().filter_map(wire_event).collect();
             self.pending.extend(wire);
             self.roster_dirty |= joins;

@@ -1,6 +1,6 @@
-//! The replay's facts as a small JSON object for the page (written by hand: serde would grow
-//! the .wasm for one object): the match config, its length, the markers, the checkpoint
-//! interval and the hash check.
+//! The replay's facts as small JSON values for the page (written by hand: serde would grow
+//! the .wasm for two values): [`info_json`], the match config, its length, the markers, the
+//! checkpoint interval and the hash check; [`names_json`], the players' recorded names.
 
 use core::fmt::Write;
 
@@ -56,4 +56,49 @@ pub fn info_json(e: &Engine) -> String {
     }
     s.push_str("]}");
     s
+}
+
+/// The replay's name records in file order, `[[tick,slot,"name"],…]` (each name from its tick
+/// on, for the slot's player; `[]` for a version 3 file or a live log).
+#[must_use]
+pub fn names_json(e: &Engine) -> String {
+    let names = &e.replay().names;
+    let mut s = String::with_capacity(2 + names.len() * 24);
+    s.push('[');
+    for (i, n) in names.iter().enumerate() {
+        let sep = if i == 0 { "" } else { "," };
+        let _ = write!(s, "{sep}[{},{},", n.tick, n.player.get());
+        push_json_string(&mut s, &n.name);
+        s.push(']');
+    }
+    s.push(']');
+    s
+}
+
+/// `text` as a JSON string (quotes, backslashes and control characters escaped).
+fn push_json_string(s: &mut String, text: &str) {
+    s.push('"');
+    for c in text.chars() {
+        match c {
+            '"' => s.push_str("\\\""),
+            '\\' => s.push_str("\\\\"),
+            c if u32::from(c) < 0x20 => {
+                let _ = write!(s, "\\u{:04x}", u32::from(c));
+            }
+            c => s.push(c),
+        }
+    }
+    s.push('"');
+}
+
+#[cfg(test)]
+mod tests {
+    use super::push_json_string;
+
+    #[test]
+    fn names_are_json_strings() {
+        let mut s = String::new();
+        push_json_string(&mut s, "a\"b\\c\u{1}é");
+        assert_eq!(s, r#""a\"b\\c\u0001é""#);
+    }
 }

@@ -13,7 +13,7 @@
 //! ## Layout
 //! - [`engine`]: [`Engine`]: open a replay or a live log (scan, checkpoints, markers, hash
 //!   checks), extend a live log, step, seek, the queued messages.
-//! - [`info`]: the replay's facts as JSON for the page.
+//! - [`info`]: the replay's facts and its players' recorded names as JSON for the page.
 //! - [`abi`] (the exports): the plain `extern "C"` functions `kr_*` over numbered engines and
 //!   module-owned buffers.
 //!

@@ -8,6 +8,14 @@ use kappa_sim::bot::Bot;
 use kappa_sim::config::TICKS_PER_SECOND;
 use kappa_sim::{MatchConfig, PlayerId, Recorder, World};
 
+/// The three bots' names: the third is longer than the wire allows (a replay holds up to 64
+/// bytes), so the viewer's roster calls it `player 3`.
+const NAMES: [&str; 3] = [
+    "Ann",
+    "Bob \"the\" builder",
+    "a name of more than twenty-four bytes",
+];
+
 /// A bot match of `ticks` ticks on `surface`, as bytes.
 fn record(surface: SurfaceKind, ticks: u64) -> Vec<u8> {
     let mut world = World::new(MatchConfig::new(surface), 11);
@@ -15,7 +23,8 @@ fn record(surface: SurfaceKind, ticks: u64) -> Vec<u8> {
     let mut bots = Vec::new();
     for i in 0..3 {
         let id = PlayerId::new(i).expect("slot");
-        rec.join(&mut world, id).expect("free");
+        rec.join_named(&mut world, id, NAMES[usize::from(i)])
+            .expect("free");
         bots.push(Bot::new(id));
     }
     for _ in 0..ticks {
@@ -75,6 +84,10 @@ fn the_messages_are_a_welcome_then_snapshots_and_events_a_spectator_decodes() {
         ServerMsg::decode(&first[1]),
         Ok(ServerMsg::Roster { .. })
     ));
+    assert_eq!(
+        kappa_replay_wasm::info::names_json(&e),
+        r#"[[0,0,"Ann"],[0,1,"Bob \"the\" builder"],[0,2,"a name of more than twenty-four bytes"]]"#
+    );
     let mut asm = kappa_net::Assembler::new(SurfaceKind::Torus, 2);
     match ServerMsg::decode(&first[2]) {
         Ok(ServerMsg::Snapshot(s)) => assert!(asm.push(&s).expect("a keyframe").is_some()),
@@ -89,13 +102,24 @@ fn the_messages_are_a_welcome_then_snapshots_and_events_a_spectator_decodes() {
                 asm.push(&s).expect("applies to the previous table");
             }
             ServerMsg::Events { .. } => events += 1,
-            ServerMsg::Roster { players, .. } => rosters.push(players.iter().count()),
+            ServerMsg::Roster { players, .. } => {
+                rosters.push(
+                    players
+                        .iter()
+                        .map(|p| p.name.to_owned())
+                        .collect::<Vec<_>>(),
+                );
+            }
             other => panic!("unexpected {other:?}"),
         }
     }
     assert_eq!(snapshots, 300, "one per interval of 2 ticks");
     assert!(events > 0);
-    assert_eq!(rosters, [3], "one roster when the three bots joined");
+    assert_eq!(
+        rosters,
+        [[NAMES[0], NAMES[1], "player 3"]],
+        "one roster when the three bots joined, under their recorded names"
+    );
     assert!(
         e.markers().iter().any(|m| m.kind == MarkerKind::Wave),
         "the first wave is on the timeline"

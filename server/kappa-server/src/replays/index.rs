@@ -18,7 +18,9 @@ use super::{
 };
 
 /// The longest file without a sidecar (an interrupted one) whose scores the listing takes
-/// from a re-run: 30 minutes of match (a 10-minute match re-runs in about RERUN_MS ms).
+/// from a re-run: 30 minutes of match (measured with `kappa-sim replay`, release build: a
+/// 10-minute match of 4 bots re-runs in 0.12–0.22 s, of 8 bots in 0.3 s; only files a crash
+/// left, or whose sidecar is gone, pay it, once, when the index is built).
 pub const MAX_RESCORE_TICKS: u64 = 30 * 60 * TICKS_PER_SECOND as u64;
 
 /// Default of `--replay-keep`.
