@@ -2,7 +2,9 @@
  * The replay viewer, end to end: the native `kappa-sim` records a bot match and prints its final
  * state hash (`kappa-sim replay FILE`); Debian's Chromium opens the file from the lobby, draws
  * the match through the live pipeline, seeks to the end and shows the same final hash computed
- * by the WebAssembly simulation, with the hash check's line; κ changes during playback; a `t=`
+ * by the WebAssembly simulation, with the hash check's line; the names recorded in the file (the
+ * bots' `bot N`) tag the ships and label the follow menu and the kill markers, though the file
+ * came from disk, not the server; κ changes during playback; a `t=`
  * link (`?replay_url=…&t=…&view=split`) opens at that tick in that view; a match the server
  * played and recorded (house bots, ended by nobody joining) is opened from the lobby's "Watch"
  * link and verified against the server's recorded hashes, ending on the hash `kappa-sim replay`
@@ -117,6 +119,16 @@ test('a replay opened from the lobby plays, seeks to the end with the native has
   await page.waitForFunction((t) => Number((document.getElementById('replay-time') as HTMLElement).dataset['tick']) > t + 30, mid1.tick, { timeout: 10000 });
   const mid2 = await shown(page);
   assert.ok(mid2.ships >= 1, 'ships still drawn after the κ change');
+  // the names the file recorded: the ships' name tags (the engine's roster), the follow menu, the kill markers
+  await page.waitForFunction(
+    () => [...document.querySelectorAll<HTMLElement>('#tags .tag')].some((t) => !t.hidden && /^bot [1-3]$/.test(t.textContent ?? '')),
+    undefined,
+    { timeout: 10000 },
+  );
+  const follow = await page.$$eval('#replay-follow option', (os) => os.map((o) => o.textContent ?? ''));
+  assert.deepEqual(follow, ['camera: as set', 'follow bot 1', 'follow bot 2', 'follow bot 3']);
+  const kills = await page.$$eval('#replay-marks .replay-mark.kill', (ms) => ms.map((m) => m.getAttribute('title') ?? ''));
+  for (const k of kills) assert.match(k, /^kill of bot [1-3]( by bot [1-3]| \(own shot\))? at \d+:\d\d\.\d$/);
   // follow player 2: the follow camera on its ship
   await page.selectOption('#replay-follow', '1');
   const cam = await page.evaluate(() => {
@@ -186,6 +198,8 @@ test('a match the server recorded opens from the lobby and is verified to its fi
   await page.waitForSelector('#replay-bar', { timeout: 20000 });
   const start = await shown(page);
   assert.equal(start.verify, 'verified', start.verifyText);
+  const follow = await page.$$eval('#replay-follow option', (os) => os.map((o) => o.textContent ?? ''));
+  assert.deepEqual(follow, ['camera: as set', 'follow bot 1', 'follow bot 2'], 'the house bots’ names, from the file');
   const ticks = Number(await page.$eval('#replay-seek', (e) => (e as HTMLInputElement).max));
   assert.ok(ticks > 0);
   await seek(page, ticks);

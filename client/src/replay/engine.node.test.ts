@@ -52,6 +52,8 @@ describe('the WASM replay engine', () => {
       const r = m.open(need(resolve(ROOT, v.file), 'replay-vectors'));
       expect(r.ticks).toBe(v.ticks);
       expect(r.info.surface).toBe(v.surface);
+      // the bots' names, recorded with their joins (`kappa-sim run` names them `bot N`)
+      expect(r.names.map((n) => [n.tick, n.slot, n.name])).toEqual([0, 1, 2, 3].map((i) => [0, i, `bot ${i + 1}`]));
       // the file's own recorded hashes (one a second and the end), checked by the WASM scan
       expect(r.info.checks).toBe(v.ticks / 60 + 1);
       expect(r.info.firstMismatch).toBeNull();

@@ -13,9 +13,11 @@
  *
  * ABI (src/abi.rs of the crate): `kr_input(n) → address`, `kr_open(n) → handle | −1`,
  * `kr_open_live(n) → handle | −1`, `kr_extend(h, n) → ticks | −1`, `kr_error() → len`, `kr_close(h)`, `kr_step(h, n) → stepped` (with messages), `kr_run(h, n) → stepped` (without), `kr_seek(h, t) → tick`,
- * `kr_tick(h)`, `kr_hash(h) → u64`, `kr_messages(h) → len`, `kr_info(h) → len`; byte results are
- * read at `kr_out_ptr()`.
+ * `kr_tick(h)`, `kr_hash(h) → u64`, `kr_messages(h) → len`, `kr_info(h) → len`, `kr_names(h) → len`
+ * (the players' recorded names, names.ts); byte results are read at `kr_out_ptr()`.
  */
+
+import { type NameRecord, parseNames } from './names';
 
 /** The raw exports. */
 interface Exports {
@@ -34,9 +36,10 @@ interface Exports {
   kr_hash(h: number): bigint;
   kr_messages(h: number): number;
   kr_info(h: number): number;
+  kr_names(h: number): number;
 }
 
-const EXPORTS = ['memory', 'kr_input', 'kr_out_ptr', 'kr_open', 'kr_open_live', 'kr_extend', 'kr_error', 'kr_close', 'kr_step', 'kr_run', 'kr_seek', 'kr_tick', 'kr_hash', 'kr_messages', 'kr_info'] as const;
+const EXPORTS = ['memory', 'kr_input', 'kr_out_ptr', 'kr_open', 'kr_open_live', 'kr_extend', 'kr_error', 'kr_close', 'kr_step', 'kr_run', 'kr_seek', 'kr_tick', 'kr_hash', 'kr_messages', 'kr_info', 'kr_names'] as const;
 
 export type MarkerKind = 'kill' | 'wave' | 'round-start' | 'round-end';
 
@@ -127,6 +130,7 @@ export class ReplayModule {
 /** One opened replay. Ticks count steps (0: before the first). */
 export class Replay {
   private infoValue: ReplayInfo;
+  private namesValue: readonly NameRecord[];
   private readonly m: ReplayModule;
   private readonly x: Exports;
   private readonly h: number;
@@ -137,11 +141,17 @@ export class Replay {
     this.x = x;
     this.h = h;
     this.infoValue = parseInfo(m.text(x.kr_info(h)));
+    this.namesValue = parseNames(m.text(x.kr_names(h)));
   }
 
   /** The facts found by the scan (of a live log: so far). */
   get info(): ReplayInfo {
     return this.infoValue;
+  }
+
+  /** The players' names as the replay recorded them (none in a version 3 file or a live log). */
+  get names(): readonly NameRecord[] {
+    return this.namesValue;
   }
 
   /**

@@ -5,17 +5,22 @@
  * slider, split view, cameras, overlays) and puts up the playback bar: play/pause, speed
  * 0.25–8×, one tick, ±10 s, a timeline with kill/wave/round markers, follow a player, the
  * hash check ("verified: identical to the server (N checks)" or the first tick that differs)
- * and the state hash. The URL carries `t=` (updated on pause and seek) with the view.
+ * and the state hash. The players' recorded names (names.ts) label the follow menu and the markers
+ * (the player list has them from the engine's roster). The URL carries `t=` (updated on pause and
+ * seek) with the view.
  * `PlaybackBar` is also the instant replay's bar (rewind.ts): `refresh()` after its live log grew,
  * `close()` when it returns to live, without the URL's `t=`.
  *
  * Element ids for tests: `#replay-bar`, `#replay-play`, `#replay-time`, `#replay-seek`,
- * `#replay-verify` (`data-state` verified | differs | unchecked), `#replay-hash`.
+ * `#replay-verify` (`data-state` verified | differs | unchecked), `#replay-hash`, `#replay-follow`,
+ * `#replay-marks` (one `.replay-mark` each, its text in `title`).
  */
 
 import type { App } from '../ui/app';
 import { formatUrl } from '../ui/url';
-import { type ReplayInfo, fetchEngine } from './engine';
+import { DEATH_BY_ROCK } from 'kappa-proto';
+import { type Marker, type ReplayInfo, fetchEngine } from './engine';
+import { type NameRecord, nameAt } from './names';
 import { SPEEDS, ReplaySource } from './source';
 
 const TICKS_PER_SECOND = 60;
@@ -45,6 +50,30 @@ export function verifyText(info: ReplayInfo): { state: 'verified' | 'differs' | 
     return { state: 'unchecked', text: 'not verifiable: this replay carries no recorded state hashes' };
   }
   return { state: 'verified', text: `verified: identical to the server (${info.checks} checks)` };
+}
+
+/** The follow menu's entry for `slot`. */
+export function followLabel(names: readonly NameRecord[], slot: number): string {
+  return `follow ${nameAt(names, slot)}`;
+}
+
+/** A timeline marker's text, with the players' names (a shooter or winner DEATH_BY_ROCK: none). */
+export function markerText(m: Marker, names: readonly NameRecord[], at: string): string {
+  switch (m.kind) {
+    case 'kill': {
+      const victim = nameAt(names, m.a, m.tick);
+      const by = m.b === DEATH_BY_ROCK ? '' : m.b === m.a ? ' (own shot)' : ` by ${nameAt(names, m.b, m.tick)}`;
+      return `kill of ${victim}${by} at ${at}`;
+    }
+    case 'wave':
+      return `wave ${m.a} at ${at}`;
+    case 'round-start':
+      return `round ${m.a} starts at ${at}`;
+    case 'round-end': {
+      const winner = m.b === DEATH_BY_ROCK ? '' : `, won by ${nameAt(names, m.b, m.tick)}`;
+      return `round ${m.a} ends${winner} at ${at}`;
+    }
+  }
 }
 
 /** Fetch the replay's bytes named by the URL. */
@@ -112,7 +141,7 @@ export class PlaybackBar {
     }
     this.speed.addEventListener('change', () => src.setSpeed(Number(this.speed.value)));
     this.follow.append(el('option', { value: '-1' }, 'camera: as set'));
-    for (const slot of info.players) this.follow.append(el('option', { value: String(slot) }, `follow player ${slot + 1}`));
+    for (const slot of info.players) this.follow.append(el('option', { value: String(slot) }, followLabel(src.replay.names, slot)));
     this.follow.addEventListener('change', () => {
       const slot = Number(this.follow.value);
       app.scene.watch = slot;
@@ -162,7 +191,7 @@ export class PlaybackBar {
     this.shownTicks = info.ticks;
     this.marks.replaceChildren();
     for (const m of info.markers) {
-      const d = el('span', { class: `replay-mark ${m.kind}`, title: `${m.kind} at ${clock(m.tick)}` });
+      const d = el('span', { class: `replay-mark ${m.kind}`, title: markerText(m, this.src.replay.names, clock(m.tick)) });
       d.style.left = `${(100 * m.tick) / Math.max(1, info.ticks)}%`;
       d.addEventListener('click', () => this.src.seek(Math.max(0, m.tick - TICKS_PER_SECOND)));
       this.marks.append(d);
