@@ -41,8 +41,8 @@
 //!   naive all-pairs × all-images baseline; [`CollisionMode`] picks one.
 //! - `bytes` (private): the one byte reader of the replay and live-log formats.
 //! - `chart` (private): the chart circles of geodesic disks that the broad phase culls with.
-//! - [`replay`]: the streamed binary replay format (`REPLAY.md`, v3: checksummed frames with
-//!   state hashes, parseable up to the last complete frame), [`replay::parse`] (never panics),
+//! - [`replay`]: the streamed binary replay format (`REPLAY.md`, v4: checksummed frames with
+//!   state hashes and the players' names, parseable up to the last complete frame; v3 read), [`replay::parse`] (never panics),
 //!   [`replay::Recorder`] (yields the bytes to append as the match runs), [`Replay::play`]
 //!   (checks every recorded hash).
 //! - [`playback`]: [`Playback`], a replay re-run one step at a time (the viewer's and
