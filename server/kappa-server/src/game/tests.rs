@@ -182,6 +182,31 @@ fn a_rejoin_replaces_the_old_connection() {
 }
 
 #[test]
+fn the_replay_names_every_player_from_their_join_and_follows_a_rejoin_under_another_name() {
+    let t0 = Instant::now();
+    let (mut g, _) = game(3, 1, t0);
+    let (_, a) = join(&mut g, 1, Role::Player, None);
+    let (_, token) = welcomed(a);
+    steps(&mut g, 3, t0);
+    let answer = g.join(
+        2,
+        Role::Player,
+        "ann again",
+        Some(token),
+        link(Role::Player),
+    );
+    assert_eq!(welcomed(answer).0, 1);
+    steps(&mut g, 2, t0);
+    let r = Replay::from_bytes(&g.finish(KICK_MATCH_ENDED).replay).expect("a replay");
+    let names: Vec<(u64, u8, &str)> = r
+        .names
+        .iter()
+        .map(|n| (n.tick, n.player.get(), n.name.as_str()))
+        .collect();
+    assert_eq!(names, [(0, 0, "bot 1"), (0, 1, "ann"), (3, 1, "ann again")]);
+}
+
+#[test]
 fn players_fill_the_slots_after_the_bots_then_are_refused() {
     let t0 = Instant::now();
     let (mut g, _) = game(2, 1, t0);
