@@ -130,6 +130,15 @@ fn run_prints_the_rounds_and_replay_agrees() {
         .expect("a `rounds ended N …` line");
     assert!(ended >= 3, "{out}");
     assert_eq!(out.lines().filter(|l| l.contains(" kills ")).count(), 4);
+    for i in 1..=4 {
+        let name = format!(" name \"bot {i}\"");
+        assert_eq!(
+            out.lines().filter(|l| l.ends_with(&name)).count(),
+            1,
+            "bot {i}'s line ends with its recorded name: {out}"
+        );
+    }
+    // The replay prints the same, names included: they come from the file.
     let replay = bin()
         .arg("replay")
         .arg(&file)
