@@ -201,9 +201,25 @@ mod tests {
         assert!(made.success());
         let m = metrics();
         let mut sink = ReplaySink::open(&index, "stall", m.clone());
-        // The writer is stuck opening the file: every append returns at once (the test would
-        // hang otherwise) until the held-back bytes pass the bound.
+        let mut unstick = Unstick(Some(fifo.clone()));
         let chunk = 1024;
+        // The writer takes the first chunk and gets stuck opening the file. (Flooding before it
+        // has taken anything let it drain the queue once, late, with a coalesced chunk, so the
+        // bound was not reached.)
+        sink.append(vec![7; chunk]);
+        for _ in 0..500 {
+            if sink
+                .tx
+                .as_ref()
+                .is_some_and(|tx| tx.capacity() == QUEUE_CHUNKS)
+            {
+                break;
+            }
+            tokio::time::sleep(std::time::Duration::from_millis(10)).await;
+        }
+        tokio::time::sleep(std::time::Duration::from_millis(20)).await;
+        // Every append now returns at once (the test would hang otherwise) until the held-back
+        // bytes pass the bound.
         for _ in 0..(MAX_PENDING_BYTES / chunk + QUEUE_CHUNKS + 64) {
             sink.append(vec![7; chunk]);
         }
@@ -216,9 +232,23 @@ mod tests {
             sink.finish(Vec::new()).await,
             Err(SinkError::Abandoned)
         ));
+        unstick.0 = None;
         let got = reader.join().expect("reader").expect("read");
         assert!(got >= chunk && got < MAX_PENDING_BYTES, "{got}");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    /// On a failed assertion, opens the FIFO for reading from a detached thread, so that the
+    /// writer stuck opening it gets on (and the runtime's drop, which waits for the blocking
+    /// pool, does not hang the test instead of failing it).
+    struct Unstick(Option<PathBuf>);
+
+    impl Drop for Unstick {
+        fn drop(&mut self) {
+            if let Some(p) = self.0.take() {
+                std::thread::spawn(move || std::fs::read(p));
+            }
+        }
     }
 
     #[tokio::test]
