@@ -11,7 +11,7 @@ WT_LISTEN ?= 127.0.0.1:8443
 TARGET_DIR := $(or $(CARGO_TARGET_DIR),target)
 
 .PHONY: run replay deps test lint lint-ts wasm-check test-rust test-ts conformance codegen codegen-check vectors \
-        vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-fps e2e soak soak-10m compose-check \
+        vectors-check bench bench-geom bench-sim bench-net bench-fanout bench-players bench-fps e2e soak soak-10m compose-check \
         node-deps client-build help fuzz fuzz-smoke wasm replay-vectors bench-replay bench-link
 
 help:
@@ -153,7 +153,7 @@ fuzz-smoke:
 	tests/fuzz/run.sh
 
 ## Benchmarks (figures, never assertions).
-bench: bench-geom bench-sim bench-net bench-fanout bench-fps bench-replay
+bench: bench-geom bench-sim bench-net bench-fanout bench-players bench-fps bench-replay
 
 bench-geom:
 	$(CARGO) bench -p kappa-geom --bench geom
@@ -162,8 +162,12 @@ bench-sim:
 	$(CARGO) bench -p kappa-sim --bench integrators
 bench-net:
 	$(CARGO) bench -p kappa-net --bench bandwidth
+## Spectators (bench-fanout) and players (bench-players) one server core keeps, over WebSocket
+## and WebTransport in the same run (`FANOUT_FLAGS`/`PLAYERS_FLAGS`, e.g. `--transport ws 500`).
 bench-fanout:
-	$(CARGO) bench -p kappa-server --bench fanout
+	$(CARGO) bench -p kappa-server --bench fanout -- --transport both $(FANOUT_FLAGS)
+bench-players:
+	$(CARGO) bench -p kappa-server --bench players -- --transport both $(PLAYERS_FLAGS)
 bench-fps: client-build
 	$(NPM) run -s bench:fps -w client
 ## The replay engine: re-simulation ticks/s natively, in Node and in Chromium (WASM), a 10-minute
