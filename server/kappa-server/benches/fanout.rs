@@ -13,8 +13,9 @@
 //! of each snapshot together and acknowledge every complete one
 //! (`DATAGRAM_ACK_INTERVAL_SNAPSHOTS`); both ping once a second. Each transport gets a fresh
 //! match with 8 house bots and waves of rocks. For each level it adds spectators (64
-//! handshakes in flight at a time), lets them settle for 2 s, then counts the complete
-//! snapshots each one receives in 5 s, and reads the server's tick rate, tick overruns (ticks
+//! handshakes in flight at a time; a WebTransport handshake the server dropped, having taken
+//! longer than its join timeout on a loaded machine, is tried again up to 3 times), lets them
+//! settle for 2 s, then counts the complete snapshots each one receives in 5 s, and reads the server's tick rate, tick overruns (ticks
 //! started more than one period late, then caught up), dropped snapshots, keyframes, the CPU
 //! time of the server's two threads together (`srv CPU`; `match`: the match thread's share) and
 //! of the spectators' thread (`cli CPU`), the server threads' run-queue wait (`srv wait`: time
@@ -252,6 +253,13 @@ async fn run_transport(
     };
     // One client endpoint (one UDP socket) for every WebTransport spectator.
     let endpoint = Arc::new(common::wire::wt_endpoint(server.cert_hash));
+    let cli_port = endpoint.local_addr().map_or(0, |a| a.port());
+    let drops = || {
+        (
+            common::udp_drops(server.wt.port()).unwrap_or(0),
+            common::udp_drops(cli_port).unwrap_or(0),
+        )
+    };
     let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
     let mut tasks: Vec<JoinHandle<()>> = Vec::new();
     let totals = Arc::new(Totals::default());
@@ -299,9 +307,15 @@ async fn run_transport(
                         spectate_ws(tcp, count).await;
                     }
                     Transport::Wt => {
-                        let Some(s) = common::wire::wt_connect(&endpoint, &url, &join).await else {
-                            let _ = done.send(None);
-                            return;
+                        let s = match common::wire::wt_connect_retrying(&endpoint, &url, &join, 3)
+                            .await
+                        {
+                            Ok(s) => s,
+                            Err(e) => {
+                                eprintln!("WebTransport session not opened: {e}");
+                                let _ = done.send(None);
+                                return;
+                            }
                         };
                         drop(permit);
                         let _ = done.send(Some(n));
@@ -334,6 +348,7 @@ async fn run_transport(
         let (core0, cli0) = (server.core(), client_probe.read());
         let tick0 = tick();
         let written0 = written();
+        let drops0 = drops();
         tokio::time::sleep(measure()).await;
         let secs = measure().as_secs_f64();
         let tick_rate = (tick() - tick0) as f64 / secs;
@@ -392,6 +407,14 @@ async fn run_transport(
             println!(
                 "           {ended} sessions ended by the server so far (last code {})",
                 totals.last_code.load(Ordering::Relaxed)
+            );
+        }
+        if transport == Transport::Wt {
+            let d = drops();
+            println!(
+                "           UDP datagrams dropped (receive buffer full): {} at the server's socket, {} at the spectators'",
+                d.0 - drops0.0,
+                d.1 - drops0.1
             );
         }
         println!("           (connecting this level took {connect_secs:.1} s)");

@@ -9,15 +9,17 @@
 //! pinned to CPU 0, so every match ticks on that one thread. A level of N players runs N/8
 //! matches (no house bots) of 8 real-protocol players: raw clients on the main thread, pinned
 //! to CPU 1, that behave on the wire as the browser does — they `Join`, send an `Input` at 60 Hz
-//! for the estimated server tick plus `DEFAULT_LEAD_TICKS` carrying every input not yet
+//! for the estimated server tick plus a lead (`DEFAULT_LEAD_TICKS` and the longest recent ping
+//! round trip, as kappa-bot's players), carrying every input not yet
 //! acknowledged (`input_ack`, SPEC §3; kappa-bot's `InputQueue` and `TickClock`), press a
 //! scripted pattern of turn, thrust and fire, put the parts of each snapshot together and
 //! acknowledge them (over WebSocket one in `ACK_INTERVAL_SNAPSHOTS`, over WebTransport every
 //! one), and ping once a second. They do not decode the tables: the server's work is the same,
 //! the clients' far less. The server allows `MAX_MATCHES` (256) matches: 2048 players at most.
 //!
-//! For each level it adds matches and players (64 handshakes in flight), lets them settle for
-//! 2 s, then measures 5 s (`PLAYERS_MEASURE_SECS`) in 1 s intervals and prints: the tick rate
+//! For each level it adds matches and players (64 handshakes in flight; a WebTransport
+//! handshake the server dropped, having taken longer than its join timeout, is tried again up
+//! to 3 times), lets them settle for 2 s, then measures 5 s (`PLAYERS_MEASURE_SECS`) in 1 s intervals and prints: the tick rate
 //! of the slowest match, the p50/p99 and the largest bucket bound (`max≤`) of one match's tick
 //! (`kappa_tick_seconds`: the wall time of one `Game::step` of one match, snapshot encoding
 //! included, as the server's histogram holds it; `cpu p99` from `kappa_tick_cpu_seconds`, its
@@ -47,11 +49,12 @@ use std::time::{Duration, Instant};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, welcome_tick, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
+use kappa_bot::client::RTT_WINDOW;
 use kappa_bot::inputs::{InputQueue, TickClock};
 use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{
     ACK_INTERVAL_SNAPSHOTS, BUTTON_FIRE, BUTTON_THRUST, BUTTON_TURN_LEFT, BUTTON_TURN_RIGHT,
-    DATAGRAM_ACK_INTERVAL_SNAPSHOTS, MSG_ERROR, MSG_KICK,
+    DATAGRAM_ACK_INTERVAL_SNAPSHOTS, MSG_ERROR, MSG_KICK, MSG_PONG,
 };
 use kappa_proto::msg::{ClientMsg, Role};
 use kappa_server::registry::MatchEntry;
@@ -93,6 +96,10 @@ struct Player {
     snaps: Arc<AtomicU64>,
     totals: Arc<Totals>,
     nonce: u32,
+    /// The ping in flight: its nonce and when it went.
+    ping_sent: Option<(u32, std::time::Instant)>,
+    /// The last round trips, s (newest last), for the lead.
+    rtts: std::collections::VecDeque<f64>,
 }
 
 /// What a player presses at `tick`: a pattern a person might play, changing every half second,
@@ -135,6 +142,18 @@ impl Player {
             // The first snapshot is acknowledged, then one in `ack_every`.
             return (self.complete % self.ack_every == 1 % self.ack_every).then_some(h.tick);
         }
+        if msg.first() == Some(&MSG_PONG) && msg.len() >= 5 {
+            let nonce = u32::from_le_bytes([msg[1], msg[2], msg[3], msg[4]]);
+            if let Some((n, at)) = self.ping_sent
+                && n == nonce
+            {
+                if self.rtts.len() == RTT_WINDOW {
+                    self.rtts.pop_front();
+                }
+                self.rtts.push_back(at.elapsed().as_secs_f64());
+            }
+            return None;
+        }
         if matches!(msg.first(), Some(&(MSG_KICK | MSG_ERROR))) && msg.len() >= 3 {
             self.totals.ended.fetch_add(1, Ordering::Relaxed);
             let code = u16::from_le_bytes([msg[1], msg[2]]);
@@ -148,8 +167,7 @@ impl Player {
     /// The `Input` of this frame (every unacknowledged input), encoded into `out`.
     fn input(&mut self, out: &mut [u8]) -> Option<usize> {
         let clock = self.clock.as_ref()?;
-        let tick = clock.tick_at(std::time::Instant::now())
-            + u64::from(kappa_bot::client::DEFAULT_LEAD_TICKS);
+        let tick = clock.tick_at(std::time::Instant::now()) + u64::from(self.lead());
         let target = u32::try_from(tick).ok()?;
         self.queue.schedule(target, buttons(self.index, tick));
         let (seq, tick, buttons) = self.queue.message()?;
@@ -166,11 +184,24 @@ impl Player {
         m
     }
 
-    fn ping(&mut self) -> [u8; 5] {
+    /// The input lead, ticks: kappa-bot's (and the browser's) fixed lead plus the longest of the
+    /// last round trips, capped.
+    fn lead(&self) -> u32 {
+        let rtt = self.rtts.iter().copied().fold(0.0, f64::max);
+        // Whole ticks, rounded up; a round trip is seconds, far below u32::MAX ticks.
+        let extra = (rtt * 60.0).ceil() as u32;
+        kappa_bot::client::DEFAULT_LEAD_TICKS + extra.min(kappa_bot::client::MAX_EXTRA_LEAD_TICKS)
+    }
+
+    /// A `Ping`, once joined (`None` before the `Welcome`: over WebTransport a datagram could
+    /// overtake the `Join` on its stream, and anything before the `Join` is `JOIN_EXPECTED`).
+    fn ping(&mut self) -> Option<[u8; 5]> {
+        self.clock.as_ref()?;
         self.nonce = self.nonce.wrapping_add(1);
+        self.ping_sent = Some((self.nonce, std::time::Instant::now()));
         let mut m = [kappa_proto::consts::MSG_PING, 0, 0, 0, 0];
         m[1..5].copy_from_slice(&self.nonce.to_le_bytes());
-        m
+        Some(m)
     }
 }
 
@@ -207,7 +238,11 @@ async fn play_ws(tcp: tokio::net::TcpStream, mut p: Player) {
                     ws_frame(&mut out, &msg[..n]);
                 }
             }
-            _ = pings.tick() => ws_frame(&mut out, &p.ping()),
+            _ = pings.tick() => {
+                if let Some(m) = p.ping() {
+                    ws_frame(&mut out, &m);
+                }
+            }
         }
         if !out.is_empty() {
             if tx.write_all(&out).await.is_err() {
@@ -245,7 +280,9 @@ async fn play_wt(mut s: WtSession, mut p: Player) {
                 }
             }
             _ = pings.tick() => {
-                let _ = s.conn.send_datagram(p.ping());
+                if let Some(m) = p.ping() {
+                    let _ = s.conn.send_datagram(m);
+                }
             }
         }
     }
@@ -417,6 +454,13 @@ async fn run_transport(
 ) {
     let state = &server.state;
     let endpoint = Arc::new(common::wire::wt_endpoint(server.cert_hash));
+    let cli_port = endpoint.local_addr().map_or(0, |a| a.port());
+    let drops = || {
+        (
+            common::udp_drops(server.wt.port()).unwrap_or(0),
+            common::udp_drops(cli_port).unwrap_or(0),
+        )
+    };
     let ack_every = u64::from(match transport {
         Transport::Ws => ACK_INTERVAL_SNAPSHOTS,
         Transport::Wt => DATAGRAM_ACK_INTERVAL_SNAPSHOTS,
@@ -469,6 +513,8 @@ async fn run_transport(
                 snaps: snaps.clone(),
                 totals: totals.clone(),
                 nonce: 0,
+                ping_sent: None,
+                rtts: std::collections::VecDeque::with_capacity(RTT_WINDOW),
             };
             let (http, wt) = (server.http, server.wt);
             tasks.push(tokio::spawn(async move {
@@ -488,9 +534,15 @@ async fn run_transport(
                         let port = wt.port();
                         let url =
                             format!("https://127.0.0.1:{port}/wt/{id}?role=player&name={name}");
-                        let Some(s) = common::wire::wt_connect(&endpoint, &url, &join).await else {
-                            let _ = done.send(None);
-                            return;
+                        let s = match common::wire::wt_connect_retrying(&endpoint, &url, &join, 3)
+                            .await
+                        {
+                            Ok(s) => s,
+                            Err(e) => {
+                                eprintln!("WebTransport session not opened: {e}");
+                                let _ = done.send(None);
+                                return;
+                            }
                         };
                         drop(permit);
                         let _ = done.send(Some(snaps));
@@ -514,6 +566,7 @@ async fn run_transport(
         }
         let connect_secs = t_connect.elapsed().as_secs_f64();
         tokio::time::sleep(SETTLE).await;
+        let drops0 = drops();
         let row = measure(server, &entries, &counters, client_probe, stalls, &totals).await;
         let kept = row.min_tick_rate >= 0.99 * 60.0
             && row.p99_us <= P99_LIMIT * 1e6
@@ -531,6 +584,14 @@ async fn run_transport(
             println!(
                 "        {ended} sessions ended by the server so far (last code {})",
                 totals.last_code.load(Ordering::Relaxed)
+            );
+        }
+        if transport == Transport::Wt {
+            let d = drops();
+            println!(
+                "        UDP datagrams dropped (receive buffer full): {} at the server's socket, {} at the players'",
+                d.0 - drops0.0,
+                d.1 - drops0.1
             );
         }
         println!("        (connecting this level took {connect_secs:.1} s)");

@@ -170,3 +170,16 @@ pub(crate) fn env_or<T: std::str::FromStr>(name: &str, default: T) -> T {
         .and_then(|s| s.parse().ok())
         .unwrap_or(default)
 }
+
+/// Datagrams the kernel dropped at the UDP socket bound to 127.0.0.1:`port` (its receive
+/// buffer was full: the reader did not keep up), from `/proc/net/udp`; `None` if not found.
+pub(crate) fn udp_drops(port: u16) -> Option<u64> {
+    let table = std::fs::read_to_string("/proc/net/udp").ok()?;
+    let local = format!("0100007F:{port:04X}");
+    table.lines().skip(1).find_map(|l| {
+        let f: Vec<&str> = l.split_whitespace().collect();
+        (f.get(1) == Some(&local.as_str()))
+            .then(|| f.last()?.parse().ok())
+            .flatten()
+    })
+}

@@ -202,23 +202,52 @@ pub(crate) struct WtSession {
 
 /// Open a session on `url` (`https://127.0.0.1:PORT/wt/{id}?role=…&name=…`) through `endpoint`
 /// and send `join` on its control stream.
+/// On failure, what failed (for the bench to print).
 pub(crate) async fn wt_connect(
     endpoint: &Endpoint<Client>,
     url: &str,
     join: &[u8],
-) -> Option<WtSession> {
-    let conn = endpoint.connect(url).await.ok()?;
-    let (mut send, recv) = conn.open_bi().await.ok()?.await.ok()?;
+) -> Result<WtSession, String> {
+    let conn = endpoint
+        .connect(url)
+        .await
+        .map_err(|e| format!("connect: {e}"))?;
+    let (mut send, recv) = conn
+        .open_bi()
+        .await
+        .map_err(|e| format!("open stream: {e}"))?
+        .await
+        .map_err(|e| format!("open stream: {e}"))?;
     let mut framed = Vec::with_capacity(join.len() + 2);
-    encode_frame(join, &mut framed).ok()?;
-    send.write_all(&framed).await.ok()?;
-    Some(WtSession {
+    encode_frame(join, &mut framed).map_err(|e| e.to_string())?;
+    send.write_all(&framed)
+        .await
+        .map_err(|e| format!("Join: {e}"))?;
+    Ok(WtSession {
         conn,
         _send: send,
         recv,
         control: FrameReader::new(MAX_SERVER_MESSAGE_BYTES),
         buf: vec![0; 4096].into_boxed_slice(),
     })
+}
+
+/// [`wt_connect`], tried up to `tries` times: on a loaded machine the server may drop a
+/// handshake that took longer than its join timeout.
+pub(crate) async fn wt_connect_retrying(
+    endpoint: &Endpoint<Client>,
+    url: &str,
+    join: &[u8],
+    tries: u32,
+) -> Result<WtSession, String> {
+    let mut last = String::new();
+    for _ in 0..tries.max(1) {
+        match wt_connect(endpoint, url, join).await {
+            Ok(s) => return Ok(s),
+            Err(e) => last = e,
+        }
+    }
+    Err(format!("{last} ({tries} tries)"))
 }
 
 /// One thing a WebTransport session received.
