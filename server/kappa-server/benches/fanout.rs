@@ -1,27 +1,27 @@
 //! Spectator fan-out: how many spectators one server core keeps at 30 Hz for one match on
 //! loopback, over WebSocket and over WebTransport datagrams.
 //!
-//! Run with `make bench-fanout` (= `cargo bench -p kappa-server --bench fanout`; options:
-//! `-- --transport ws|wt|both` (default both, one table each in the same run) and levels, e.g.
-//! `-- --transport wt 500 1000 2000`). The server is two single-threaded runtimes as
-//! `kappa-server` runs them (`--match-threads 1`): the connections' in a thread "server", the
-//! match's in a thread "match", both pinned to CPU 0 (one core) (`common::server`). The
-//! spectators are raw clients on the main thread, pinned to CPU 1, that behave as the browser
-//! does: over WebSocket they read every byte and split it into frames, acknowledge a complete
-//! snapshot once in `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3); over WebTransport they share one
-//! client endpoint (one UDP socket), read every datagram and the control stream, put the parts
-//! of each snapshot together and acknowledge every complete one
-//! (`DATAGRAM_ACK_INTERVAL_SNAPSHOTS`); both ping once a second. Each transport gets a fresh
-//! match with 8 house bots and waves of rocks. For each level it adds spectators (64
-//! handshakes in flight at a time; a WebTransport handshake the server dropped, having taken
-//! longer than its join timeout on a loaded machine, is tried again up to 3 times), lets them
-//! settle for 2 s, then counts the complete snapshots each one receives in 5 s, and reads the server's tick rate, tick overruns (ticks
-//! started more than one period late, then caught up), dropped snapshots, keyframes, the CPU
-//! time of the server's two threads together (`srv CPU`; `match`: the match thread's share) and
-//! of the spectators' thread (`cli CPU`), the server threads' run-queue wait (`srv wait`: time
-//! the other server thread or another process held the core), what other processes took of
-//! CPU 0 (`other`), the server CPU time per delivered snapshot, and the snapshots per spectator
-//! write (`SPECTATOR_BATCH`, SPEC §4.2: spectators get theirs in batches).
+//! Run with `make bench-fanout` (= `cargo bench -p kappa-server --bench fanout`; options: `--
+//! --transport ws|wt|both` (default both, one table each in the same run) and levels, e.g. `--
+//! --transport wt 500 1000 2000`). The server is two single-threaded runtimes as `kappa-server`
+//! runs them (`--match-threads 1`): the connections' in a thread "server", the match's in a thread
+//! "match", both pinned to CPU 0 (one core) (`common::server`). The spectators are raw clients on
+//! the main thread, pinned to CPU 1, that behave as the browser does: over WebSocket they read
+//! every byte and split it into frames, acknowledge a complete snapshot once in
+//! `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3); over WebTransport they share one client endpoint (one
+//! UDP socket), read every datagram and the control stream, put the parts of each snapshot together
+//! and acknowledge every complete one (`DATAGRAM_ACK_INTERVAL_SNAPSHOTS`); both ping once a second.
+//! Each transport gets a fresh match with 8 house bots and waves of rocks. For each level it adds
+//! spectators (64 handshakes in flight at a time; a WebTransport handshake the server dropped,
+//! having taken longer than its join timeout on a loaded machine, is tried again up to 3 times),
+//! lets them settle for 2 s, then counts the complete snapshots each one receives in 5 s, and reads
+//! the server's tick rate, tick overruns (ticks started more than one period late, then caught up),
+//! dropped snapshots, keyframes, the CPU time of the server's two threads together (`srv CPU`;
+//! `match`: the match thread's share) and of the spectators' thread (`cli CPU`), the server
+//! threads' run-queue wait (`srv wait`: time the other server thread or another process held the
+//! core), what other processes took of CPU 0 (`other`), the server CPU time per delivered snapshot,
+//! and the snapshots per spectator write (`SPECTATOR_BATCH`, SPEC §4.2: spectators get theirs in
+//! batches).
 //!
 //! A level is "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the
 //! match keeps its 60 ticks per second with at most `MAX_LATE_TICKS` (2 %) of them started late

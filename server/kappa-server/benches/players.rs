@@ -17,22 +17,22 @@
 //! one), and ping once a second. They do not decode the tables: the server's work is the same,
 //! the clients' far less. The server allows `MAX_MATCHES` (256) matches: 2048 players at most.
 //!
-//! For each level it adds matches and players (64 handshakes in flight; a WebTransport
-//! handshake the server dropped, having taken longer than its join timeout, is tried again up
-//! to 3 times), lets them settle for 2 s, then measures 5 s (`PLAYERS_MEASURE_SECS`) in 1 s intervals and prints: the tick rate
-//! of the slowest match, the p50/p99 and the largest bucket bound (`max≤`) of one match's tick
-//! (`kappa_tick_seconds`: the wall time of one `Game::step` of one match, snapshot encoding
-//! included, as the server's histogram holds it; `cpu p99` from `kappa_tick_cpu_seconds`, its
-//! thread's CPU time), `tick/period`: the mean of all matches' tick time in one 16.7 ms period
-//! (what the one match thread must fit), overruns (all, and those outside host stalls: an
-//! interval in which kappa-bot's stall probe saw the machine stop for more than half a tick,
-//! and the next, as kappa-soak counts them), inputs that came too late (`late`), the inputs one
-//! `Input` carried (`in/msg`: the unacknowledged ones, repeated), the complete snapshots
-//! delivered against the 30 Hz expected, the server core's CPU (both threads; `match`: the
-//! match thread), its run-queue wait, what other processes took of CPU 0 (`other`) and the
-//! clients' CPU. A level is "kept" with 60 ticks/s, p99 ≤ 2 ms and 0 overruns outside host
-//! stalls; one not kept while the clients' thread used ≥ 95 % of its core is "client-bound"
-//! (the clients were the limit; it says nothing of the server's).
+//! For each level it adds matches and players (64 handshakes in flight; a WebTransport handshake
+//! the server dropped, having taken longer than its join timeout, is tried again up to 3 times),
+//! lets them settle for 2 s, then measures 5 s (`PLAYERS_MEASURE_SECS`) in 1 s intervals and
+//! prints: the tick rate of the slowest match, the p50/p99 and the largest bucket bound (`max≤`) of
+//! one match's tick (`kappa_tick_seconds`: the wall time of one `Game::step` of one match, snapshot
+//! encoding included, as the server's histogram holds it; `cpu p99` from `kappa_tick_cpu_seconds`,
+//! its thread's CPU time), `tick/per`: the mean of all matches' tick time in one 16.7 ms period
+//! (what the one match thread must fit), overruns (all, and those outside host stalls: an interval
+//! in which kappa-bot's stall probe saw the machine stop for more than half a tick, and the next,
+//! as kappa-soak counts them), inputs that came too late (`late`), the inputs one `Input` carried
+//! (`in/msg`: the unacknowledged ones, repeated), the complete snapshots delivered against the 30
+//! Hz expected, the server core's CPU (both threads; `match`: the match thread), its run-queue
+//! wait, what other processes took of CPU 0 (`other`) and the clients' CPU. A level is "kept" with
+//! 60 ticks/s, p99 ≤ 2 ms and 0 overruns outside host stalls; one not kept while the clients'
+//! thread used ≥ 95 % of its core is "client-bound" (the clients were the limit; it says nothing of
+//! the server's).
 //!
 //! `PLAYERS_ALL=1` goes on past the first level not kept.
 
