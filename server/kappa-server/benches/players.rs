@@ -28,7 +28,7 @@
 //! in which kappa-bot's stall probe saw the machine stop for more than half a tick, and the next,
 //! as kappa-soak counts them), inputs that came too late (`late`), the inputs one `Input` carried
 //! (`in/msg`: the unacknowledged ones, repeated), the complete snapshots delivered against the 30
-//! Hz expected, the server core's CPU (both threads; `match`: the match thread), its run-queue
+//! Hz expected and those the server dropped (a client's outbox full), the server core's CPU (both threads; `match`: the match thread), its run-queue
 //! wait, what other processes took of CPU 0 (`other`) and the clients' CPU. A level is "kept" with
 //! 60 ticks/s, p99 ≤ 2 ms and 0 overruns outside host stalls; one not kept while the clients'
 //! thread used ≥ 95 % of its core is "client-bound" (the clients were the limit; it says nothing of
@@ -304,13 +304,15 @@ struct Row {
     /// Inputs per `Input` message: the unacknowledged ones repeated (`input_ack` at work).
     per_input: f64,
     delivered: f64,
+    /// Snapshots the server dropped (a client's outbox full).
+    dropped: u64,
     core: common::server::CoreShare,
     cli: f64,
 }
 
 fn header() {
     println!(
-        "{:>7} {:>7} {:>7} {:>6} {:>6} {:>7} {:>7} {:>8} {:>8} {:>8} {:>6} {:>6} {:>9} {:>7} {:>8} {:>6} {:>6} {:>7}  status",
+        "{:>7} {:>7} {:>7} {:>6} {:>6} {:>7} {:>7} {:>8} {:>8} {:>8} {:>6} {:>6} {:>9} {:>7} {:>7} {:>8} {:>6} {:>6} {:>7}  status",
         "players",
         "matches",
         "ticks/s",
@@ -324,6 +326,7 @@ fn header() {
         "late",
         "in/msg",
         "delivered",
+        "dropped",
         "srv CPU",
         "srv wait",
         "match",
@@ -334,7 +337,7 @@ fn header() {
 
 fn print(r: &Row, status: &str) {
     println!(
-        "{:>7} {:>7} {:>7.1} {:>6.0} {:>6.0} {:>7.0} {:>7.0} {:>6.2}ms {:>8} {:>8} {:>6} {:>6.1} {:>8.1}% {:>6.0}% {:>7.0}% {:>5.0}% {:>5.0}% {:>6.0}%  {status}",
+        "{:>7} {:>7} {:>7.1} {:>6.0} {:>6.0} {:>7.0} {:>7.0} {:>6.2}ms {:>8} {:>8} {:>6} {:>6.1} {:>8.1}% {:>7} {:>6.0}% {:>7.0}% {:>5.0}% {:>5.0}% {:>6.0}%  {status}",
         r.players,
         r.matches,
         r.min_tick_rate,
@@ -348,6 +351,7 @@ fn print(r: &Row, status: &str) {
         r.late_inputs,
         r.per_input,
         r.delivered * 100.0,
+        r.dropped,
         r.core.cpu * 100.0,
         r.core.wait * 100.0,
         r.core.matches * 100.0,
@@ -381,6 +385,7 @@ async fn measure(
     let m = &server.state.metrics;
     let (scrape0, core0, cli0) = (server.scrape(), server.core(), client_probe.read());
     let (ticks0, delivered0, late0) = (ticks(), delivered(), m.inputs_late.get());
+    let dropped0 = m.snapshots_dropped.get();
     let inputs = || {
         (
             totals.inputs.load(Ordering::Relaxed),
@@ -438,6 +443,7 @@ async fn measure(
         late_inputs: m.inputs_late.get() - late0,
         per_input: (inputs1.1 - inputs0.1) as f64 / ((inputs1.0 - inputs0.0) as f64).max(1.0),
         delivered: (delivered() - delivered0) as f64 / expected.max(1.0),
+        dropped: m.snapshots_dropped.get() - dropped0,
         core: core0.until(&core1, secs),
         cli: (cli1.0 - cli0.0) / secs,
     }
