@@ -611,7 +611,11 @@ async fn run_transport(
     for e in &entries {
         let _ = e.tx.send(kappa_server::command::Command::Shutdown).await;
     }
-    tokio::time::sleep(Duration::from_secs(3)).await;
+    // Until every match has ended (the next transport needs their places), at most 30 s.
+    let until = Instant::now() + Duration::from_secs(30);
+    while state.metrics.matches.get() > 0 && Instant::now() < until {
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
 }
 
 fn main() {
