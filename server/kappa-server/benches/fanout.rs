@@ -8,8 +8,8 @@
 //! "match", both pinned to CPU 0 (one core) (`common::server`). The spectators are raw clients on
 //! the main thread, pinned to CPU 1, that behave as the browser does: over WebSocket they read
 //! every byte and split it into frames, acknowledge a complete snapshot once in
-//! `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3); over WebTransport they share one client endpoint (one
-//! UDP socket), read every datagram and the control stream, put the parts of each snapshot together
+//! `ACK_INTERVAL_SNAPSHOTS` (`Ack`, SPEC §3); over WebTransport they share client endpoints (UDP
+//! sockets, `SESSIONS_PER_ENDPOINT` sessions each), read every datagram and the control stream, put the parts of each snapshot together
 //! and acknowledge every complete one (`DATAGRAM_ACK_INTERVAL_SNAPSHOTS`); both ping once a second.
 //! Each transport gets a fresh match with 8 house bots and waves of rocks. For each level it adds
 //! spectators (64 handshakes in flight at a time; a WebTransport handshake the server dropped,
@@ -251,13 +251,15 @@ async fn run_transport(
             entry.id
         ),
     };
-    // One client endpoint (one UDP socket) for every WebTransport spectator.
-    let endpoint = Arc::new(common::wire::wt_endpoint(server.cert_hash));
-    let cli_port = endpoint.local_addr().map_or(0, |a| a.port());
-    let drops = || {
+    let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
+    let drops = |endpoints: &common::wire::Endpoints| {
         (
             common::udp_drops(server.wt.port()).unwrap_or(0),
-            common::udp_drops(cli_port).unwrap_or(0),
+            endpoints
+                .ports()
+                .iter()
+                .filter_map(|&p| common::udp_drops(p))
+                .sum::<u64>(),
         )
     };
     let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
@@ -283,7 +285,7 @@ async fn run_transport(
         for _ in counters.len()..level {
             let (url, join, totals, done) =
                 (url.clone(), join.clone(), totals.clone(), done_tx.clone());
-            let endpoint = endpoint.clone();
+            let endpoint = (transport == Transport::Wt).then(|| endpoints.get(tasks.len()));
             let permit = connecting.clone().acquire_owned().await.expect("open");
             let ack_every = ack_every(transport);
             tasks.push(tokio::spawn(async move {
@@ -307,8 +309,13 @@ async fn run_transport(
                         spectate_ws(tcp, count).await;
                     }
                     Transport::Wt => {
-                        let s = match common::wire::wt_connect_retrying(&endpoint, &url, &join, 3)
-                            .await
+                        let s = match common::wire::wt_connect_retrying(
+                            endpoint.as_deref().expect("WebTransport"),
+                            &url,
+                            &join,
+                            3,
+                        )
+                        .await
                         {
                             Ok(s) => s,
                             Err(e) => {
@@ -348,7 +355,7 @@ async fn run_transport(
         let (core0, cli0) = (server.core(), client_probe.read());
         let tick0 = tick();
         let written0 = written();
-        let drops0 = drops();
+        let drops0 = drops(&endpoints);
         tokio::time::sleep(measure()).await;
         let secs = measure().as_secs_f64();
         let tick_rate = (tick() - tick0) as f64 / secs;
@@ -410,7 +417,7 @@ async fn run_transport(
             );
         }
         if transport == Transport::Wt {
-            let d = drops();
+            let d = drops(&endpoints);
             println!(
                 "           UDP datagrams dropped (receive buffer full): {} at the server's socket, {} at the spectators'",
                 d.0 - drops0.0,

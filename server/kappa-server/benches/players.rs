@@ -14,7 +14,8 @@
 //! acknowledged (`input_ack`, SPEC §3; kappa-bot's `InputQueue` and `TickClock`), press a
 //! scripted pattern of turn, thrust and fire, put the parts of each snapshot together and
 //! acknowledge them (over WebSocket one in `ACK_INTERVAL_SNAPSHOTS`, over WebTransport every
-//! one), and ping once a second. They do not decode the tables: the server's work is the same,
+//! one; WebTransport sessions share client endpoints, `SESSIONS_PER_ENDPOINT` to a UDP socket),
+//! and ping once a second. They do not decode the tables: the server's work is the same,
 //! the clients' far less. The server allows `MAX_MATCHES` (256) matches: 2048 players at most.
 //!
 //! For each level it adds matches and players (64 handshakes in flight; a WebTransport handshake
@@ -459,12 +460,15 @@ async fn run_transport(
     stalls: &kappa_bot::process::StallProbe,
 ) {
     let state = &server.state;
-    let endpoint = Arc::new(common::wire::wt_endpoint(server.cert_hash));
-    let cli_port = endpoint.local_addr().map_or(0, |a| a.port());
-    let drops = || {
+    let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
+    let drops = |endpoints: &common::wire::Endpoints| {
         (
             common::udp_drops(server.wt.port()).unwrap_or(0),
-            common::udp_drops(cli_port).unwrap_or(0),
+            endpoints
+                .ports()
+                .iter()
+                .filter_map(|&p| common::udp_drops(p))
+                .sum::<u64>(),
         )
     };
     let ack_every = u64::from(match transport {
@@ -506,7 +510,8 @@ async fn run_transport(
             }
             .encode_vec()
             .expect("encodes");
-            let (done, endpoint) = (done_tx.clone(), endpoint.clone());
+            let done = done_tx.clone();
+            let endpoint = (transport == Transport::Wt).then(|| endpoints.get(index));
             let permit = connecting.clone().acquire_owned().await.expect("open");
             let snaps = Arc::new(AtomicU64::new(0));
             let p = Player {
@@ -540,8 +545,13 @@ async fn run_transport(
                         let port = wt.port();
                         let url =
                             format!("https://127.0.0.1:{port}/wt/{id}?role=player&name={name}");
-                        let s = match common::wire::wt_connect_retrying(&endpoint, &url, &join, 3)
-                            .await
+                        let s = match common::wire::wt_connect_retrying(
+                            endpoint.as_deref().expect("WebTransport"),
+                            &url,
+                            &join,
+                            3,
+                        )
+                        .await
                         {
                             Ok(s) => s,
                             Err(e) => {
@@ -572,7 +582,7 @@ async fn run_transport(
         }
         let connect_secs = t_connect.elapsed().as_secs_f64();
         tokio::time::sleep(SETTLE).await;
-        let drops0 = drops();
+        let drops0 = drops(&endpoints);
         let row = measure(server, &entries, &counters, client_probe, stalls, &totals).await;
         let kept = row.min_tick_rate >= 0.99 * 60.0
             && row.p99_us <= P99_LIMIT * 1e6
@@ -593,7 +603,7 @@ async fn run_transport(
             );
         }
         if transport == Transport::Wt {
-            let d = drops();
+            let d = drops(&endpoints);
             println!(
                 "        UDP datagrams dropped (receive buffer full): {} at the server's socket, {} at the players'",
                 d.0 - drops0.0,
@@ -625,7 +635,7 @@ fn main() {
             .with_writer(std::io::stderr)
             .init();
     }
-    let (transports, levels) = common::args(&[250, 500, 1000, 1500, 2000]);
+    let (transports, levels) = common::args(&[256, 512, 1024, 1536, 2048]);
     let stalls = kappa_bot::process::StallProbe::start(STALL_THRESHOLD);
     let server = BenchServer::start("players");
     let client_probe = Arc::new(Probe::default());

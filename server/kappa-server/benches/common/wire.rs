@@ -1,7 +1,7 @@
 //! The raw clients' wire, cheap enough that one core of clients can load one core of server:
 //! WebSocket frames parsed and written by hand on the TCP stream after a normal handshake, the
-//! WebTransport session of SPEC §1.1 over one client endpoint (one UDP socket) shared by every
-//! session, snapshot headers read without decoding the tables (SPEC §4.3), and the parts of a
+//! WebTransport session of SPEC §1.1 over client endpoints (UDP sockets) shared by
+//! [`SESSIONS_PER_ENDPOINT`] sessions each, snapshot headers read without decoding the tables (SPEC §4.3), and the parts of a
 //! snapshot put back together (§4.4) so that only a whole snapshot is counted and acknowledged.
 
 use std::net::SocketAddr;
@@ -180,14 +180,53 @@ impl Parts {
     }
 }
 
-/// The client endpoint every WebTransport session of a bench shares (one UDP socket), pinning
-/// the server's self-signed certificate.
+/// A client endpoint (one UDP socket) pinning the server's self-signed certificate.
 pub(crate) fn wt_endpoint(cert_hash: [u8; 32]) -> Endpoint<Client> {
     let config = ClientConfig::builder()
         .with_bind_address(SocketAddr::from(([127, 0, 0, 1], 0)))
         .with_server_certificate_hashes([Sha256Digest::new(cert_hash)])
         .build();
     Endpoint::client(config).expect("client endpoint")
+}
+
+/// WebTransport sessions per client endpoint (per UDP socket). One endpoint for every session
+/// would be cheapest, but then a short stall of the clients' thread overflows that one socket's
+/// receive buffer (the kernel's default, about 208 KiB) and the kernel drops datagrams that the
+/// server did send; a socket per 32 sessions spreads them (each endpoint's driver is one more
+/// task, a small cost).
+pub(crate) const SESSIONS_PER_ENDPOINT: usize = 32;
+
+/// The client endpoints of a bench: session `i` goes through endpoint `i / SESSIONS_PER_ENDPOINT`.
+pub(crate) struct Endpoints {
+    cert_hash: [u8; 32],
+    all: Vec<std::sync::Arc<Endpoint<Client>>>,
+}
+
+impl Endpoints {
+    pub(crate) fn new(cert_hash: [u8; 32]) -> Self {
+        Self {
+            cert_hash,
+            all: Vec::new(),
+        }
+    }
+
+    /// The endpoint for session `i`.
+    pub(crate) fn get(&mut self, i: usize) -> std::sync::Arc<Endpoint<Client>> {
+        let k = i / SESSIONS_PER_ENDPOINT;
+        while self.all.len() <= k {
+            self.all
+                .push(std::sync::Arc::new(wt_endpoint(self.cert_hash)));
+        }
+        self.all[k].clone()
+    }
+
+    /// Their local UDP ports.
+    pub(crate) fn ports(&self) -> Vec<u16> {
+        self.all
+            .iter()
+            .filter_map(|e| e.local_addr().ok().map(|a| a.port()))
+            .collect()
+    }
 }
 
 /// A WebTransport session after its `Join`: datagrams and the control stream.
