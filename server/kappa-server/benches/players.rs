@@ -66,6 +66,8 @@ use tokio::task::JoinHandle;
 use tokio::time::MissedTickBehavior;
 
 const PER_MATCH: usize = 8;
+/// The most players the server takes in 8-player matches (`MAX_MATCHES` of them).
+const MAX_PLAYERS: usize = kappa_server::config::MAX_MATCHES * PER_MATCH;
 const SETTLE: Duration = Duration::from_secs(2);
 const INTERVAL: Duration = Duration::from_secs(1);
 /// Handshakes in flight at once while a level connects.
@@ -595,6 +597,16 @@ async fn run_transport(
             "not kept"
         };
         print(&row, status);
+        if kept && row.players < MAX_PLAYERS {
+            let at_max = row.core.cpu * MAX_PLAYERS as f64 / row.players as f64;
+            println!(
+                "        server core {:.0} % at {} players: linearly extrapolated, {:.0} % at {MAX_PLAYERS} \
+                 (an extrapolation, not a measurement)",
+                row.core.cpu * 100.0,
+                row.players,
+                at_max * 100.0
+            );
+        }
         let ended = totals.ended.load(Ordering::Relaxed);
         if ended > 0 {
             println!(
