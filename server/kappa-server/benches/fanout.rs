@@ -26,8 +26,8 @@
 //! A level is "kept" when the slowest 1 % of spectators get at least 95 % of the 30 Hz and the
 //! match keeps its 60 ticks per second with at most `MAX_LATE_TICKS` (2 %) of them started late
 //! (overruns: the players of the match would feel those). A level not kept while the
-//! spectators' thread used ≥ 95 % of its core is "client-bound": the clients, not the server,
-//! were the limit, and the level says nothing of the server's. A spectator that gets a `Kick`
+//! spectators' thread used ≥ 95 % of its core and the server less is "client-bound": the
+//! clients, not the server, were the limit, and the level says nothing of the server's. A spectator that gets a `Kick`
 //! or an `Error` is counted and named.
 //!
 //! Server logs go to stderr with `RUST_LOG` (e.g. `RUST_LOG=kappa_server=info`); `FANOUT_ALL=1`
@@ -427,7 +427,14 @@ async fn run_transport(
         println!("           (connecting this level took {connect_secs:.1} s)");
         let late = overruns as f64 / (tick_rate * secs).max(1.0);
         if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 || late > MAX_LATE_TICKS {
-            if cli >= CLIENT_BOUND_SHARE {
+            if cli >= CLIENT_BOUND_SHARE && core.cpu >= CLIENT_BOUND_SHARE {
+                println!(
+                    "not kept at {level}: the server's core ({:.0} %) and the spectators' ({:.0} %) \
+                     were both saturated",
+                    core.cpu * 100.0,
+                    cli * 100.0
+                );
+            } else if cli >= CLIENT_BOUND_SHARE {
                 println!(
                     "client-bound at {level} (the spectators' thread used {:.0} % of CPU {CLIENT_CPU}; \
                      the server's core {:.0} %): the clients were the limit, not the server",

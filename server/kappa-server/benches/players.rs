@@ -28,12 +28,13 @@
 //! (what the one match thread must fit), overruns (all, and those outside host stalls: an interval
 //! in which kappa-bot's stall probe saw the machine stop for more than half a tick, and the next,
 //! as kappa-soak counts them), inputs that came too late (`late`), the inputs one `Input` carried
-//! (`in/msg`: the unacknowledged ones, repeated), the complete snapshots delivered against the 30
-//! Hz expected and those the server dropped (a client's outbox full), the server core's CPU (both threads; `match`: the match thread), its run-queue
-//! wait, what other processes took of CPU 0 (`other`) and the clients' CPU. A level is "kept" with
-//! 60 ticks/s, p99 ≤ 2 ms and 0 overruns outside host stalls; one not kept while the clients'
-//! thread used ≥ 95 % of its core is "client-bound" (the clients were the limit; it says nothing of
-//! the server's).
+//! (`in/msg`: the unacknowledged ones, repeated), the complete snapshots delivered against the
+//! 30 Hz expected and those the server dropped (a client's outbox full), the server core's CPU
+//! (both threads; `match`: the match thread), its run-queue wait, what other processes took of
+//! CPU 0 (`other`) and the clients' CPU. A level is "kept" with 60 ticks/s, p99 ≤ 2 ms and 0
+//! overruns outside host stalls; one not kept while the clients' thread used ≥ 95 % of its core
+//! (and the server less) is "client-bound" (the clients were the limit; it says nothing of the
+//! server's).
 //!
 //! `PLAYERS_ALL=1` goes on past the first level not kept.
 
@@ -591,6 +592,8 @@ async fn run_transport(
             && row.overruns_outside == 0;
         let status = if kept {
             "kept"
+        } else if row.cli >= CLIENT_BOUND_SHARE && row.core.cpu >= CLIENT_BOUND_SHARE {
+            "not kept (server and clients saturated)"
         } else if row.cli >= CLIENT_BOUND_SHARE {
             "client-bound"
         } else {
