@@ -297,6 +297,8 @@ struct Row {
     players: usize,
     matches: usize,
     min_tick_rate: f64,
+    /// Matches whose tick did not move in the window.
+    still_matches: usize,
     p50_us: f64,
     p99_us: f64,
     max_bound_us: f64,
@@ -415,11 +417,13 @@ async fn measure(
     let secs = t0.elapsed().as_secs_f64();
     let inputs1 = inputs();
     let (scrape1, core1, cli1) = (server.scrape(), server.core(), client_probe.read());
-    let min_tick_rate = ticks()
+    let rates: Vec<f64> = ticks()
         .iter()
         .zip(&ticks0)
         .map(|(a, b)| (a - b) as f64 / secs)
-        .fold(f64::INFINITY, f64::min);
+        .collect();
+    let min_tick_rate = rates.iter().copied().fold(f64::INFINITY, f64::min);
+    let still_matches = rates.iter().filter(|&&r| r == 0.0).count();
     let wall = scrape1
         .histogram("kappa_tick_seconds")
         .since(&scrape0.histogram("kappa_tick_seconds"));
@@ -437,6 +441,7 @@ async fn measure(
         players: counters.len(),
         matches: entries.len(),
         min_tick_rate,
+        still_matches,
         p50_us: us(wall.quantile(0.5)),
         p99_us: us(wall.quantile(0.99)),
         max_bound_us: us(wall.max_bound()),
@@ -590,7 +595,9 @@ async fn run_transport(
         let kept = row.min_tick_rate >= 0.99 * 60.0
             && row.p99_us <= P99_LIMIT * 1e6
             && row.overruns_outside == 0;
-        let status = if kept {
+        let status = if kept && row.delivered < 0.95 {
+            "kept; < 95 % of snapshots delivered"
+        } else if kept {
             "kept"
         } else if row.cli >= CLIENT_BOUND_SHARE && row.core.cpu >= CLIENT_BOUND_SHARE {
             "not kept (server and clients saturated)"
@@ -600,6 +607,16 @@ async fn run_transport(
             "not kept"
         };
         print(&row, status);
+        if row.still_matches > 0 {
+            let ended = entries
+                .iter()
+                .filter(|e| state.registry.get(&e.id).is_none())
+                .count();
+            println!(
+                "        {} matches did not tick in the window ({ended} of all have ended)",
+                row.still_matches
+            );
+        }
         if kept && row.players < MAX_PLAYERS {
             let at_max = row.core.cpu * MAX_PLAYERS as f64 / row.players as f64;
             println!(
