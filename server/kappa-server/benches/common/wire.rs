@@ -122,13 +122,32 @@ impl SnapHead {
         let flags = *msg.get(9)?;
         // tick, baseline, flags, part, [hash], table_crc, input_ack.
         let crc_at = if flags & 1 != 0 { 19 } else { 11 };
-        Some(Self {
+        let head = Self {
             tick: u32_at(msg, 1)?,
             keyframe: u32_at(msg, 5)? == kappa_proto::consts::KEYFRAME_BASELINE,
             more: flags & 2 != 0,
             part: *msg.get(10)?,
             input_ack: u32_at(msg, crc_at + 4)?,
-        })
+        };
+        // A debug build (the benches' smoke runs) checks the reading against the real decoder.
+        #[cfg(debug_assertions)]
+        if let Ok(kappa_proto::msg::ServerMsg::Snapshot(s)) =
+            kappa_proto::msg::ServerMsg::decode(msg)
+        {
+            let h = s.header;
+            assert_eq!(
+                (h.tick, h.is_keyframe(), h.more_parts, h.part, h.input_ack),
+                (
+                    head.tick,
+                    head.keyframe,
+                    head.more,
+                    head.part,
+                    head.input_ack
+                ),
+                "snapshot header read by hand"
+            );
+        }
+        Some(head)
     }
 }
 
