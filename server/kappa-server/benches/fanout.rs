@@ -43,6 +43,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+use common::clients::{Conn, connect_reporting, print_level_notes, udp_drops};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
@@ -252,16 +253,7 @@ async fn run_transport(
         ),
     };
     let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
-    let drops = |endpoints: &common::wire::Endpoints| {
-        (
-            common::udp_drops(server.wt.port()).unwrap_or(0),
-            endpoints
-                .ports()
-                .iter()
-                .filter_map(|&p| common::udp_drops(p))
-                .sum::<u64>(),
-        )
-    };
+    let drops = |endpoints: &common::wire::Endpoints| udp_drops(server.wt.port(), endpoints);
     let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
     let mut tasks: Vec<JoinHandle<()>> = Vec::new();
     let totals = Arc::new(Totals::default());
@@ -297,38 +289,12 @@ async fn run_transport(
                     complete: 0,
                     ack_every,
                 };
-                match transport {
-                    Transport::Ws => {
-                        let Some(tcp) = common::wire::ws_connect(&url, &join).await else {
-                            let _ = done.send(None);
-                            return;
-                        };
-                        drop(permit);
-                        let _ = done.send(Some(n));
-                        drop(done);
-                        spectate_ws(tcp, count).await;
-                    }
-                    Transport::Wt => {
-                        let s = match common::wire::wt_connect_retrying(
-                            endpoint.as_deref().expect("WebTransport"),
-                            &url,
-                            &join,
-                            3,
-                        )
-                        .await
-                        {
-                            Ok(s) => s,
-                            Err(e) => {
-                                eprintln!("WebTransport session not opened: {e}");
-                                let _ = done.send(None);
-                                return;
-                            }
-                        };
-                        drop(permit);
-                        let _ = done.send(Some(n));
-                        drop(done);
-                        spectate_wt(s, count).await;
-                    }
+                let conn =
+                    connect_reporting(transport, endpoint, &url, &join, permit, done, n).await;
+                match conn {
+                    Some(Conn::Ws(tcp)) => spectate_ws(tcp, count).await,
+                    Some(Conn::Wt(s)) => spectate_wt(s, count).await,
+                    None => {}
                 }
             }));
         }
@@ -410,21 +376,12 @@ async fn run_transport(
             cli * 100.0,
             per_write
         );
-        if ended > 0 {
-            println!(
-                "           {ended} sessions ended by the server so far (last code {})",
-                totals.last_code.load(Ordering::Relaxed)
-            );
-        }
-        if transport == Transport::Wt {
+        let wt_drops = (transport == Transport::Wt).then(|| {
             let d = drops(&endpoints);
-            println!(
-                "           UDP datagrams dropped (receive buffer full): {} at the server's socket, {} at the spectators'",
-                d.0 - drops0.0,
-                d.1 - drops0.1
-            );
-        }
-        println!("           (connecting this level took {connect_secs:.1} s)");
+            (d.0 - drops0.0, d.1 - drops0.1)
+        });
+        let last_code = totals.last_code.load(Ordering::Relaxed);
+        print_level_notes(11, "spectators", (ended, last_code), wt_drops, connect_secs);
         let late = overruns as f64 / (tick_rate * secs).max(1.0);
         if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 || late > MAX_LATE_TICKS {
             if cli >= CLIENT_BOUND_SHARE && core.cpu >= CLIENT_BOUND_SHARE {

@@ -48,6 +48,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+use common::clients::{Conn, connect_reporting, print_level_notes, udp_drops};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, welcome_tick, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
@@ -469,16 +470,7 @@ async fn run_transport(
 ) {
     let state = &server.state;
     let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
-    let drops = |endpoints: &common::wire::Endpoints| {
-        (
-            common::udp_drops(server.wt.port()).unwrap_or(0),
-            endpoints
-                .ports()
-                .iter()
-                .filter_map(|&p| common::udp_drops(p))
-                .sum::<u64>(),
-        )
-    };
+    let drops = |endpoints: &common::wire::Endpoints| udp_drops(server.wt.port(), endpoints);
     let ack_every = u64::from(match transport {
         Transport::Ws => ACK_INTERVAL_SNAPSHOTS,
         Transport::Wt => DATAGRAM_ACK_INTERVAL_SNAPSHOTS,
@@ -535,44 +527,20 @@ async fn run_transport(
                 ping_sent: None,
                 rtts: std::collections::VecDeque::with_capacity(RTT_WINDOW),
             };
-            let (http, wt) = (server.http, server.wt);
+            let url = match transport {
+                Transport::Ws => format!("ws://{}/ws/{id}?role=player&name={name}", server.http),
+                Transport::Wt => format!(
+                    "https://127.0.0.1:{}/wt/{id}?role=player&name={name}",
+                    server.wt.port()
+                ),
+            };
             tasks.push(tokio::spawn(async move {
-                match transport {
-                    Transport::Ws => {
-                        let url = format!("ws://{http}/ws/{id}?role=player&name={name}");
-                        let Some(tcp) = common::wire::ws_connect(&url, &join).await else {
-                            let _ = done.send(None);
-                            return;
-                        };
-                        drop(permit);
-                        let _ = done.send(Some(snaps));
-                        drop(done);
-                        play_ws(tcp, p).await;
-                    }
-                    Transport::Wt => {
-                        let port = wt.port();
-                        let url =
-                            format!("https://127.0.0.1:{port}/wt/{id}?role=player&name={name}");
-                        let s = match common::wire::wt_connect_retrying(
-                            endpoint.as_deref().expect("WebTransport"),
-                            &url,
-                            &join,
-                            3,
-                        )
-                        .await
-                        {
-                            Ok(s) => s,
-                            Err(e) => {
-                                eprintln!("WebTransport session not opened: {e}");
-                                let _ = done.send(None);
-                                return;
-                            }
-                        };
-                        drop(permit);
-                        let _ = done.send(Some(snaps));
-                        drop(done);
-                        play_wt(s, p).await;
-                    }
+                let conn =
+                    connect_reporting(transport, endpoint, &url, &join, permit, done, snaps).await;
+                match conn {
+                    Some(Conn::Ws(tcp)) => play_ws(tcp, p).await,
+                    Some(Conn::Wt(s)) => play_wt(s, p).await,
+                    None => {}
                 }
             }));
         }
@@ -627,22 +595,15 @@ async fn run_transport(
                 at_max * 100.0
             );
         }
-        let ended = totals.ended.load(Ordering::Relaxed);
-        if ended > 0 {
-            println!(
-                "        {ended} sessions ended by the server so far (last code {})",
-                totals.last_code.load(Ordering::Relaxed)
-            );
-        }
-        if transport == Transport::Wt {
+        let wt_drops = (transport == Transport::Wt).then(|| {
             let d = drops(&endpoints);
-            println!(
-                "        UDP datagrams dropped (receive buffer full): {} at the server's socket, {} at the players'",
-                d.0 - drops0.0,
-                d.1 - drops0.1
-            );
-        }
-        println!("        (connecting this level took {connect_secs:.1} s)");
+            (d.0 - drops0.0, d.1 - drops0.1)
+        });
+        let ends = (
+            totals.ended.load(Ordering::Relaxed),
+            totals.last_code.load(Ordering::Relaxed),
+        );
+        print_level_notes(8, "players", ends, wt_drops, connect_secs);
         if !kept && std::env::var_os("PLAYERS_ALL").is_none() {
             break;
         }

@@ -7,9 +7,12 @@
 //!   server's core), the `--transport ws|wt|both` argument.
 //! - [`server`]: [`server::BenchServer`] — the connections' runtime and the match runtime on
 //!   [`SERVER_CPU`], WebSocket and WebTransport listeners, the metrics read back.
+//! - [`clients`]: around each raw client of a level — connecting it over either transport and
+//!   reporting whether it did, the UDP drops, the notes under a level's row.
 //! - [`wire`]: the raw clients' wire — WebSocket frames by hand, the WebTransport session over
 //!   one shared client endpoint, snapshot headers and part reassembly.
 
+pub(crate) mod clients;
 pub(crate) mod server;
 pub(crate) mod wire;
 
