@@ -24,10 +24,11 @@ use breakdown::Breakdown;
 use kappa_geom::SurfaceKind;
 use kappa_geom::{Isometry, Parity, c};
 use kappa_net::Publisher;
-use kappa_sim::bot::Bot;
 use kappa_sim::config::{BULLET_SPEED, ROCK_SPEED};
-use kappa_sim::scenario::{STANDARD_BULLETS, STANDARD_ROCKS, standard_inputs, standard_match};
-use kappa_sim::{Buttons, EntityKind, MatchConfig, PlayerId, RockSize, World};
+use kappa_sim::scenario::{
+    STANDARD_BULLETS, STANDARD_ROCKS, held_by_slot, standard_inputs, standard_match, step_bots,
+};
+use kappa_sim::{EntityKind, PlayerId, RockSize, World};
 
 const SECONDS: u64 = 20;
 const INTERVAL: u64 = 2; // 30 Hz
@@ -164,10 +165,7 @@ fn main() {
         let mut phase_ticks = [0u64; 2];
         for _ in 0..SECONDS * 60 {
             let inputs = standard_inputs(&world);
-            let mut buttons = [Buttons::NONE; 16];
-            for i in &inputs {
-                buttons[i.player.index()] = i.buttons;
-            }
+            let buttons = held_by_slot(&inputs);
             let step_phase = usize::from(world.round().phase.code());
             let first_new = world.entities().map(|e| e.id.0 + 1).max().unwrap_or(0);
             world.step(&inputs);
@@ -312,30 +310,14 @@ const BOT_SECONDS: u64 = 60;
 /// The same two columns for a bot match: kbit/s per client, by round phase, with the breakdown
 /// of the 100 ms-acknowledgement column in play.
 fn bot_match(kind: SurfaceKind) {
-    let config = MatchConfig {
-        pvp: true,
-        friendly_fire: true,
-        ..MatchConfig::new(kind)
-    };
-    let mut world = World::new(config, 7);
-    let mut bots = Vec::new();
-    for p in 0..8 {
-        let id = PlayerId::new(p).expect("slot");
-        world.join(id).expect("free slot");
-        bots.push(Bot::new(id));
-    }
+    let (mut world, mut bots) = kappa_sim::scenario::bot_match(kind, 7);
     let mut publisher = Publisher::new(kind, INTERVAL);
     let mut acked: Vec<u64> = Vec::new();
     let mut by_phase = [[(0u64, 0u64); 2]; 2];
     let mut lagged_playing = Breakdown::default();
     let mut entities = 0u64;
     for _ in 0..BOT_SECONDS * 60 {
-        let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(&world)).collect();
-        let mut buttons = [Buttons::NONE; 16];
-        for i in &inputs {
-            buttons[i.player.index()] = i.buttons;
-        }
-        world.step(&inputs);
+        let buttons = step_bots(&mut world, &mut bots);
         let tick = world.tick();
         if !tick.is_multiple_of(INTERVAL) {
             continue;

@@ -2,8 +2,10 @@
 //! publisher's ship references must hold no buttons then, whatever the players press, so that
 //! a drifting ship keeps its reference instead of getting a new one every snapshot.
 
+mod common;
+
 use kappa_geom::SurfaceKind;
-use kappa_net::{Publisher, REF_TOLERANCE_FOR_TESTS as TOL, RefBody, Table};
+use kappa_net::{Publisher, RefBody, Table};
 use kappa_sim::{Buttons, Input, MatchConfig, PlayerId, RoundPhase, World};
 
 const INTERVAL: u64 = 2;
@@ -50,17 +52,7 @@ fn ships_drifting_through_a_results_phase_keep_their_references() {
                 continue;
             }
             let table = publisher.publish(tick, &world, &buttons);
-            for e in world.entities() {
-                let r = table
-                    .entities
-                    .get(&e.id.0)
-                    .expect("every entity has a reference");
-                let p = publisher.predictor().predict(r, tick);
-                let d = world
-                    .surface()
-                    .distance_reduced(p.pose.position(), e.pose.position());
-                assert!(d <= TOL, "{kind}: entity {} predicted {d} off", e.id.0);
-            }
+            common::assert_references_predict(kind, &publisher, &table, &world, tick);
             let results = world.round().phase == RoundPhase::Results;
             if results && previous == Some(RoundPhase::Results) {
                 results_snapshots += 1;

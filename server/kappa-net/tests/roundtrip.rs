@@ -1,55 +1,30 @@
 //! A real match published and received: every assembled table equals the published one, and
 //! every reference predicts the true state within the tolerances.
 
+mod common;
+
 use kappa_geom::SurfaceKind;
-use kappa_net::{Assembler, Publisher, REF_TOLERANCE_FOR_TESTS as TOL};
+use kappa_net::{Assembler, Publisher};
 use kappa_proto::msg::ServerMsg;
-use kappa_sim::bot::Bot;
-use kappa_sim::{Buttons, MatchConfig, PlayerId, World};
+use kappa_sim::scenario::{bot_match, step_bots};
 
 const INTERVAL: u64 = 2;
 
 fn play(kind: SurfaceKind, seconds: u64, ack_lag: usize) -> (u64, u64, usize) {
-    let config = MatchConfig {
-        pvp: true,
-        friendly_fire: true,
-        ..MatchConfig::new(kind)
-    };
-    let mut world = World::new(config, 7);
-    let mut bots = Vec::new();
-    for p in 0..8 {
-        let id = PlayerId::new(p).expect("slot");
-        world.join(id).expect("free slot");
-        bots.push(Bot::new(id));
-    }
+    let (mut world, mut bots) = bot_match(kind, 7);
     let mut publisher = Publisher::new(kind, INTERVAL);
     let mut receiver = Assembler::new(kind, INTERVAL);
     let mut acked: Vec<u64> = Vec::new();
     let (mut key_bytes, mut delta_bytes, mut deltas) = (0u64, 0u64, 0usize);
     for _ in 0..seconds * 60 {
-        let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(&world)).collect();
-        let mut buttons = [Buttons::NONE; 16];
-        for i in &inputs {
-            buttons[i.player.index()] = i.buttons;
-        }
-        world.step(&inputs);
+        let buttons = step_bots(&mut world, &mut bots);
         let tick = world.tick();
         if !tick.is_multiple_of(INTERVAL) {
             continue;
         }
         let table = publisher.publish(tick, &world, &buttons);
         // Every reference predicts the truth at T within the tolerances.
-        for e in world.entities() {
-            let r = table
-                .entities
-                .get(&e.id.0)
-                .expect("every entity has a reference");
-            let p = publisher.predictor().predict(r, tick);
-            let d = world
-                .surface()
-                .distance_reduced(p.pose.position(), e.pose.position());
-            assert!(d <= TOL, "{kind}: entity {} predicted {d} off", e.id.0);
-        }
+        common::assert_references_predict(kind, &publisher, &table, &world, tick);
         let baseline = if acked.len() > ack_lag {
             Some(acked[acked.len() - 1 - ack_lag])
         } else {

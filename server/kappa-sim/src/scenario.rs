@@ -1,9 +1,15 @@
 //! Ready-made worlds for benchmarks and tests.
+//!
+//! - [`standard_match`] and [`standard_inputs`]: the tick benchmark's crowded match.
+//! - [`bot_match`] and [`step_bots`]: a match as the game plays it, 8 [`Bot`]s stepping it.
+//! - [`held_by_slot`]: one tick's inputs as the buttons each slot holds (what a snapshot
+//!   publisher takes).
 
 use core::f64::consts::PI;
 
 use kappa_geom::{Complex, Isometry, Parity, SurfaceKind, c};
 
+use crate::bot::Bot;
 use crate::config::{
     BULLET_RADIUS, BULLET_RANGE, BULLET_SPEED, MatchConfig, ROCK_SPEED, SPLIT_SPEEDUP,
 };
@@ -94,4 +100,41 @@ pub fn standard_inputs(world: &World) -> Vec<Input> {
             buttons: Buttons::LEFT | Buttons::THRUST | Buttons::FIRE,
         })
         .collect()
+}
+
+/// A match as the game plays it: PvP with friendly fire, seed `seed`, 8 players joined and a
+/// [`Bot`] for each (step them with [`step_bots`]).
+#[must_use]
+pub fn bot_match(kind: SurfaceKind, seed: u64) -> (World, Vec<Bot>) {
+    let config = MatchConfig {
+        pvp: true,
+        friendly_fire: true,
+        ..MatchConfig::new(kind)
+    };
+    let mut world = World::new(config, seed);
+    let mut bots = Vec::new();
+    for p in 0..8 {
+        let id = PlayerId::new(p).expect("slot");
+        world.join(id).expect("free slot");
+        bots.push(Bot::new(id));
+    }
+    (world, bots)
+}
+
+/// One tick of `bots` playing `world`: their inputs, stepped. Returns the buttons each slot
+/// held ([`held_by_slot`]).
+pub fn step_bots(world: &mut World, bots: &mut [Bot]) -> [Buttons; 16] {
+    let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(world)).collect();
+    world.step(&inputs);
+    held_by_slot(&inputs)
+}
+
+/// One tick's `inputs` as the buttons each player slot holds (`NONE` for a slot without one).
+#[must_use]
+pub fn held_by_slot(inputs: &[Input]) -> [Buttons; 16] {
+    let mut buttons = [Buttons::NONE; 16];
+    for i in inputs {
+        buttons[i.player.index()] = i.buttons;
+    }
+    buttons
 }

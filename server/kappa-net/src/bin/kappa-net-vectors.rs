@@ -29,9 +29,9 @@ use kappa_net::{Assembler, Predictor, Publisher, QPose, RefBody, Reference, Tabl
 use kappa_proto::json::to_hex;
 use kappa_proto::msg::ServerMsg;
 use kappa_proto::snapshot::RockSize;
+use kappa_sim::PlayerId;
 use kappa_sim::bot::Bot;
-use kappa_sim::scenario::standard_match;
-use kappa_sim::{Buttons, PlayerId};
+use kappa_sim::scenario::{standard_match, step_bots};
 use serde_json::{Value, json};
 
 const COMMAND: &str =
@@ -256,12 +256,7 @@ fn play(kind: SurfaceKind) -> MatchOut {
     let mut multipart = 0usize;
     let mut samples: BTreeMap<u32, Reference> = BTreeMap::new();
     while world.tick() < SECONDS * 60 {
-        let inputs: Vec<_> = bots.iter_mut().map(|b| b.input(&world)).collect();
-        let mut buttons = [Buttons::NONE; 16];
-        for i in &inputs {
-            buttons[i.player.index()] = i.buttons;
-        }
-        world.step(&inputs);
+        let buttons = step_bots(&mut world, &mut bots);
         let tick = world.tick();
         if !tick.is_multiple_of(INTERVAL) {
             continue;
