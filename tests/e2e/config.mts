@@ -223,3 +223,90 @@ export function serverAndBrowser(ready: (server: Server, browser: Browser) => vo
     await server?.stop();
   });
 }
+
+/** A suite's server, browser and the page errors its pages record (see {@link suite}). */
+export interface Suite {
+  /** The server (once the suite's `before` has run). */
+  readonly server: Server;
+  /** The browser (once the suite's `before` has run). */
+  readonly browser: Browser;
+  /** What `newPage(suite.browser, suite.errors, …)` pages record: a test asserts it stays empty. */
+  readonly errors: string[];
+}
+
+/** {@link serverAndBrowser} for a spec file: the server and browser as one object, read in tests. */
+export function suite(serverArgs: readonly string[] = []): Suite {
+  let server: Server | undefined;
+  let browser: Browser | undefined;
+  serverAndBrowser((s, b) => {
+    server = s;
+    browser = b;
+  }, serverArgs);
+  const started = <T,>(v: T | undefined): T => {
+    assert.ok(v !== undefined, 'the suite has not started (read it in a test)');
+    return v;
+  };
+  return {
+    get server() {
+      return started(server);
+    },
+    get browser() {
+      return started(browser);
+    },
+    errors: [],
+  };
+}
+
+/** Wait until `page` is in a live match as a player (`player`) or a spectator, at most `timeout` ms. */
+export async function waitLive(page: Page, player: boolean, timeout = 20000): Promise<void> {
+  await waitForHook(page);
+  await page.waitForFunction(
+    (asPlayer) => {
+      const k = (window as unknown as { __kappa: { live: boolean; inMatch: boolean; mySlot: number | null } }).__kappa;
+      return k.inMatch && k.live && (asPlayer ? k.mySlot !== null : k.mySlot === null);
+    },
+    player,
+    { timeout },
+  );
+}
+
+/** The lobby's host form: the fields a test sets (left out: the form's default). */
+export interface HostForm {
+  surface: string;
+  rocks?: boolean;
+  pvp?: boolean;
+  lives?: number;
+  /** Spectator delay, seconds (the `#host-delay` option). */
+  delay?: number;
+}
+
+/**
+ * Host a match from the lobby at `base` as `name` with `form`; resolves, once the page is on
+ * the match's URL, with the match's id.
+ */
+export async function hostFromLobby(page: Page, base: string, name: string, form: HostForm): Promise<string> {
+  await page.goto(`${base}/`);
+  await page.waitForSelector('#lobby');
+  await page.fill('#name', name);
+  await page.selectOption('#host-surface', form.surface);
+  const tick = async (selector: string, on: boolean | undefined): Promise<void> => {
+    if (on === true) {
+      await page.check(selector);
+    } else if (on === false) {
+      await page.uncheck(selector);
+    }
+  };
+  await tick('#host-rocks', form.rocks);
+  await tick('#host-pvp', form.pvp);
+  if (form.lives !== undefined) {
+    await page.fill('#host-lives', String(form.lives));
+  }
+  if (form.delay !== undefined) {
+    await page.selectOption('#host-delay', String(form.delay));
+  }
+  await page.click('#host');
+  await page.waitForURL(/match=/, { timeout: 10000 });
+  const id = new URL(page.url()).searchParams.get('match');
+  assert.ok(id !== null && id !== '', `${name}: the lobby navigated to the match`);
+  return id;
+}

@@ -11,28 +11,10 @@
 
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import type { Browser, Page } from 'playwright-core';
-import { artifact, newPage, type Server, serverAndBrowser, waitForHook } from './config.mts';
+import type { Page } from 'playwright-core';
+import { artifact, hostFromLobby, newPage, suite, waitForHook, waitLive } from './config.mts';
 
-let server: Server;
-let browser: Browser;
-const errors: string[] = [];
-serverAndBrowser((s, b) => {
-  server = s;
-  browser = b;
-});
-
-async function waitLive(page: Page, player: boolean, timeout: number): Promise<void> {
-  await waitForHook(page);
-  await page.waitForFunction(
-    (asPlayer) => {
-      const k = (window as unknown as { __kappa: { live: boolean; inMatch: boolean; mySlot: number | null } }).__kappa;
-      return k.inMatch && k.live && (asPlayer ? k.mySlot !== null : k.mySlot === null);
-    },
-    player,
-    { timeout },
-  );
-}
+const e2e = suite();
 
 async function displayTick(page: Page): Promise<number> {
   return page.evaluate(() => (window as unknown as { __kappa: { displayTick: number } }).__kappa.displayTick);
@@ -40,31 +22,22 @@ async function displayTick(page: Page): Promise<number> {
 
 test('a match hosted with a 10-s spectator delay: the spectator watches it 600 ticks late', async (t) => {
   // --- host from the lobby: PvP, spectators 10 s behind
-  const alice = await newPage(browser, errors, 'alice');
-  await alice.goto(`${server.base}/`);
-  await alice.waitForSelector('#lobby');
-  await alice.fill('#name', 'alice');
-  await alice.selectOption('#host-surface', 'torus');
-  await alice.check('#host-pvp');
-  await alice.selectOption('#host-delay', '10');
-  await alice.click('#host');
-  await alice.waitForURL(/match=/, { timeout: 10000 });
-  const matchId = new URL(alice.url()).searchParams.get('match');
-  assert.ok(matchId !== null && matchId !== '', 'the lobby navigated to the match');
-  await waitLive(alice, true, 20000);
+  const alice = await newPage(e2e.browser, e2e.errors, 'alice');
+  const matchId = await hostFromLobby(alice, e2e.server.base, 'alice', { surface: 'torus', pvp: true, delay: 10 });
+  await waitLive(alice, true);
 
   // --- the server and the lobby say so
-  const summary = (await (await fetch(`${server.base}/api/matches/${matchId}`)).json()) as { spectator_delay_seconds: number; pvp: boolean };
+  const summary = (await (await fetch(`${e2e.server.base}/api/matches/${matchId}`)).json()) as { spectator_delay_seconds: number; pvp: boolean };
   assert.equal(summary.spectator_delay_seconds, 10);
   assert.equal(summary.pvp, true);
-  const lou = await newPage(browser, errors, 'lobby');
-  await lou.goto(`${server.base}/`);
+  const lou = await newPage(e2e.browser, e2e.errors, 'lobby');
+  await lou.goto(`${e2e.server.base}/`);
   await lou.waitForFunction((id) => /spectators 10 s behind/.test(document.querySelector(`.match[data-id="${id}"]`)?.textContent ?? ''), matchId, { timeout: 10000 });
   await lou.close();
 
   // --- a spectator at once: told when the match starts for it, then it watches 10 s late
-  const eve = await newPage(browser, errors, 'eve');
-  await eve.goto(`${server.base}/?match=${matchId}&role=spectator&name=eve`);
+  const eve = await newPage(e2e.browser, e2e.errors, 'eve');
+  await eve.goto(`${e2e.server.base}/?match=${matchId}&role=spectator&name=eve`);
   await waitForHook(eve);
   await eve.waitForFunction(() => document.getElementById('hud-delay')?.textContent === 'delayed 10 s', undefined, { timeout: 10000 });
   await eve.waitForFunction(() => /Spectators watch 10 s behind: (the match starts in \d+ s|starting)/.test(document.getElementById('status')?.textContent ?? ''), undefined, { timeout: 10000 });
@@ -78,5 +51,5 @@ test('a match hosted with a 10-s spectator delay: the spectator watches it 600 t
   assert.ok(behind >= 570 && behind <= 720, `the spectator is ≈ 600 ticks behind: player ${a}, spectator ${e} (${behind})`);
   assert.equal(await eve.textContent('#hud-delay'), 'delayed 10 s');
   await eve.screenshot({ path: artifact('e2e-delay-watching.png') });
-  assert.deepEqual(errors, [], 'no page errors');
+  assert.deepEqual(e2e.errors, [], 'no page errors');
 });

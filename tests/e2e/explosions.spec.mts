@@ -13,8 +13,8 @@
 
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import type { Browser, Page } from 'playwright-core';
-import { artifact, newPage, type Server, serverAndBrowser, waitForHook } from './config.mts';
+import type { Browser } from 'playwright-core';
+import { artifact, hostFromLobby, newPage, type Server, serverAndBrowser, waitLive } from './config.mts';
 
 let server: Server;
 let browser: Browser;
@@ -44,31 +44,14 @@ interface Hook {
   debrisPixels(x: number, y: number, r: number): number;
 }
 
-async function waitLive(page: Page): Promise<void> {
-  await waitForHook(page);
-  await page.waitForFunction(() => {
-    const k = (window as unknown as { __kappa: Hook }).__kappa;
-    return k.inMatch && k.live && k.mySlot !== null;
-  }, undefined, { timeout: 20000 });
-}
-
 test('explosions where things were destroyed, a kill feed naming both players, name tags', async () => {
   const alice = await newPage(browser, errors, 'alice');
-  await alice.goto(`${server.base}/`);
-  await alice.waitForSelector('#lobby');
-  await alice.fill('#name', 'alice');
-  await alice.selectOption('#host-surface', 'torus');
-  await alice.check('#host-rocks');
-  await alice.check('#host-pvp');
-  await alice.fill('#host-lives', '9'); // lives to spare: both ships stay in play for the name tags
-  await alice.click('#host');
-  await alice.waitForURL(/match=/, { timeout: 10000 });
-  const matchId = new URL(alice.url()).searchParams.get('match');
-  assert.ok(matchId !== null && matchId !== '');
-  await waitLive(alice);
+  // lives to spare: both ships stay in play for the name tags
+  const matchId = await hostFromLobby(alice, server.base, 'alice', { surface: 'torus', rocks: true, pvp: true, lives: 9 });
+  await waitLive(alice, true);
   const bob = await newPage(browser, errors, 'bob');
   await bob.goto(`${server.base}/?match=${matchId}&role=player&name=bob`);
-  await waitLive(bob);
+  await waitLive(bob, true);
 
   // alice spins and fires: her spray meets rocks (and bob) on the torus
   await alice.bringToFront();

@@ -9,8 +9,8 @@
 
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
-import type { Browser, Page } from 'playwright-core';
-import { artifact, hook, newPage, pixels, type Server, serverAndBrowser, waitForHook } from './config.mts';
+import type { Browser } from 'playwright-core';
+import { artifact, hook, hostFromLobby, newPage, pixels, type Server, serverAndBrowser, waitForHook, waitLive } from './config.mts';
 
 let server: Server;
 let browser: Browser;
@@ -19,18 +19,6 @@ serverAndBrowser((s, b) => {
   server = s;
   browser = b;
 });
-
-async function waitLive(page: Page, player: boolean): Promise<void> {
-  await waitForHook(page);
-  await page.waitForFunction(
-    (asPlayer) => {
-      const k = (window as unknown as { __kappa: { live: boolean; inMatch: boolean; mySlot: number | null } }).__kappa;
-      return k.inMatch && k.live && (asPlayer ? k.mySlot !== null : k.mySlot === null);
-    },
-    player,
-    { timeout: 20000 },
-  );
-}
 
 function ships(s: Awaited<ReturnType<typeof hook>>): Awaited<ReturnType<typeof hook>>['entities'] {
   return s.entities.filter((e) => e.kind === 'ship');
@@ -51,15 +39,8 @@ function torusGap(ax: number, ay: number, bx: number, by: number): number {
 test('lobby → two players → spectator in another κ and in the split view', async () => {
   // --- host from the lobby
   const alice = await newPage(browser, errors, 'alice');
-  await alice.goto(`${server.base}/`);
-  await alice.waitForSelector('#lobby');
-  await alice.fill('#name', 'alice');
-  await alice.selectOption('#host-surface', 'torus');
-  await alice.uncheck('#host-rocks'); // a calm field: nobody dies while the test measures
-  await alice.click('#host');
-  await alice.waitForURL(/match=/, { timeout: 10000 });
-  const matchId = new URL(alice.url()).searchParams.get('match');
-  assert.ok(matchId !== null && matchId !== '', 'the lobby navigated to the match');
+  // a calm field (no rocks): nobody dies while the test measures
+  const matchId = await hostFromLobby(alice, server.base, 'alice', { surface: 'torus', rocks: false });
   await waitLive(alice, true);
   let a = await hook(alice);
   assert.equal(a.webgl2, true, 'a WebGL2 context');

@@ -15,7 +15,7 @@
 import assert from 'node:assert/strict';
 import { test } from 'node:test';
 import type { Browser, Page } from 'playwright-core';
-import { artifact, hook, newPage, type Server, serverAndBrowser, waitForHook } from './config.mts';
+import { artifact, hook, hostFromLobby, newPage, type Server, serverAndBrowser, waitForHook } from './config.mts';
 
 let server: Server;
 let browser: Browser;
@@ -53,14 +53,7 @@ async function myShip(page: Page): Promise<{ x: number; y: number } | null> {
 
 test('out of lives: the results with "next round in N s", then the next round with lives restored', async () => {
   const ann = await newPage(browser, errors, 'ann');
-  await ann.goto(`${server.base}/`);
-  await ann.waitForSelector('#lobby');
-  await ann.fill('#name', 'ann');
-  await ann.selectOption('#host-surface', 'torus');
-  await ann.check('#host-rocks');
-  await ann.fill('#host-lives', '1');
-  await ann.click('#host');
-  await ann.waitForURL(/match=/, { timeout: 10000 });
+  await hostFromLobby(ann, server.base, 'ann', { surface: 'torus', rocks: true, lives: 1 });
   await waitForHook(ann);
   await ann.waitForFunction(() => {
     const k = (window as unknown as { __kappa: Hook }).__kappa;
