@@ -178,6 +178,19 @@ export interface HookSnapshot {
   contextRestores: number;
 }
 
+/**
+ * The debug hook's network view (`window.__kappa`), as the link spec and the link bench's
+ * browser player read it: held frames, the transport used and its RTT, the snapshot gaps.
+ */
+export interface NetHook {
+  live: boolean;
+  inMatch: boolean;
+  mySlot: number | null;
+  heldFrames: { frames: number; held: number } | null;
+  net: { transport: string; rttMs: number };
+  snapshotGaps(from?: number): { count: number; p50: number | null; p99: number | null; max: number | null } | null;
+}
+
 export async function hook(page: Page): Promise<HookSnapshot> {
   return page.evaluate(() => {
     const k = (window as unknown as { __kappa: Record<string, unknown> & { entities(): unknown; shown(): unknown } }).__kappa;

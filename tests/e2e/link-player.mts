@@ -17,7 +17,7 @@
 
 import { parseArgs } from 'node:util';
 import { chromium, type Browser } from 'playwright-core';
-import { CHROMIUM, CHROMIUM_ARGS, newPage } from './config.mts';
+import { CHROMIUM, CHROMIUM_ARGS, type NetHook, newPage } from './config.mts';
 
 /** What the bench reads (field names are kappa-bot's `BrowserReport`). */
 export interface BrowserReport {
@@ -35,15 +35,6 @@ export interface BrowserReport {
   rttMs: number | null;
   errors: string[];
 }
-
-type Hook = {
-  live: boolean;
-  inMatch: boolean;
-  mySlot: number | null;
-  heldFrames: { frames: number; held: number } | null;
-  net: { transport: string; rttMs: number };
-  snapshotGaps(from?: number): { count: number; p50: number | null; p99: number | null; max: number | null } | null;
-};
 
 /** The scripted flight: key, held for ms (thrust, turns, shots; repeated until the window ends). */
 const FLIGHT: readonly [string, number][] = [
@@ -88,7 +79,7 @@ async function main(): Promise<BrowserReport> {
     await page.goto(`${origin}/?match=${encodeURIComponent(match)}&role=player&name=${encodeURIComponent(values.name)}&transport=${asked}`, { timeout: 30000 });
     await page.waitForFunction(
       () => {
-        const k = (window as unknown as { __kappa?: Hook }).__kappa;
+        const k = (window as unknown as { __kappa?: NetHook }).__kappa;
         return k !== undefined && k.inMatch && k.live && k.mySlot !== null && k.net.transport !== '';
       },
       undefined,
@@ -97,7 +88,7 @@ async function main(): Promise<BrowserReport> {
     const joinMs = Date.now() - loadStart;
     const read = (): Promise<{ held: { frames: number; held: number } | null; gapCount: number }> =>
       page.evaluate(() => {
-        const k = (window as unknown as { __kappa: Hook }).__kappa;
+        const k = (window as unknown as { __kappa: NetHook }).__kappa;
         return { held: k.heldFrames, gapCount: k.snapshotGaps()?.count ?? 0 };
       });
     const start = await read();
@@ -112,7 +103,7 @@ async function main(): Promise<BrowserReport> {
     }
     const elapsed = (Date.now() - t0) / 1000;
     const fin = await page.evaluate((from) => {
-      const k = (window as unknown as { __kappa: Hook }).__kappa;
+      const k = (window as unknown as { __kappa: NetHook }).__kappa;
       return { held: k.heldFrames, gaps: k.snapshotGaps(from), net: k.net, live: k.live };
     }, start.gapCount);
     if (start.held === null || fin.held === null) throw new Error('the match view counts no held frames');

@@ -27,7 +27,7 @@ import { tmpdir } from 'node:os';
 import path from 'node:path';
 import { after, before, test } from 'node:test';
 import { chromium, type Browser } from 'playwright-core';
-import { CHROMIUM, CHROMIUM_ARGS, ROOT, SERVER_BIN, STATIC_DIR, newPage, waitForHook } from './config.mts';
+import { CHROMIUM, CHROMIUM_ARGS, type NetHook, ROOT, SERVER_BIN, STATIC_DIR, newPage, waitForHook } from './config.mts';
 
 const LINK_BIN = path.join(process.env['CARGO_TARGET_DIR'] ?? path.join(ROOT, 'target'), 'release/kappa-link');
 /**
@@ -125,15 +125,6 @@ after(async () => {
   await stop(link);
 });
 
-type Hook = {
-  live: boolean;
-  inMatch: boolean;
-  mySlot: number | null;
-  heldFrames: { frames: number; held: number } | null;
-  net: { transport: string; rttMs: number };
-  snapshotGaps(from?: number): { count: number; p50: number | null; p99: number | null; max: number | null } | null;
-};
-
 /** Join a fresh match (one server bot, rocks) over `transport`, play `PLAY_MS`; what the hook measured. */
 async function playOver(transport: 'ws' | 'wt', errors: string[]): Promise<{ frames: number; held: number; fraction: number; used: string; live: boolean; gaps: string }> {
   assert.ok(browser !== undefined);
@@ -153,15 +144,15 @@ async function playOver(transport: 'ws' | 'wt', errors: string[]): Promise<{ fra
   await waitForHook(page);
   await page.waitForFunction(
     () => {
-      const k = (window as unknown as { __kappa: Hook }).__kappa;
+      const k = (window as unknown as { __kappa: NetHook }).__kappa;
       return k.inMatch && k.live && k.mySlot !== null && k.net.transport !== '';
     },
     undefined,
     { timeout: 30000 },
   );
-  const read = (): Promise<{ held: Hook['heldFrames']; gapCount: number }> =>
+  const read = (): Promise<{ held: NetHook['heldFrames']; gapCount: number }> =>
     page.evaluate(() => {
-      const k = (window as unknown as { __kappa: Hook }).__kappa;
+      const k = (window as unknown as { __kappa: NetHook }).__kappa;
       return { held: k.heldFrames, gapCount: k.snapshotGaps()?.count ?? 0 };
     });
   const start = await read();
@@ -171,7 +162,7 @@ async function playOver(transport: 'ws' | 'wt', errors: string[]): Promise<{ fra
   await page.keyboard.up('ArrowUp');
   await page.waitForTimeout(PLAY_MS / 2);
   const end = await page.evaluate((from) => {
-    const k = (window as unknown as { __kappa: Hook }).__kappa;
+    const k = (window as unknown as { __kappa: NetHook }).__kappa;
     return { held: k.heldFrames, live: k.live, used: k.net.transport, gaps: k.snapshotGaps(from) };
   }, start.gapCount);
   await page.context().close();
