@@ -43,7 +43,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::clients::{Conn, connect_reporting, print_level_notes, udp_drops};
+use common::clients::{Conn, UdpDrops, connect_reporting, print_level_notes};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
@@ -253,7 +253,6 @@ async fn run_transport(
         ),
     };
     let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
-    let drops = |endpoints: &common::wire::Endpoints| udp_drops(server.wt.port(), endpoints);
     let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
     let mut tasks: Vec<JoinHandle<()>> = Vec::new();
     let totals = Arc::new(Totals::default());
@@ -321,7 +320,7 @@ async fn run_transport(
         let (core0, cli0) = (server.core(), client_probe.read());
         let tick0 = tick();
         let written0 = written();
-        let drops0 = drops(&endpoints);
+        let drops = UdpDrops::start(server.wt.port(), &endpoints);
         tokio::time::sleep(measure()).await;
         let secs = measure().as_secs_f64();
         let tick_rate = (tick() - tick0) as f64 / secs;
@@ -376,10 +375,7 @@ async fn run_transport(
             cli * 100.0,
             per_write
         );
-        let wt_drops = (transport == Transport::Wt).then(|| {
-            let d = drops(&endpoints);
-            (d.0 - drops0.0, d.1 - drops0.1)
-        });
+        let wt_drops = (transport == Transport::Wt).then(|| drops.since(&endpoints));
         let last_code = totals.last_code.load(Ordering::Relaxed);
         print_level_notes(11, "spectators", (ended, last_code), wt_drops, connect_secs);
         let late = overruns as f64 / (tick_rate * secs).max(1.0);

@@ -48,7 +48,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::clients::{Conn, connect_reporting, print_level_notes, udp_drops};
+use common::clients::{Conn, UdpDrops, connect_reporting, print_level_notes};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, welcome_tick, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
@@ -470,7 +470,6 @@ async fn run_transport(
 ) {
     let state = &server.state;
     let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
-    let drops = |endpoints: &common::wire::Endpoints| udp_drops(server.wt.port(), endpoints);
     let ack_every = u64::from(match transport {
         Transport::Ws => ACK_INTERVAL_SNAPSHOTS,
         Transport::Wt => DATAGRAM_ACK_INTERVAL_SNAPSHOTS,
@@ -558,7 +557,7 @@ async fn run_transport(
         }
         let connect_secs = t_connect.elapsed().as_secs_f64();
         tokio::time::sleep(SETTLE).await;
-        let drops0 = drops(&endpoints);
+        let drops = UdpDrops::start(server.wt.port(), &endpoints);
         let row = measure(server, &entries, &counters, client_probe, stalls, &totals).await;
         let kept = row.min_tick_rate >= 0.99 * 60.0
             && row.p99_us <= P99_LIMIT * 1e6
@@ -595,10 +594,7 @@ async fn run_transport(
                 at_max * 100.0
             );
         }
-        let wt_drops = (transport == Transport::Wt).then(|| {
-            let d = drops(&endpoints);
-            (d.0 - drops0.0, d.1 - drops0.1)
-        });
+        let wt_drops = (transport == Transport::Wt).then(|| drops.since(&endpoints));
         let ends = (
             totals.ended.load(Ordering::Relaxed),
             totals.last_code.load(Ordering::Relaxed),

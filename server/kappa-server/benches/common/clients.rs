@@ -57,9 +57,30 @@ pub(crate) async fn connect_reporting(
     Some(conn)
 }
 
-/// UDP datagrams the kernel dropped so far: at the server's socket (`server_port`), and at all
-/// the clients' endpoints together.
-pub(crate) fn udp_drops(server_port: u16, endpoints: &Endpoints) -> (u64, u64) {
+/// The UDP datagrams the kernel dropped over a level, at the server's socket and at all the
+/// clients' endpoints together: read at the level's start, compared at its end.
+pub(crate) struct UdpDrops {
+    server_port: u16,
+    before: (u64, u64),
+}
+
+impl UdpDrops {
+    /// The counts now, for the server's socket on `server_port` and `endpoints`.
+    pub(crate) fn start(server_port: u16, endpoints: &Endpoints) -> Self {
+        Self {
+            server_port,
+            before: read_drops(server_port, endpoints),
+        }
+    }
+
+    /// Dropped since [`UdpDrops::start`]: (at the server's socket, at the clients').
+    pub(crate) fn since(&self, endpoints: &Endpoints) -> (u64, u64) {
+        let now = read_drops(self.server_port, endpoints);
+        (now.0 - self.before.0, now.1 - self.before.1)
+    }
+}
+
+fn read_drops(server_port: u16, endpoints: &Endpoints) -> (u64, u64) {
     (
         super::udp_drops(server_port).unwrap_or(0),
         endpoints
