@@ -43,7 +43,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::clients::{Conn, UdpDrops, connect_reporting, print_level_notes};
+use common::clients::{Connect, UdpDrops, print_level_notes, spawn_client};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
@@ -279,23 +279,24 @@ async fn run_transport(
             let endpoint = (transport == Transport::Wt).then(|| endpoints.get(tasks.len()));
             let permit = connecting.clone().acquire_owned().await.expect("open");
             let ack_every = ack_every(transport);
-            tasks.push(tokio::spawn(async move {
-                let n = Arc::new(AtomicU64::new(0));
-                let count = Counting {
-                    snaps: n.clone(),
-                    totals,
-                    parts: Parts::default(),
-                    complete: 0,
-                    ack_every,
-                };
-                let conn =
-                    connect_reporting(transport, endpoint, &url, &join, permit, done, n).await;
-                match conn {
-                    Some(Conn::Ws(tcp)) => spectate_ws(tcp, count).await,
-                    Some(Conn::Wt(s)) => spectate_wt(s, count).await,
-                    None => {}
-                }
-            }));
+            let n = Arc::new(AtomicU64::new(0));
+            let count = Counting {
+                snaps: n.clone(),
+                totals,
+                parts: Parts::default(),
+                complete: 0,
+                ack_every,
+            };
+            let c = Connect {
+                transport,
+                endpoint,
+                url,
+                join,
+                permit,
+                done,
+                snaps: n,
+            };
+            tasks.push(spawn_client(c, count, spectate_ws, spectate_wt));
         }
         drop(done_tx);
         while let Some(n) = done_rx.recv().await {
@@ -415,12 +416,7 @@ async fn run_transport(
 }
 
 fn main() {
-    if std::env::var_os("RUST_LOG").is_some() {
-        tracing_subscriber::fmt()
-            .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
-            .with_writer(std::io::stderr)
-            .init();
-    }
+    common::log_to_stderr();
     let (transports, levels) = common::args(&[500, 1000, 2000, 3000, 4000, 5000, 6000, 8000]);
     let server = BenchServer::start("fanout");
     let client_probe = Arc::new(Probe::default());

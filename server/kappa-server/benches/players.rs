@@ -48,7 +48,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::clients::{Conn, UdpDrops, connect_reporting, print_level_notes};
+use common::clients::{Connect, UdpDrops, print_level_notes, spawn_client};
 use common::server::BenchServer;
 use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, welcome_tick, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
@@ -533,15 +533,16 @@ async fn run_transport(
                     server.wt.port()
                 ),
             };
-            tasks.push(tokio::spawn(async move {
-                let conn =
-                    connect_reporting(transport, endpoint, &url, &join, permit, done, snaps).await;
-                match conn {
-                    Some(Conn::Ws(tcp)) => play_ws(tcp, p).await,
-                    Some(Conn::Wt(s)) => play_wt(s, p).await,
-                    None => {}
-                }
-            }));
+            let c = Connect {
+                transport,
+                endpoint,
+                url,
+                join,
+                permit,
+                done,
+                snaps,
+            };
+            tasks.push(spawn_client(c, p, play_ws, play_wt));
         }
         drop(done_tx);
         let mut failed = false;
@@ -618,12 +619,7 @@ async fn run_transport(
 }
 
 fn main() {
-    if std::env::var_os("RUST_LOG").is_some() {
-        tracing_subscriber::fmt()
-            .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
-            .with_writer(std::io::stderr)
-            .init();
-    }
+    common::log_to_stderr();
     let (transports, levels) = common::args(&[256, 512, 1024, 1536, 2048]);
     let stalls = kappa_bot::process::StallProbe::start(STALL_THRESHOLD);
     let server = BenchServer::start("players");

@@ -1,5 +1,6 @@
 //! What both benches do around each raw client of a level: connect it over either transport
-//! (WebTransport with retries), report to the level's gatherer whether it connected, and the
+//! (WebTransport with retries), report to the level's gatherer whether it connected, run it
+//! ([`spawn_client`]), and the
 //! notes printed under a level's row (sessions the server ended, UDP datagrams dropped, how
 //! long connecting took).
 
@@ -8,6 +9,7 @@ use std::sync::atomic::AtomicU64;
 
 use tokio::net::TcpStream;
 use tokio::sync::{OwnedSemaphorePermit, mpsc};
+use tokio::task::JoinHandle;
 use wtransport::Endpoint;
 use wtransport::endpoint::endpoint_side::Client;
 
@@ -15,7 +17,7 @@ use super::Transport;
 use super::wire::{self, Endpoints, WtSession};
 
 /// A connected client, either transport.
-pub(crate) enum Conn {
+enum Conn {
     Ws(TcpStream),
     Wt(WtSession),
 }
@@ -23,23 +25,54 @@ pub(crate) enum Conn {
 /// Where a client says whether it connected: `Some(its snapshot counter)` or `None`.
 pub(crate) type Done = mpsc::UnboundedSender<Option<Arc<AtomicU64>>>;
 
-/// Connect one client to `url` over `transport` (WebTransport through `endpoint`, up to 3
-/// tries) and send `join`. Connected: release `permit` (a handshake slot), then report
-/// `Some(snaps)` on `done`. Not connected: report `None` (and say why, for WebTransport).
-pub(crate) async fn connect_reporting(
-    transport: Transport,
-    endpoint: Option<Arc<Endpoint<Client>>>,
-    url: &str,
-    join: &[u8],
-    permit: OwnedSemaphorePermit,
-    done: Done,
-    snaps: Arc<AtomicU64>,
-) -> Option<Conn> {
-    let conn = match transport {
-        Transport::Ws => wire::ws_connect(url, join).await.map(Conn::Ws),
+/// One client of a level to connect.
+pub(crate) struct Connect {
+    pub(crate) transport: Transport,
+    /// The client endpoint, for WebTransport.
+    pub(crate) endpoint: Option<Arc<Endpoint<Client>>>,
+    pub(crate) url: String,
+    /// The encoded `Join`.
+    pub(crate) join: Vec<u8>,
+    /// A handshake slot, released once connected.
+    pub(crate) permit: OwnedSemaphorePermit,
+    pub(crate) done: Done,
+    /// The client's snapshot counter, reported on `done` once connected.
+    pub(crate) snaps: Arc<AtomicU64>,
+}
+
+/// A task that connects `c` ([`connect_reporting`]) and then runs the client on what it
+/// opened: `ws(stream, state)` or `wt(session, state)`.
+pub(crate) fn spawn_client<S, Ws, Wt, FutWs, FutWt>(
+    c: Connect,
+    state: S,
+    ws: Ws,
+    wt: Wt,
+) -> JoinHandle<()>
+where
+    S: Send + 'static,
+    Ws: FnOnce(TcpStream, S) -> FutWs + Send + 'static,
+    Wt: FnOnce(WtSession, S) -> FutWt + Send + 'static,
+    FutWs: Future<Output = ()> + Send,
+    FutWt: Future<Output = ()> + Send,
+{
+    tokio::spawn(async move {
+        match connect_reporting(c).await {
+            Some(Conn::Ws(tcp)) => ws(tcp, state).await,
+            Some(Conn::Wt(s)) => wt(s, state).await,
+            None => {}
+        }
+    })
+}
+
+/// Connect `c` over its transport (WebTransport through its endpoint, up to 3 tries) and send
+/// its `Join`. Connected: release the permit, then report `Some(snaps)` on `done`. Not
+/// connected: report `None` (and say why, for WebTransport).
+async fn connect_reporting(c: Connect) -> Option<Conn> {
+    let conn = match c.transport {
+        Transport::Ws => wire::ws_connect(&c.url, &c.join).await.map(Conn::Ws),
         Transport::Wt => {
-            let endpoint = endpoint.expect("WebTransport");
-            match wire::wt_connect_retrying(&endpoint, url, join, 3).await {
+            let endpoint = c.endpoint.expect("WebTransport");
+            match wire::wt_connect_retrying(&endpoint, &c.url, &c.join, 3).await {
                 Ok(s) => Some(Conn::Wt(s)),
                 Err(e) => {
                     eprintln!("WebTransport session not opened: {e}");
@@ -49,11 +82,11 @@ pub(crate) async fn connect_reporting(
         }
     };
     let Some(conn) = conn else {
-        let _ = done.send(None);
+        let _ = c.done.send(None);
         return None;
     };
-    drop(permit);
-    let _ = done.send(Some(snaps));
+    drop(c.permit);
+    let _ = c.done.send(Some(c.snaps));
     Some(conn)
 }
 

@@ -4,11 +4,12 @@
 //! ## Layout
 //! - this file: the CPUs ([`SERVER_CPU`], [`CLIENT_CPU`]), pinning, [`Probe`] (a thread's CPU
 //!   time and run-queue wait), [`cpu_busy`] (a CPU's busy time, to see other processes on the
-//!   server's core), the `--transport ws|wt|both` argument.
+//!   server's core), the `--transport ws|wt|both` argument, [`log_to_stderr`].
 //! - [`server`]: [`server::BenchServer`] — the connections' runtime and the match runtime on
 //!   [`SERVER_CPU`], WebSocket and WebTransport listeners, the metrics read back.
-//! - [`clients`]: around each raw client of a level — connecting it over either transport and
-//!   reporting whether it did, the UDP drops, the notes under a level's row.
+//! - [`clients`]: around each raw client of a level — [`clients::spawn_client`] connects it
+//!   over either transport, reports whether it did and runs it; [`clients::UdpDrops`], the
+//!   notes under a level's row.
 //! - [`wire`]: the raw clients' wire — WebSocket frames by hand, the WebTransport session over
 //!   one shared client endpoint, snapshot headers and part reassembly.
 
@@ -164,6 +165,17 @@ pub(crate) fn args(default: &[usize]) -> (Vec<Transport>, Vec<usize>) {
         levels = default.to_vec();
     }
     (transports, levels)
+}
+
+/// The server's logs on stderr, filtered by `RUST_LOG`, when it is set (else none: the
+/// benches' output is their table).
+pub(crate) fn log_to_stderr() {
+    if std::env::var_os("RUST_LOG").is_some() {
+        tracing_subscriber::fmt()
+            .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+            .with_writer(std::io::stderr)
+            .init();
+    }
 }
 
 /// Read `name` from the environment as a number, else `default`.
