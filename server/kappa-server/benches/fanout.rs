@@ -43,17 +43,16 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::clients::{Connect, UdpDrops, print_level_notes, spawn_client};
+use common::clients::{Connector, Ends, UdpDrops, print_level_notes, spawn_client};
 use common::server::BenchServer;
-use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, ws_frame};
+use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, ack_msg, ping_msg, ws_frame};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
 use kappa_geom::SurfaceKind;
-use kappa_proto::consts::{MSG_ACK, MSG_ERROR, MSG_KICK, MSG_PING};
 use kappa_proto::msg::{ClientMsg, Role};
 use kappa_server::metrics::RoleLabel;
 use kappa_sim::MatchConfig;
 use tokio::io::AsyncWriteExt;
-use tokio::sync::{Semaphore, mpsc};
+use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
 
 const SETTLE: Duration = Duration::from_secs(2);
@@ -64,8 +63,6 @@ fn measure() -> Duration {
 const RATE: f64 = 30.0;
 /// The share of the match's ticks that may start late (overruns) in a level kept.
 const MAX_LATE_TICKS: f64 = 0.02;
-/// Handshakes in flight at once while a level connects.
-const CONNECTING: usize = 64;
 /// The browser client pings once a second.
 const PING_EVERY: Duration = Duration::from_secs(1);
 
@@ -89,9 +86,7 @@ struct Totals {
     bytes: AtomicU64,
     keyframes: AtomicU64,
     /// Kicks and errors received (the spectator's session ended).
-    ended: AtomicU64,
-    /// The last kick/error code received (0: none).
-    last_code: AtomicU64,
+    ends: Ends,
 }
 
 /// One spectator's view of one server message: count a complete snapshot (and say whether
@@ -123,27 +118,9 @@ impl Counting {
                 .is_multiple_of(self.ack_every)
                 .then_some(h.tick);
         }
-        if matches!(msg.first(), Some(&(MSG_KICK | MSG_ERROR))) && msg.len() >= 3 {
-            self.totals.ended.fetch_add(1, Ordering::Relaxed);
-            let code = u16::from_le_bytes([msg[1], msg[2]]);
-            self.totals
-                .last_code
-                .store(u64::from(code), Ordering::Relaxed);
-        }
+        self.totals.ends.note(msg);
         None
     }
-}
-
-fn ping(nonce: u32) -> [u8; 5] {
-    let mut m = [MSG_PING, 0, 0, 0, 0];
-    m[1..5].copy_from_slice(&nonce.to_le_bytes());
-    m
-}
-
-fn ack(tick: u32) -> [u8; 5] {
-    let mut m = [MSG_ACK, 0, 0, 0, 0];
-    m[1..5].copy_from_slice(&tick.to_le_bytes());
-    m
 }
 
 /// A WebSocket spectator after its handshake: everything one read completed is answered in
@@ -156,14 +133,14 @@ async fn spectate_ws(tcp: tokio::net::TcpStream, mut count: Counting) {
     while reader.read(&mut rx).await.is_some() {
         reader.frames(|m| {
             if let Some(tick) = count.on_message(m) {
-                ws_frame(&mut out, &ack(tick));
+                ws_frame(&mut out, &ack_msg(tick));
             }
         });
         let now = Instant::now();
         if now >= next_ping {
             next_ping = now + PING_EVERY;
             nonce = nonce.wrapping_add(1);
-            ws_frame(&mut out, &ping(nonce));
+            ws_frame(&mut out, &ping_msg(nonce));
         }
         if !out.is_empty() {
             if tx.write_all(&out).await.is_err() {
@@ -189,13 +166,13 @@ async fn spectate_wt(mut s: WtSession, mut count: Counting) {
             }
         }
         for tick in acks {
-            let _ = s.conn.send_datagram(ack(tick));
+            let _ = s.conn.send_datagram(ack_msg(tick));
         }
         let now = Instant::now();
         if now >= next_ping {
             next_ping = now + PING_EVERY;
             nonce = nonce.wrapping_add(1);
-            let _ = s.conn.send_datagram(ping(nonce));
+            let _ = s.conn.send_datagram(ping_msg(nonce));
         }
     }
 }
@@ -252,11 +229,10 @@ async fn run_transport(
             entry.id
         ),
     };
-    let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
+    let mut clients = Connector::new(transport, server.cert_hash);
     let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
     let mut tasks: Vec<JoinHandle<()>> = Vec::new();
     let totals = Arc::new(Totals::default());
-    let connecting = Arc::new(Semaphore::new(CONNECTING));
     println!("\nspectators over {}:", transport.name());
     header();
     // Spectator writes and the snapshots they carried (SPECTATOR_BATCH per write).
@@ -274,27 +250,15 @@ async fn run_transport(
         let t_connect = Instant::now();
         let (done_tx, mut done_rx) = mpsc::unbounded_channel();
         for _ in counters.len()..level {
-            let (url, join, totals, done) =
-                (url.clone(), join.clone(), totals.clone(), done_tx.clone());
-            let endpoint = (transport == Transport::Wt).then(|| endpoints.get(tasks.len()));
-            let permit = connecting.clone().acquire_owned().await.expect("open");
-            let ack_every = ack_every(transport);
-            let n = Arc::new(AtomicU64::new(0));
+            let (url, join, totals) = (url.clone(), join.clone(), totals.clone());
+            let index = tasks.len();
+            let c = clients.client(index, &done_tx, url, join).await;
             let count = Counting {
-                snaps: n.clone(),
+                snaps: c.snaps.clone(),
                 totals,
                 parts: Parts::default(),
                 complete: 0,
-                ack_every,
-            };
-            let c = Connect {
-                transport,
-                endpoint,
-                url,
-                join,
-                permit,
-                done,
-                snaps: n,
+                ack_every: ack_every(transport),
             };
             tasks.push(spawn_client(c, count, spectate_ws, spectate_wt));
         }
@@ -321,7 +285,7 @@ async fn run_transport(
         let (core0, cli0) = (server.core(), client_probe.read());
         let tick0 = tick();
         let written0 = written();
-        let drops = UdpDrops::start(server.wt.port(), &endpoints);
+        let drops = UdpDrops::start(server.wt.port(), &clients.endpoints);
         tokio::time::sleep(measure()).await;
         let secs = measure().as_secs_f64();
         let tick_rate = (tick() - tick0) as f64 / secs;
@@ -353,7 +317,7 @@ async fn run_transport(
         let overruns = state.metrics.tick_overruns.get() - overruns0;
         let dropped = state.metrics.snapshots_dropped.get() - dropped0;
         let keyframes = totals.keyframes.load(Ordering::Relaxed) - keyframes0;
-        let ended = totals.ended.load(Ordering::Relaxed);
+        let (ended, last_code) = totals.ends.read();
         let mbps = (totals.bytes.load(Ordering::Relaxed) - bytes0) as f64 / secs / 1e6;
         let p1 = rates[rates.len() / 100];
         println!(
@@ -376,8 +340,7 @@ async fn run_transport(
             cli * 100.0,
             per_write
         );
-        let wt_drops = (transport == Transport::Wt).then(|| drops.since(&endpoints));
-        let last_code = totals.last_code.load(Ordering::Relaxed);
+        let wt_drops = (transport == Transport::Wt).then(|| drops.since(&clients.endpoints));
         print_level_notes(11, "spectators", (ended, last_code), wt_drops, connect_secs);
         let late = overruns as f64 / (tick_rate * secs).max(1.0);
         if p1 < 0.95 * RATE || tick_rate < 0.99 * 60.0 || late > MAX_LATE_TICKS {

@@ -48,22 +48,24 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use common::clients::{Connect, UdpDrops, print_level_notes, spawn_client};
+use common::clients::{Connector, Ends, UdpDrops, print_level_notes, spawn_client};
 use common::server::BenchServer;
-use common::wire::{Parts, SnapHead, WsReader, WtIn, WtSession, welcome_tick, ws_frame};
+use common::wire::{
+    Parts, SnapHead, WsReader, WtIn, WtSession, ack_msg, ping_msg, welcome_tick, ws_frame,
+};
 use common::{CLIENT_BOUND_SHARE, CLIENT_CPU, Probe, Transport};
 use kappa_bot::client::RTT_WINDOW;
 use kappa_bot::inputs::{InputQueue, TickClock};
 use kappa_geom::SurfaceKind;
 use kappa_proto::consts::{
     ACK_INTERVAL_SNAPSHOTS, BUTTON_FIRE, BUTTON_THRUST, BUTTON_TURN_LEFT, BUTTON_TURN_RIGHT,
-    DATAGRAM_ACK_INTERVAL_SNAPSHOTS, MSG_ERROR, MSG_KICK, MSG_PONG,
+    DATAGRAM_ACK_INTERVAL_SNAPSHOTS, MSG_PONG,
 };
 use kappa_proto::msg::{ClientMsg, Role};
 use kappa_server::registry::MatchEntry;
 use kappa_sim::MatchConfig;
 use tokio::io::AsyncWriteExt;
-use tokio::sync::{Semaphore, mpsc};
+use tokio::sync::mpsc;
 use tokio::task::JoinHandle;
 use tokio::time::MissedTickBehavior;
 
@@ -72,8 +74,6 @@ const PER_MATCH: usize = 8;
 const MAX_PLAYERS: usize = kappa_server::config::MAX_MATCHES * PER_MATCH;
 const SETTLE: Duration = Duration::from_secs(2);
 const INTERVAL: Duration = Duration::from_secs(1);
-/// Handshakes in flight at once while a level connects.
-const CONNECTING: usize = 64;
 const SNAPSHOT_RATE: f64 = 30.0;
 /// The p99 of one match's tick in a level kept, seconds (a bucket bound of the histogram).
 const P99_LIMIT: f64 = 2e-3;
@@ -86,8 +86,7 @@ struct Totals {
     inputs: AtomicU64,
     /// Inputs carried by all `Input` messages (repeats included).
     carried: AtomicU64,
-    ended: AtomicU64,
-    last_code: AtomicU64,
+    ends: Ends,
 }
 
 /// One player's protocol state, whichever the transport.
@@ -159,13 +158,7 @@ impl Player {
             }
             return None;
         }
-        if matches!(msg.first(), Some(&(MSG_KICK | MSG_ERROR))) && msg.len() >= 3 {
-            self.totals.ended.fetch_add(1, Ordering::Relaxed);
-            let code = u16::from_le_bytes([msg[1], msg[2]]);
-            self.totals
-                .last_code
-                .store(u64::from(code), Ordering::Relaxed);
-        }
+        self.totals.ends.note(msg);
         None
     }
 
@@ -183,12 +176,6 @@ impl Player {
         ClientMsg::Input { seq, tick, buttons }.encode(out).ok()
     }
 
-    fn ack(tick: u32) -> [u8; 5] {
-        let mut m = [kappa_proto::consts::MSG_ACK, 0, 0, 0, 0];
-        m[1..5].copy_from_slice(&tick.to_le_bytes());
-        m
-    }
-
     /// The input lead, ticks: kappa-bot's (and the browser's) fixed lead plus the longest of the
     /// last round trips, capped.
     fn lead(&self) -> u32 {
@@ -204,9 +191,7 @@ impl Player {
         self.clock.as_ref()?;
         self.nonce = self.nonce.wrapping_add(1);
         self.ping_sent = Some((self.nonce, std::time::Instant::now()));
-        let mut m = [kappa_proto::consts::MSG_PING, 0, 0, 0, 0];
-        m[1..5].copy_from_slice(&self.nonce.to_le_bytes());
-        Some(m)
+        Some(ping_msg(self.nonce))
     }
 }
 
@@ -234,7 +219,7 @@ async fn play_ws(tcp: tokio::net::TcpStream, mut p: Player) {
                 }
                 reader.frames(|m| {
                     if let Some(t) = p.on_message(m) {
-                        ws_frame(&mut out, &Player::ack(t));
+                        ws_frame(&mut out, &ack_msg(t));
                     }
                 });
             }
@@ -276,7 +261,7 @@ async fn play_wt(mut s: WtSession, mut p: Player) {
                     }
                 }
                 for t in acks.drain(..) {
-                    let _ = s.conn.send_datagram(Player::ack(t));
+                    let _ = s.conn.send_datagram(ack_msg(t));
                 }
             }
             _ = ticks.tick() => {
@@ -469,13 +454,12 @@ async fn run_transport(
     stalls: &kappa_bot::process::StallProbe,
 ) {
     let state = &server.state;
-    let mut endpoints = common::wire::Endpoints::new(server.cert_hash);
+    let mut clients = Connector::new(transport, server.cert_hash);
     let ack_every = u64::from(match transport {
         Transport::Ws => ACK_INTERVAL_SNAPSHOTS,
         Transport::Wt => DATAGRAM_ACK_INTERVAL_SNAPSHOTS,
     });
     let totals = Arc::new(Totals::default());
-    let connecting = Arc::new(Semaphore::new(CONNECTING));
     let mut entries: Vec<Arc<MatchEntry>> = Vec::new();
     let mut counters: Vec<Arc<AtomicU64>> = Vec::new();
     let mut tasks: Vec<JoinHandle<()>> = Vec::new();
@@ -509,23 +493,6 @@ async fn run_transport(
             }
             .encode_vec()
             .expect("encodes");
-            let done = done_tx.clone();
-            let endpoint = (transport == Transport::Wt).then(|| endpoints.get(index));
-            let permit = connecting.clone().acquire_owned().await.expect("open");
-            let snaps = Arc::new(AtomicU64::new(0));
-            let p = Player {
-                index,
-                clock: None,
-                queue: InputQueue::new(),
-                parts: Parts::default(),
-                complete: 0,
-                ack_every,
-                snaps: snaps.clone(),
-                totals: totals.clone(),
-                nonce: 0,
-                ping_sent: None,
-                rtts: std::collections::VecDeque::with_capacity(RTT_WINDOW),
-            };
             let url = match transport {
                 Transport::Ws => format!("ws://{}/ws/{id}?role=player&name={name}", server.http),
                 Transport::Wt => format!(
@@ -533,14 +500,19 @@ async fn run_transport(
                     server.wt.port()
                 ),
             };
-            let c = Connect {
-                transport,
-                endpoint,
-                url,
-                join,
-                permit,
-                done,
-                snaps,
+            let c = clients.client(index, &done_tx, url, join).await;
+            let p = Player {
+                index,
+                clock: None,
+                queue: InputQueue::new(),
+                parts: Parts::default(),
+                complete: 0,
+                ack_every,
+                snaps: c.snaps.clone(),
+                totals: totals.clone(),
+                nonce: 0,
+                ping_sent: None,
+                rtts: std::collections::VecDeque::with_capacity(RTT_WINDOW),
             };
             tasks.push(spawn_client(c, p, play_ws, play_wt));
         }
@@ -558,7 +530,7 @@ async fn run_transport(
         }
         let connect_secs = t_connect.elapsed().as_secs_f64();
         tokio::time::sleep(SETTLE).await;
-        let drops = UdpDrops::start(server.wt.port(), &endpoints);
+        let drops = UdpDrops::start(server.wt.port(), &clients.endpoints);
         let row = measure(server, &entries, &counters, client_probe, stalls, &totals).await;
         let kept = row.min_tick_rate >= 0.99 * 60.0
             && row.p99_us <= P99_LIMIT * 1e6
@@ -595,12 +567,8 @@ async fn run_transport(
                 at_max * 100.0
             );
         }
-        let wt_drops = (transport == Transport::Wt).then(|| drops.since(&endpoints));
-        let ends = (
-            totals.ended.load(Ordering::Relaxed),
-            totals.last_code.load(Ordering::Relaxed),
-        );
-        print_level_notes(8, "players", ends, wt_drops, connect_secs);
+        let wt_drops = (transport == Transport::Wt).then(|| drops.since(&clients.endpoints));
+        print_level_notes(8, "players", totals.ends.read(), wt_drops, connect_secs);
         if !kept && std::env::var_os("PLAYERS_ALL").is_none() {
             break;
         }

@@ -1,14 +1,17 @@
-//! What both benches do around each raw client of a level: connect it over either transport
-//! (WebTransport with retries), report to the level's gatherer whether it connected, run it
-//! ([`spawn_client`]), and the
-//! notes printed under a level's row (sessions the server ended, UDP datagrams dropped, how
-//! long connecting took).
+//! What both benches do around each raw client of a level: [`Connector`] (the client
+//! endpoints, the handshake slots) hands out a [`Connect`] per client; [`spawn_client`]
+//! connects it over either transport (WebTransport with retries), reports to the level's
+//! gatherer whether it connected, and runs it. Then what is printed under a level's row:
+//! [`Ends`] (sessions the server ended), [`UdpDrops`] (datagrams the kernel dropped),
+//! [`print_level_notes`].
 
 use std::sync::Arc;
-use std::sync::atomic::AtomicU64;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use kappa_proto::consts::{MSG_ERROR, MSG_KICK};
 
 use tokio::net::TcpStream;
-use tokio::sync::{OwnedSemaphorePermit, mpsc};
+use tokio::sync::{OwnedSemaphorePermit, Semaphore, mpsc};
 use tokio::task::JoinHandle;
 use wtransport::Endpoint;
 use wtransport::endpoint::endpoint_side::Client;
@@ -38,6 +41,50 @@ pub(crate) struct Connect {
     pub(crate) done: Done,
     /// The client's snapshot counter, reported on `done` once connected.
     pub(crate) snaps: Arc<AtomicU64>,
+}
+
+/// Handshakes in flight at once while a level connects.
+const CONNECTING: usize = 64;
+
+/// How a bench's clients connect over one transport: the client endpoints (WebTransport) and
+/// the handshake slots.
+pub(crate) struct Connector {
+    transport: Transport,
+    pub(crate) endpoints: Endpoints,
+    connecting: Arc<Semaphore>,
+}
+
+impl Connector {
+    /// Clients over `transport` to a server whose certificate hashes to `cert_hash`.
+    pub(crate) fn new(transport: Transport, cert_hash: [u8; 32]) -> Self {
+        Self {
+            transport,
+            endpoints: Endpoints::new(cert_hash),
+            connecting: Arc::new(Semaphore::new(CONNECTING)),
+        }
+    }
+
+    /// Client `index`, to `url` with `join`, reporting on `done`: its endpoint (WebTransport),
+    /// a fresh snapshot counter and a handshake slot (waiting for one to be free).
+    pub(crate) async fn client(
+        &mut self,
+        index: usize,
+        done: &Done,
+        url: String,
+        join: Vec<u8>,
+    ) -> Connect {
+        let endpoint = (self.transport == Transport::Wt).then(|| self.endpoints.get(index));
+        let permit = self.connecting.clone().acquire_owned().await.expect("open");
+        Connect {
+            transport: self.transport,
+            endpoint,
+            url,
+            join,
+            permit,
+            done: done.clone(),
+            snaps: Arc::new(AtomicU64::new(0)),
+        }
+    }
 }
 
 /// A task that connects `c` ([`connect_reporting`]) and then runs the client on what it
@@ -122,6 +169,33 @@ fn read_drops(server_port: u16, endpoints: &Endpoints) -> (u64, u64) {
             .filter_map(|&p| super::udp_drops(p))
             .sum::<u64>(),
     )
+}
+
+/// The sessions the server ended, across a bench's clients: the kicks and errors they received.
+#[derive(Default)]
+pub(crate) struct Ends {
+    count: AtomicU64,
+    /// The last kick/error code received (0: none).
+    last_code: AtomicU64,
+}
+
+impl Ends {
+    /// Count `msg` if it is a kick or an error (the type, then a u16 code).
+    pub(crate) fn note(&self, msg: &[u8]) {
+        if matches!(msg.first(), Some(&(MSG_KICK | MSG_ERROR))) && msg.len() >= 3 {
+            self.count.fetch_add(1, Ordering::Relaxed);
+            let code = u16::from_le_bytes([msg[1], msg[2]]);
+            self.last_code.store(u64::from(code), Ordering::Relaxed);
+        }
+    }
+
+    /// (sessions ended so far, the last code).
+    pub(crate) fn read(&self) -> (u64, u64) {
+        (
+            self.count.load(Ordering::Relaxed),
+            self.last_code.load(Ordering::Relaxed),
+        )
+    }
 }
 
 /// The notes under a level's row, each line indented by `indent` spaces: the sessions the

@@ -7,9 +7,9 @@
 //!   server's core), the `--transport ws|wt|both` argument, [`log_to_stderr`].
 //! - [`server`]: [`server::BenchServer`] — the connections' runtime and the match runtime on
 //!   [`SERVER_CPU`], WebSocket and WebTransport listeners, the metrics read back.
-//! - [`clients`]: around each raw client of a level — [`clients::spawn_client`] connects it
-//!   over either transport, reports whether it did and runs it; [`clients::UdpDrops`], the
-//!   notes under a level's row.
+//! - [`clients`]: around each raw client of a level — [`clients::Connector`] and
+//!   [`clients::spawn_client`] connect it over either transport, report whether it did and run
+//!   it; [`clients::Ends`], [`clients::UdpDrops`] and the notes under a level's row.
 //! - [`wire`]: the raw clients' wire — WebSocket frames by hand, the WebTransport session over
 //!   one shared client endpoint, snapshot headers and part reassembly.
 

@@ -8,7 +8,7 @@ use std::net::SocketAddr;
 
 use bytes::Bytes;
 use futures_util::SinkExt;
-use kappa_proto::consts::{MAX_SERVER_MESSAGE_BYTES, MSG_SNAPSHOT, MSG_WELCOME};
+use kappa_proto::consts::{MAX_SERVER_MESSAGE_BYTES, MSG_ACK, MSG_PING, MSG_SNAPSHOT, MSG_WELCOME};
 use kappa_proto::framing::{FrameReader, encode_frame};
 use tokio::io::AsyncReadExt;
 use tokio::net::TcpStream;
@@ -28,6 +28,20 @@ pub(crate) fn ws_frame(out: &mut Vec<u8>, msg: &[u8]) {
     out.push(0x80 | msg.len() as u8);
     out.extend_from_slice(&MASK);
     out.extend(msg.iter().enumerate().map(|(i, b)| b ^ MASK[i % 4]));
+}
+
+/// A client's `Ack` of snapshot tick `tick`.
+pub(crate) fn ack_msg(tick: u32) -> [u8; 5] {
+    let mut m = [MSG_ACK, 0, 0, 0, 0];
+    m[1..5].copy_from_slice(&tick.to_le_bytes());
+    m
+}
+
+/// A client's `Ping` carrying `nonce`.
+pub(crate) fn ping_msg(nonce: u32) -> [u8; 5] {
+    let mut m = [MSG_PING, 0, 0, 0, 0];
+    m[1..5].copy_from_slice(&nonce.to_le_bytes());
+    m
 }
 
 /// Open `url` (TCP_NODELAY, as a browser), send `join`, and hand back the bare TCP stream:
