@@ -51,7 +51,8 @@
 //!   ([`livelog::parse`], never panics) and its re-simulation from the revealed keys alone,
 //!   checking the logged hashes ([`livelog::LiveLog::play`]).
 //! - [`bot`]: deterministic built-in bots.
-//! - [`scenario`]: the standard benchmark match.
+//! - [`scenario`]: ready-made worlds for benches and tests: the standard benchmark match, a bot
+//!   match ([`scenario::bot_match`], [`scenario::step_bots`]).
 //! - [`accuracy`]: the integrator accuracy table of §6.5.
 //! - [`rng`]: the match's randomness: one short ChaCha8 stream per draw, keyed by a PRF of
 //!   the seed ([`rng::derive_key`]); [`KeySource`] (seeded, or revealed keys for a spectator's
