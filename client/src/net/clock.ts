@@ -4,6 +4,8 @@
  * every function takes the local time in ms (`performance.now()` in the browser).
  */
 
+import { ARRIVAL_CLOCK_GAIN, CLOCK_SNAP_TICKS } from 'kappa-proto';
+
 /** Weight of a new RTT sample (TCP's SRTT gain). */
 export const RTT_GAIN = 1 / 8;
 /** Weight of a new RTT deviation sample (TCP's RTTVAR gain). */
@@ -45,8 +47,16 @@ export const CLOCK_GAIN_UP = 0.3;
  * also looks like that, while only an early one proves the server was that far.
  */
 export const CLOCK_GAIN_DOWN = 0.02;
-/** An observation this many ticks off resets the estimate (a stall, a reconnect). */
-export const CLOCK_SNAP_TICKS = 20;
+/** An observation this many ticks off resets the estimate (a stall, a reconnect): kappa-proto's. */
+export { CLOCK_SNAP_TICKS };
+/**
+ * Gain of the arrival clock (session.ts `arrivalTime`), up and down alike (kappa-proto's
+ * `ARRIVAL_CLOCK_GAIN`, which the bots' held-frame figure reads too): it follows the mean
+ * arrival of the tables (a time constant of about 20 of them, 0.7 s at 30 Hz), not the earliest
+ * one, so that the usual lateness of a table — a busy main thread handles messages up to a
+ * frame late — is behind the drawn tick and not eaten out of the margin for loss.
+ */
+export const ARRIVAL_GAIN = ARRIVAL_CLOCK_GAIN;
 /** The rendering clock runs at most this much faster or slower than real time to converge. */
 export const CLOCK_MAX_SLEW = 0.05;
 /** The rendering clock jumps instead of slewing when this many ticks off. */
@@ -62,14 +72,19 @@ export const CLOCK_RENDER_SNAP_TICKS = 10;
  */
 export class ServerClock {
   readonly tickMs: number;
+  private readonly gainUp: number;
+  private readonly gainDown: number;
   /** Filtered offset, ticks (NaN before the first observation). */
   private offset = Number.NaN;
   /** Offset of the rendering clock. */
   private renderOffset = Number.NaN;
   private lastAdvanceMs = Number.NaN;
 
-  constructor(tickMs: number) {
+  /** Gains toward a later and an earlier observation: the server clock's by default. */
+  constructor(tickMs: number, gainUp = CLOCK_GAIN_UP, gainDown = CLOCK_GAIN_DOWN) {
     this.tickMs = tickMs;
+    this.gainUp = gainUp;
+    this.gainDown = gainDown;
   }
 
   get ready(): boolean {
@@ -83,7 +98,7 @@ export class ServerClock {
       this.offset = sample;
       return;
     }
-    const gain = sample > this.offset ? CLOCK_GAIN_UP : CLOCK_GAIN_DOWN;
+    const gain = sample > this.offset ? this.gainUp : this.gainDown;
     this.offset += gain * (sample - this.offset);
   }
 

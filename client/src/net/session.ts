@@ -38,7 +38,7 @@ import {
 import type { ClientMsg, Events, MatchLog, Role, Roster, ServerMsg, Snapshot, Welcome } from 'kappa-proto';
 import { TICKS_PER_SECOND } from '../content.generated';
 import { surface as surfaceOf } from '../geom/surface';
-import { RttEstimator, ServerClock } from './clock';
+import { ARRIVAL_GAIN, RttEstimator, ServerClock } from './clock';
 import { InputLead, InputQueue, targetLead } from './inputs';
 import type { PendingInput } from './inputs';
 import { Predictor, constantsFromWire } from './predict';
@@ -135,10 +135,10 @@ export class Session {
   private readonly rtt = new RttEstimator();
   private clock: ServerClock | null = null;
   /**
-   * The arrival clock: a `ServerClock` fed only "table T arrived now" (age 0), so it reads the
-   * tick of the newest snapshot as it arrives here — the server's clock less the one-way delay
-   * of the earliest-arriving tables (its slow downward gain ignores late ones). Remote entities
-   * are drawn a delay behind it (`arrivalTime`), whatever the path's one-way delay.
+   * The arrival clock: a `ServerClock` fed only "table T arrived now" (age 0) with the same gain
+   * both ways (`ARRIVAL_GAIN`), so it reads the tick tables arrive with here on average — the
+   * server's clock less the path's mean one-way delay and the usual lateness of handling them.
+   * Remote entities are drawn a delay behind it (`arrivalTime`), whatever the path's length.
    */
   private arrival: ServerClock | null = null;
   private readonly inputLead = new InputLead();
@@ -545,7 +545,7 @@ export class Session {
     const tickMs = 1000 / w.tickRate;
     if (this.clock === null || this.clock.tickMs !== tickMs) {
       this.clock = new ServerClock(tickMs);
-      this.arrival = new ServerClock(tickMs);
+      this.arrival = new ServerClock(tickMs, ARRIVAL_GAIN, ARRIVAL_GAIN);
     }
     // Join → Welcome is a first round trip.
     const sample = now - this.joinSentMs;

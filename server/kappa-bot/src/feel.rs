@@ -7,11 +7,11 @@
 //!   interpolate to, so it extrapolates or holds. The drawn tick is the client's:
 //!   arrival time − [`render_delay_ticks`] (kappa-proto's `RENDER_DELAY_INTERVALS` and
 //!   `MAX_RENDER_DELAY_MS`, the constants the browser's `defaultDelayTicks` uses), and arrival
-//!   time is what the browser's arrival clock (session.ts `arrivalTime`, a `ServerClock` fed
-//!   every table at age 0) converges to: the early envelope of `snapshot tick − arrival time`
-//!   (the largest over the last [`CLOCK_WINDOW`], so that it follows a server that falls
-//!   behind as the browser's slow downward gain does). No round-trip term: the path's one-way
-//!   delay is behind the drawn tick already, and the delay is the margin for loss and jitter.
+//!   time is the browser's arrival clock (session.ts `arrivalTime`, a `ServerClock` fed every
+//!   table at age 0): the moving mean of `snapshot tick − arrival time` with kappa-proto's
+//!   `ARRIVAL_CLOCK_GAIN` (reset past `CLOCK_SNAP_TICKS`), the same filter. No round-trip
+//!   term: the path's one-way delay is behind the drawn tick already, and the delay is the
+//!   margin for loss and jitter.
 //! - **Own-ship correction**: the browser predicts its ship from the newest own reference by
 //!   re-simulating the inputs it sent (match-view.ts `predictOwn`); when a table brings a new
 //!   reference, the prediction for the client's time moves. Here the same re-simulation is done
@@ -29,13 +29,14 @@ use std::collections::{BTreeMap, VecDeque};
 use std::time::{Duration, Instant};
 
 use kappa_net::{Predicted, Predictor, RefBody, Reference, Table};
-use kappa_proto::consts::{MAX_RENDER_DELAY_MS, RENDER_DELAY_INTERVALS, SPECTATOR_BATCH};
+use kappa_proto::consts::{
+    ARRIVAL_CLOCK_GAIN, CLOCK_SNAP_TICKS, MAX_RENDER_DELAY_MS, RENDER_DELAY_INTERVALS,
+    SPECTATOR_BATCH,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::inputs::TICK_RATE;
 
-/// The window of the arrival-clock envelope.
-pub const CLOCK_WINDOW: Duration = Duration::from_secs(2);
 /// A button change not seen in a table for this long is given up (a dead ship, a lost race).
 pub const EFFECT_TIMEOUT: Duration = Duration::from_secs(2);
 /// Inputs remembered for the re-simulation, ticks (10 s).
@@ -92,9 +93,9 @@ pub struct Feel {
     epoch: Instant,
     last_table_at: Option<Instant>,
     newest_tick: Option<u64>,
-    /// `(arrival, tick − arrival · TICK_RATE)` of the last [`CLOCK_WINDOW`], decreasing
-    /// samples (a monotone queue: the front is the window's largest).
-    envelope: VecDeque<(Instant, f64)>,
+    /// The arrival clock's offset, ticks: the moving mean of `tick − arrival · TICK_RATE`
+    /// (`None` before the first table).
+    arrival: Option<f64>,
     gaps_ms: Vec<f64>,
     frames: u64,
     held: u64,
@@ -153,7 +154,7 @@ impl Feel {
             epoch: Instant::now(),
             last_table_at: None,
             newest_tick: None,
-            envelope: VecDeque::new(),
+            arrival: None,
             gaps_ms: Vec::new(),
             frames: 0,
             held: 0,
@@ -175,8 +176,7 @@ impl Feel {
 
     /// A virtual render frame at `now` (none is counted before the first table).
     pub fn on_frame(&mut self, now: Instant) {
-        let env = self.envelope.front().map(|&(_, e)| e);
-        let (Some(newest), Some(env)) = (self.newest_tick, env) else {
+        let (Some(newest), Some(env)) = (self.newest_tick, self.arrival) else {
             return;
         };
         let arrival = env + self.ticks_at(now);
@@ -276,17 +276,12 @@ impl Feel {
         self.last_table_at = Some(now);
         self.newest_tick = Some(self.newest_tick.map_or(table.tick, |t| t.max(table.tick)));
         let sample = table.tick as f64 - self.ticks_at(now);
-        while self.envelope.back().is_some_and(|&(_, e)| e <= sample) {
-            self.envelope.pop_back();
-        }
-        self.envelope.push_back((now, sample));
-        while self
-            .envelope
-            .front()
-            .is_some_and(|&(at, _)| now.saturating_duration_since(at) > CLOCK_WINDOW)
-        {
-            self.envelope.pop_front();
-        }
+        self.arrival = Some(match self.arrival {
+            Some(a) if (sample - a).abs() <= f64::from(CLOCK_SNAP_TICKS) => {
+                a + ARRIVAL_CLOCK_GAIN * (sample - a)
+            }
+            _ => sample,
+        });
         let Some(slot) = slot else {
             return;
         };

@@ -186,12 +186,21 @@ protocol_consts! { list_limits, "Limits (SPEC §1, §3, §8)";
     /// who watches.
     pub const SPECTATOR_BATCH: usize = 3;
     /// A client draws remote entities this many snapshot intervals behind the arrival of
-    /// snapshots (the tick they arrive with, filtered toward the earliest: the server's tick
-    /// less the path's one-way delay; at most [`MAX_RENDER_DELAY_MS`]; a spectator
+    /// snapshots (the tick they arrive with on average, [`ARRIVAL_CLOCK_GAIN`]: the server's
+    /// tick less the path's one-way delay; at most [`MAX_RENDER_DELAY_MS`]; a spectator
     /// `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually
     /// arrived, on a path of any length. The browser's
     /// `defaultDelayTicks` and the bots' held-frame figure read it from here.
     pub const RENDER_DELAY_INTERVALS: u32 = 3;
+    /// Gain of the arrival clock, up and down alike, per table: a client's estimate of the tick
+    /// snapshots arrive with follows their mean arrival (a time constant of 20 tables), not the
+    /// earliest, so that the usual lateness of handling one is behind the drawn tick instead of
+    /// out of the margin for loss. The browser's arrival clock and the bots' held-frame figure
+    /// read it from here.
+    pub const ARRIVAL_CLOCK_GAIN: f64 = 0.05;
+    /// A client's clock observation (the server clock's, the arrival clock's) this many ticks
+    /// off resets the estimate (a stall, a reconnect).
+    pub const CLOCK_SNAP_TICKS: u32 = 20;
     /// The longest a player's remote delay may be, ms.
     pub const MAX_RENDER_DELAY_MS: u32 = 100;
     /// A reference older than this many snapshot intervals is republished (SPEC §4.2).

@@ -99,8 +99,12 @@ export const DATAGRAM_ACK_INTERVAL_SNAPSHOTS = 1;
 export const STREAM_FRAME_HEADER_BYTES = 2;
 /** Snapshots per write to a spectator (SPEC §4.2): spectators get consecutive snapshots in batches of this many, one TCP write per batch (a player gets each one at once). Each is still its own message; a spectator's snapshot arrives up to `SPECTATOR_BATCH − 1` intervals later than a player's, and a spectator's client draws that much further behind the arrival of snapshots. A third of the writes (and of the kernel's TCP work per spectator) against a snapshot per write, for at most 67 ms more delay to someone who watches. */
 export const SPECTATOR_BATCH = 3;
-/** A client draws remote entities this many snapshot intervals behind the arrival of snapshots (the tick they arrive with, filtered toward the earliest: the server's tick less the path's one-way delay; at most `MAX_RENDER_DELAY_MS`; a spectator `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually arrived, on a path of any length. The browser's `defaultDelayTicks` and the bots' held-frame figure read it from here. */
+/** A client draws remote entities this many snapshot intervals behind the arrival of snapshots (the tick they arrive with on average, `ARRIVAL_CLOCK_GAIN`: the server's tick less the path's one-way delay; at most `MAX_RENDER_DELAY_MS`; a spectator `SPECTATOR_BATCH − 1` intervals more), so that a snapshot to interpolate to has usually arrived, on a path of any length. The browser's `defaultDelayTicks` and the bots' held-frame figure read it from here. */
 export const RENDER_DELAY_INTERVALS = 3;
+/** Gain of the arrival clock, up and down alike, per table: a client's estimate of the tick snapshots arrive with follows their mean arrival (a time constant of 20 tables), not the earliest, so that the usual lateness of handling one is behind the drawn tick instead of out of the margin for loss. The browser's arrival clock and the bots' held-frame figure read it from here. */
+export const ARRIVAL_CLOCK_GAIN = 0.05;
+/** A client's clock observation (the server clock's, the arrival clock's) this many ticks off resets the estimate (a stall, a reconnect). */
+export const CLOCK_SNAP_TICKS = 20;
 /** The longest a player's remote delay may be, ms. */
 export const MAX_RENDER_DELAY_MS = 100;
 /** A reference older than this many snapshot intervals is republished (SPEC §4.2). */
