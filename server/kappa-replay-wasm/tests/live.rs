@@ -31,22 +31,6 @@ fn recorded(surface: SurfaceKind, ticks: u64) -> (Replay, Vec<(u64, u64)>) {
     (rec.finish(&world), hashes)
 }
 
-/// The log as a spectator holds it at `to`.
-fn cut(log: &LiveLog, to: u64) -> LiveLog {
-    LiveLog {
-        config: log.config,
-        to,
-        records: log
-            .records
-            .iter()
-            .copied()
-            .filter(|r| r.tick < to)
-            .collect(),
-        keys: log.keys.iter().copied().filter(|k| k.tick < to).collect(),
-        hashes: log.hashes.iter().copied().filter(|h| h.0 <= to).collect(),
-    }
-}
-
 fn opened(bytes: &[u8]) -> Engine {
     match Engine::open_live(bytes) {
         Ok(e) => e,
@@ -59,7 +43,7 @@ fn a_live_log_opens_verified_and_grows_as_the_match_goes_on() {
     for surface in SurfaceKind::ALL {
         let (replay, want) = recorded(surface, 1260);
         let full = LiveLog::of_replay(&replay).expect("a valid config");
-        let early = cut(&full, 600);
+        let early = full.prefix(600);
         let mut e = opened(&early.to_bytes());
         assert!(e.is_live());
         assert_eq!(e.ticks(), 600);
@@ -103,7 +87,7 @@ fn a_log_that_does_not_extend_the_open_one_is_refused_and_a_replay_cannot_grow()
     let (replay, _) = recorded(SurfaceKind::Torus, 400);
     let full = LiveLog::of_replay(&replay).expect("a valid config");
     let mut e = opened(&full.to_bytes());
-    let shorter = cut(&full, 200).to_bytes();
+    let shorter = full.prefix(200).to_bytes();
     assert!(e.extend(&shorter).is_err(), "a shorter log");
     let mut other = full.clone();
     other.config.lives = 5;

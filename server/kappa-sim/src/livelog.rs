@@ -23,8 +23,7 @@ use crate::input::{Buttons, PlayerId};
 use crate::integrate::Integrator;
 use crate::playback::Playback;
 use crate::replay::{
-    Action, FLAG_FRIENDLY_FIRE, FLAG_PVP, FLAG_WAVES, MAX_REPLAY_TICKS, OP_BUTTONS, OP_JOIN,
-    OP_LEAVE, Record, Replay,
+    Action, MAX_REPLAY_TICKS, OP_BUTTONS, OP_JOIN, OP_LEAVE, Record, Replay, config_flags, flags_of,
 };
 use crate::rng::{KeyId, KeyKind, NeedsKey, RevealedKey};
 use crate::world::{ConfigError, World};
@@ -182,10 +181,7 @@ fn bad(offset: usize, field: &'static str) -> LiveLogError {
 fn config(r: &mut Reader<'_>) -> Result<MatchConfig, LiveLogError> {
     let at = r.pos;
     let surface = SurfaceKind::from_code(r.u8()?).ok_or(bad(at, "surface"))?;
-    let flags = r.u8()?;
-    if flags & !(FLAG_PVP | FLAG_FRIENDLY_FIRE | FLAG_WAVES) != 0 {
-        return Err(bad(at + 1, "flags"));
-    }
+    let (pvp, friendly_fire, waves) = flags_of(r.u8()?).ok_or(bad(at + 1, "flags"))?;
     let lives = r.u8()?;
     if !(1..=MAX_LIVES).contains(&lives) {
         return Err(bad(at + 2, "lives"));
@@ -193,9 +189,9 @@ fn config(r: &mut Reader<'_>) -> Result<MatchConfig, LiveLogError> {
     let free_motion = Integrator::from_code(r.u8()?).ok_or(bad(at + 3, "integrator"))?;
     Ok(MatchConfig {
         surface,
-        pvp: flags & FLAG_PVP != 0,
-        friendly_fire: flags & FLAG_FRIENDLY_FIRE != 0,
-        waves: flags & FLAG_WAVES != 0,
+        pvp,
+        friendly_fire,
+        waves,
         lives,
         free_motion,
         round_ticks: r.u32()?,
@@ -303,10 +299,6 @@ pub fn parse(data: &[u8]) -> Result<LiveLog, LiveLogError> {
     })
 }
 
-fn flag(on: bool, bit: u8) -> u8 {
-    if on { bit } else { 0 }
-}
-
 /// A tick as the format's u32 (the parser refuses larger ones; a log that holds one was built
 /// wrong, and its bytes would not parse).
 fn tick32(t: u64) -> [u8; 4] {
@@ -332,11 +324,7 @@ impl LiveLog {
         out.extend_from_slice(&MAGIC);
         out.extend_from_slice(&VERSION.to_le_bytes());
         out.push(c.surface.code());
-        out.push(
-            flag(c.pvp, FLAG_PVP)
-                | flag(c.friendly_fire, FLAG_FRIENDLY_FIRE)
-                | flag(c.waves, FLAG_WAVES),
-        );
+        out.push(config_flags(c));
         out.push(c.lives);
         out.push(c.free_motion.code());
         out.extend_from_slice(&c.round_ticks.to_le_bytes());
@@ -414,6 +402,24 @@ impl LiveLog {
             keys,
             hashes: checks.to_vec(),
         })
+    }
+
+    /// The log as it stood at `to` (what a spectator holds then): the records and keys before
+    /// `to`, the hashes up to it.
+    #[must_use]
+    pub fn prefix(&self, to: u64) -> Self {
+        Self {
+            config: self.config,
+            to,
+            records: self
+                .records
+                .iter()
+                .copied()
+                .filter(|r| r.tick < to)
+                .collect(),
+            keys: self.keys.iter().copied().filter(|k| k.tick < to).collect(),
+            hashes: self.hashes.iter().copied().filter(|h| h.0 <= to).collect(),
+        }
     }
 
     /// Whether `self` is `earlier` with more ticks: the same config, and `earlier`'s records,

@@ -71,22 +71,6 @@ fn logged_match(surface: SurfaceKind, seed: u64, ticks: u64) -> (LiveLog, u64) {
     (log, world.state_hash())
 }
 
-/// The log as it stood at `to`: what a spectator holds then.
-fn cut(log: &LiveLog, to: u64) -> LiveLog {
-    LiveLog {
-        config: log.config,
-        to,
-        records: log
-            .records
-            .iter()
-            .copied()
-            .filter(|r| r.tick < to)
-            .collect(),
-        keys: log.keys.iter().copied().filter(|k| k.tick < to).collect(),
-        hashes: log.hashes.iter().copied().filter(|h| h.0 <= to).collect(),
-    }
-}
-
 #[test]
 fn a_logged_bot_match_resimulates_from_its_keys_to_every_hash_on_each_surface() {
     for surface in [
@@ -139,7 +123,7 @@ fn every_cut_of_the_log_is_a_whole_log_that_the_longer_one_extends() {
     let (log, _) = logged_match(SurfaceKind::Genus2, 11, 700);
     let mut prev: Option<LiveLog> = None;
     for to in [0, 1, 59, 60, 61, 150, 151, 333, 500, 501, 699, 700] {
-        let c = cut(&log, to);
+        let c = log.prefix(to);
         let played = parse(&c.to_bytes())
             .expect("a cut parses")
             .play()

@@ -89,12 +89,7 @@ pub(super) fn put_header(out: &mut Vec<u8>, config: &MatchConfig, seed: u64) {
     out.extend_from_slice(&MAGIC);
     out.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
     out.push(config.surface.code());
-    let flag = |on, bit| if on { bit } else { 0 };
-    out.push(
-        flag(config.pvp, FLAG_PVP)
-            | flag(config.friendly_fire, FLAG_FRIENDLY_FIRE)
-            | flag(config.waves, FLAG_WAVES),
-    );
+    out.push(config_flags(config));
     out.push(config.lives);
     out.push(config.free_motion.code());
     out.extend_from_slice(&seed.to_le_bytes());
@@ -347,15 +342,30 @@ pub fn parse_prefix(data: &[u8]) -> Result<(Replay, usize), ReplayError> {
 }
 
 /// The header after the version, up to its checksum.
+/// The config's flags byte (pvp, friendly fire, waves), as the replay's header and the live log's
+/// hold it.
+pub(crate) fn config_flags(config: &MatchConfig) -> u8 {
+    let flag = |on, bit| if on { bit } else { 0 };
+    flag(config.pvp, FLAG_PVP)
+        | flag(config.friendly_fire, FLAG_FRIENDLY_FIRE)
+        | flag(config.waves, FLAG_WAVES)
+}
+
+/// `(pvp, friendly_fire, waves)` of a flags byte, `None` when an unknown bit is set.
+pub(crate) fn flags_of(flags: u8) -> Option<(bool, bool, bool)> {
+    (flags & !(FLAG_PVP | FLAG_FRIENDLY_FIRE | FLAG_WAVES) == 0).then_some((
+        flags & FLAG_PVP != 0,
+        flags & FLAG_FRIENDLY_FIRE != 0,
+        flags & FLAG_WAVES != 0,
+    ))
+}
+
 fn header_fields(r: &mut Reader<'_>) -> Result<(MatchConfig, u64), ReplayError> {
     let bad = |offset, field| ReplayError::BadField { offset, field };
     let at = r.pos;
     let surface = SurfaceKind::from_code(r.u8()?).ok_or(bad(at, Field::Surface))?;
     let at = r.pos;
-    let flags = r.u8()?;
-    if flags & !(FLAG_PVP | FLAG_FRIENDLY_FIRE | FLAG_WAVES) != 0 {
-        return Err(bad(at, Field::Flags));
-    }
+    let (pvp, friendly_fire, waves) = flags_of(r.u8()?).ok_or(bad(at, Field::Flags))?;
     let at = r.pos;
     let lives = r.u8()?;
     if !(1..=MAX_LIVES).contains(&lives) {
@@ -368,10 +378,10 @@ fn header_fields(r: &mut Reader<'_>) -> Result<(MatchConfig, u64), ReplayError> 
     let score_limit = r.u32()?;
     let config = MatchConfig {
         surface,
-        pvp: flags & FLAG_PVP != 0,
-        friendly_fire: flags & FLAG_FRIENDLY_FIRE != 0,
+        pvp,
+        friendly_fire,
         lives,
-        waves: flags & FLAG_WAVES != 0,
+        waves,
         free_motion,
         round_ticks,
         score_limit,

@@ -21,7 +21,7 @@ mod names;
 mod recorder;
 
 pub use codec::parse_prefix;
-pub(crate) use codec::{FLAG_FRIENDLY_FIRE, FLAG_PVP, FLAG_WAVES, OP_BUTTONS, OP_JOIN, OP_LEAVE};
+pub(crate) use codec::{OP_BUTTONS, OP_JOIN, OP_LEAVE, config_flags, flags_of};
 pub use error::{Field, Inconsistency, PlayError, ReplayError};
 pub use names::{MAX_NAME_BYTES, PlayerName, clean_name};
 pub use recorder::Recorder;
